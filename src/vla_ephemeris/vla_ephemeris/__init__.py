@@ -1,0 +1,1 @@
+"""Central-computer pointing: source to az/el with rates and accelerations, cable wrap, zenith keyhole and slew planning."""

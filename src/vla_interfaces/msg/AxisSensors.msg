@@ -1,0 +1,24 @@
+# What the drive and encoder sections of one axis measure, published by the plant on
+# `<axis>/sensors`. The servos see only this (and the GREE), never the true state.
+#
+# header.stamp: the sample time of the measurements.
+
+uint8 AXIS_AZ = 0
+uint8 AXIS_EL = 1
+
+std_msgs/Header header
+uint8 axis                       # AXIS_AZ or AXIS_EL
+uint32 encoder_counts            # 17-bit absolute encoder word (0 .. 131071)
+float64 encoder_angle_rad        # [rad] axis angle decoded from the counts and overlap bits
+uint8 encoder_overlap_bits       # monitor/overlap bits (az: turn of the +-270 deg wrap)
+float64 tach_rate_rad_s          # [rad/s] tachometer, referred to the axis
+float64[2] motor_current_a       # [A] measured armature current, motor 1 and motor 2
+float64[2] motor_temperature_k   # [K] winding temperature, motor 1 and motor 2
+bool[2] motor_overload           # thermal overload signal per motor (spec 3.2.4.1.3)
+bool[2] brake_set                # per-motor brake state (true: set, holding)
+bool drive_power_on              # power present at the amplifiers
+# Redundant limit switches (spec 3.2.1.4, 3.2.3.1), true = tripped. "upper" is
+# az +270 deg / el +125 deg, "lower" is az -270 deg / el +5 deg.
+bool[2] limit_upper
+bool[2] limit_lower
+bool stow_pin_engaged            # stow lock inserted (az reference / el zenith)

@@ -1,0 +1,46 @@
+"""Shared pytest fixtures: an isolated ROS 2 graph per test process.
+
+Pure-core tests import the packages from src/ (tools/vla-env puts them on PYTHONPATH).
+ROS tests use the ``ros_context`` fixture: a private rclpy Context on a ROS_DOMAIN_ID
+derived from the process id, with discovery limited to localhost, so concurrent test
+runs on one machine never see each other's nodes.
+"""
+
+import os
+
+import pytest
+
+
+def _domain_id_for_process() -> int:
+    # 10..99: inside the range FastDDS maps to valid UDP ports on Linux.
+    return 10 + os.getpid() % 90
+
+
+os.environ.setdefault('ROS_DOMAIN_ID', str(_domain_id_for_process()))
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+
+@pytest.fixture
+def ros_context():
+    """Yield an initialised rclpy Context; shut it down afterwards."""
+    import rclpy
+    from rclpy.context import Context
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(os.environ['ROS_DOMAIN_ID']))
+    try:
+        yield context
+    finally:
+        context.try_shutdown()
+
+
+def spin_until(executor, predicate, timeout_s: float) -> bool:
+    """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` passes."""
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        executor.spin_once(timeout_sec=0.02)
+    return predicate()
