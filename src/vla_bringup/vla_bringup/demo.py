@@ -1,0 +1,126 @@
+"""The main job of ``make demo``: the whole graph tracks a source, then a report.
+
+Steps: start every node of the graph (the runner's :class:`GraphProcesses`) with the
+recorder; wait for both axes to reach standby; command the memo's worst-case source
+(transit at elevation 87.5 deg, memo Eq. 1.25-1.27, where the azimuth acceleration is
+largest); switch both axes to remote position; track for ``--track-s`` seconds; print the
+per-axis tracking error (rms and max, arcsec, from the servo's encoder error and from the
+plant's true boresight); stop the graph (the recorder last, so the bag is complete) and
+write the bag report. Exits non-zero when a step fails, and leaves no process running.
+"""
+
+import argparse
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Dict, List, Optional, Sequence
+
+import numpy as np
+
+from vla_bringup.graph import NODES, RECORDER, default_param_files
+from vla_bringup.runner import GraphProcesses
+
+RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
+VLA_LATITUDE_RAD = math.radians(34.0784)
+
+
+def worst_case_source(lat_rad: float = VLA_LATITUDE_RAD, transit_el_deg: float = 87.5,
+                      ha0_h: float = -0.04):
+    """Return (ha_rad, dec_rad, az_rad, el_rad) of the memo's worst-case azimuth source.
+
+    The source transits at ``transit_el_deg`` north of the zenith (dec = lat + (90 - E));
+    ``ha0_h`` hours before transit the demo starts tracking it.
+    """
+    import erfa
+    dec_rad = lat_rad + math.radians(90.0 - transit_el_deg)
+    ha_rad = ha0_h * math.pi / 12.0
+    az_rad, el_rad = erfa.hd2ae(ha_rad, dec_rad, lat_rad)
+    if az_rad > math.pi:
+        az_rad -= 2.0 * math.pi
+    return ha_rad, dec_rad, float(az_rad), float(el_rad)
+
+
+def summarise(errors_rad: Dict[str, List[float]]) -> Dict[str, Dict[str, float]]:
+    """Return rms, max |.| and sample count of each error series, in arcsec."""
+    table = {}
+    for key, values in errors_rad.items():
+        arr = np.asarray(values, dtype=float) * RAD_TO_ARCSEC
+        arr = arr[np.isfinite(arr)]
+        table[key] = {
+            'n': int(arr.size),
+            'rms_arcsec': float(np.sqrt(np.mean(arr ** 2))) if arr.size else math.nan,
+            'max_arcsec': float(np.max(np.abs(arr))) if arr.size else math.nan,
+        }
+    return table
+
+
+def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
+    """Parse the demo's command line (every option has the embedded default)."""
+    parser = argparse.ArgumentParser(prog='vla_bringup.demo', description=__doc__.split('\n')[0])
+    parser.add_argument('--track-s', type=float, default=120.0, help='tracking time [s]')
+    parser.add_argument('--out', type=Path, default=Path('out/demo'),
+                        help='output directory (bag, logs, report)')
+    parser.add_argument('--ns', default='/ea01', help='namespace of the antenna')
+    parser.add_argument('--no-record', action='store_true', help='do not record a bag')
+    parser.add_argument('--timeout-s', type=float, default=240.0,
+                        help='give up acquiring after this long [s]')
+    return parser.parse_args(argv)
+
+
+def _new_run_dir(out: Path) -> Path:
+    stamp = time.strftime('%Y%m%dT%H%M%S')
+    run = out / stamp
+    suffix = 1
+    while run.exists():
+        run = out / f'{stamp}-{suffix}'
+        suffix += 1
+    run.mkdir(parents=True)
+    return run
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run the demo; return 0 when the graph tracked the source and the report was written."""
+    args = parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    run_dir = _new_run_dir(args.out)
+    bag = run_dir / 'bag'
+    ha_rad, dec_rad, az0_rad, el0_rad = worst_case_source()
+    specs = list(NODES) + ([] if args.no_record else [RECORDER])
+    per_node = {
+        # Start the antenna half a degree from the source so acquisition is short.
+        'plant': {'initial_az_rad': az0_rad - math.radians(0.5),
+                  'initial_el_rad': el0_rad - math.radians(0.5)},
+        'recorder': {'bag_path': str(bag)},
+    }
+    graph = GraphProcesses(specs, args.ns, default_param_files(), log_dir=run_dir / 'logs')
+    print(f'demo: starting {len(specs)} nodes in {args.ns}; logs in {run_dir / "logs"}',
+          flush=True)
+    graph.start(per_node)
+    status = 1
+    try:
+        from vla_bringup.demo_node import run_client
+        result = run_client(graph, args.ns, ha_rad, dec_rad, args.track_s, args.timeout_s)
+        status = 0 if result.ok else 1
+        print(result.text, flush=True)
+    finally:
+        codes = graph.stop(first=[s.name for s in specs if s.name != RECORDER.name])
+        bad = {n: c for n, c in codes.items() if c not in (0, -2, 130)}
+        if bad:
+            print(f'demo: nodes exited with {bad} (logs in {run_dir / "logs"})', flush=True)
+    if status == 0 and not args.no_record:
+        status = _write_report(bag, run_dir / 'report')
+    return status
+
+
+def _write_report(bag: Path, out: Path) -> int:
+    from vla_bringup import report
+    code = report.main([str(bag), '-o', str(out)])
+    if code == 0:
+        print(f'demo: bag {bag}\ndemo: report {out / "report.md"}', flush=True)
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,474 @@
+"""Analytic wind-gust pointing error of the memo's servo models (pure core, no rclpy).
+
+The memo (VLA Antenna Memorandum No. 3, Sections I-IV) predicts the wind-gust error of
+three linear axis models:
+
+* ``rigid``: antenna, gear train and motor as one inertia J (memo Eq. 1.17-1.24).
+* ``flexible``: a spring K_s and damper f between the motor (referred through the gears)
+  and the antenna inertia J_a (memo Eq. 1.35-1.38, Fig. 1.4-1.5).
+* ``gear``: the flexible model plus the gear-train spring K_g between motor and a
+  massless gear-output node, and an optional tachometer at the gear output
+  (memo Eq. 1.45-1.48, Fig. 1.6-1.7).
+
+All models are built here as state space from the physical equations (seed-reading.md:
+the printed coefficient lists Eq. 1.40-1.41 are partly garbled and are not used). The
+wind torque is an Ornstein-Uhlenbeck process with rms ``beta`` and break ``wg``
+(memo Eq. 2.14-2.18: autocorrelation beta^2 exp(-wg |tau|)); its shaping filter is
+appended to the closed loop and the stationary covariance comes from a Lyapunov
+equation. For the rigid model the memo's closed form I5 (Eq. 3.9-3.11) is implemented
+as printed, as a cross-check.
+
+Compensation (memo Eq. 1.15 read as in seed-reading.md, Eq. 1.30-1.32):
+G(s) = Ka (tau1 s + 1) / (s^2 (tau2 s + 1)), tau1 = 2.5/wc, tau2 = 1/(tau1 wc^2),
+Ka = 2.5/tau1^2; the compensator G1 carries a zero at 1/tau_m cancelling the motor pole.
+
+Modelling decisions (stated once, used everywhere):
+
+* tau_m is the memo's Eq. 1.22 motor time constant of the whole axis,
+  tau_m = J R_a/(K_v K_T n^2) with J = J_a + n^2 J_m. The back-emf damping at the motor
+  shaft is then b = K_T K_v/R_a = J/(n^2 tau_m), and the compensator zero sits at
+  1/tau_m in every model, so the flexible and gear models reduce exactly to Eq. 1.24 as
+  K_s, K_g -> infinity. (Eq. 1.42 defines tau_m with J_m alone; with the nominal
+  inertias the two differ by the factor J/(n^2 J_m) = 1.25.)
+* The tachometer gain ``k_tach`` is dimensionless: the tachometer voltage is
+  k_tach n K_v times the gear-output rate, so k_tach = 1 doubles the back-emf damping
+  (the memo does not print its tachometer gain or Fig. 1.7).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+from scipy import linalg
+
+FT_LB_TO_N_M = 1.3558179483          # 1 ft-lb = 1.3558179483 N m
+SLUG_FT2_TO_KG_M2 = 1.3558179483     # 1 slug ft^2 = 1.3558179483 kg m^2
+RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
+
+MODELS = ('rigid', 'flexible', 'gear')
+
+
+@dataclass(frozen=True)
+class WindModelParams:
+    """Parameters of one axis model and of the gust torque (SI; memo values converted).
+
+    Raises
+    ------
+    ValueError
+        If a value is not finite or outside its physical range, naming it.
+    """
+
+    model: str = 'rigid'                 # one of MODELS (memo Fig. 1.2 / 1.5 / 1.7)
+    wc_rad_s: float = 1.7                # [rad/s] crossover frequency (memo Eq. 1.28-1.32)
+    tau_m_s: float = 0.005               # [s] motor time constant (memo Eq. 1.22)
+    j_a_kg_m2: float = 1.8e6 * SLUG_FT2_TO_KG_M2   # [kg m^2] antenna inertia (Eq. 1.43)
+    j_m_kg_m2: float = 2 * 0.005         # [kg m^2] both motors' rotor+pinion (brief)
+    gear_ratio: float = 31500.0          # [-] n (memo Eq. 1.43)
+    k_s_n_m_rad: float = 2.84e8 * FT_LB_TO_N_M     # [N m/rad] antenna spring (Eq. 1.43)
+    zeta: float = 0.02                   # [-] structural damping, f = 2 zeta sqrt(K_s J_a)
+    #                                      (memo Eq. 1.44)
+    k_g_n_m_rad: float = 1e9 * FT_LB_TO_N_M        # [N m/rad] gear train (Eq. 1.45-1.48)
+    k_tach: float = 0.0                  # [-] tachometer gain, see module docstring
+    wg_rad_s: float = 0.36               # [rad/s] gust break frequency (spec 3.2.8)
+    beta_n_m: float = 26400.0 * FT_LB_TO_N_M       # [N m] rms gust torque (spec 3.2.8)
+
+    def __post_init__(self):
+        """Validate every field."""
+        if self.model not in MODELS:
+            raise ValueError(f'model={self.model!r}: must be one of {MODELS}')
+        positive = ('wc_rad_s', 'tau_m_s', 'j_a_kg_m2', 'j_m_kg_m2', 'gear_ratio',
+                    'k_s_n_m_rad', 'zeta', 'k_g_n_m_rad', 'wg_rad_s', 'beta_n_m')
+        for name in positive:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f'{name}={value!r}: must be finite and > 0')
+        if not (math.isfinite(self.k_tach) and self.k_tach >= 0.0):
+            raise ValueError(f'k_tach={self.k_tach!r}: must be finite and >= 0')
+
+    def replace(self, **changes) -> 'WindModelParams':
+        """Return a copy with ``changes`` applied (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def j_total_kg_m2(self) -> float:
+        """Inertia at the gear output, J = J_a + n^2 J_m [kg m^2] (memo Eq. 1.17)."""
+        return self.j_a_kg_m2 + self.gear_ratio ** 2 * self.j_m_kg_m2
+
+    @property
+    def f_n_m_s_rad(self) -> float:
+        """Structural damper f = 2 zeta sqrt(K_s J_a) [N m s/rad] (memo Eq. 1.44)."""
+        return 2.0 * self.zeta * math.sqrt(self.k_s_n_m_rad * self.j_a_kg_m2)
+
+    @property
+    def backemf_damping(self) -> float:
+        """Motor-shaft damping b = K_T K_v/R_a = J/(n^2 tau_m) [N m s/rad] (Eq. 1.22)."""
+        return self.j_total_kg_m2 / (self.gear_ratio ** 2 * self.tau_m_s)
+
+
+def compensator(wc_rad_s: float) -> tuple[float, float, float]:
+    """Return (tau1_s, tau2_s, ka_s2) for crossover ``wc_rad_s`` [rad/s] (Eq. 1.30-1.32).
+
+    Parameters
+    ----------
+    wc_rad_s : float
+        Crossover frequency [rad/s].
+    """
+    if not (math.isfinite(wc_rad_s) and wc_rad_s > 0.0):
+        raise ValueError(f'wc_rad_s={wc_rad_s!r}: must be finite and > 0')
+    tau1 = 2.5 / wc_rad_s
+    tau2 = 1.0 / (tau1 * wc_rad_s ** 2)
+    ka = 2.5 / tau1 ** 2
+    return tau1, tau2, ka
+
+
+def rigid_tf(p: WindModelParams) -> control.TransferFunction:
+    """theta/T_w of the rigid model, memo Eq. 1.24 as printed [rad/(N m)].
+
+    Parameters
+    ----------
+    p : WindModelParams
+        Model parameters; J = J_a + n^2 J_m [kg m^2], tau_m [s], wc [rad/s].
+    """
+    tau1, tau2, ka = compensator(p.wc_rad_s)
+    tm = p.tau_m_s
+    j = p.j_total_kg_m2
+    num = [1.0 / (tau2 * j) * tau2, 1.0 / (tau2 * j), 0.0]
+    den = [1.0, 1.0 / tau2 + 1.0 / tm, (1.0 / tau2) * (1.0 / tm + ka * tau1),
+           ka / tau2 * (tau1 + tm) / tm, ka / (tm * tau2)]
+    return control.tf(num, den)
+
+
+def _compensator_ss(p: WindModelParams) -> control.StateSpace:
+    """C(s) = Ka (tau1 s + 1)(tau_m s + 1)/(s (tau2 s + 1)) (memo Fig. 1.2 G1 / (n K_v))."""
+    tau1, tau2, ka = compensator(p.wc_rad_s)
+    tm = p.tau_m_s
+    num = ka * np.polymul([tau1, 1.0], [tm, 1.0])
+    return control.tf2ss(control.tf(num, [tau2, 1.0, 0.0]))
+
+
+def _plant_ss(p: WindModelParams) -> control.StateSpace:
+    """Open-loop drive + structure from the physical equations.
+
+    Inputs [T_w (N m), v (N m, motor torque demand from the controller)]; outputs
+    [theta (rad), tachometer rate at the gear output (rad/s)]. The back-emf damping
+    -b theta1' of Eq. 1.18/1.35 is inside the plant.
+    """
+    n = p.gear_ratio
+    b = p.backemf_damping
+    if p.model == 'rigid':
+        # Eq. 1.17-1.19 with theta1 = n theta: J theta'' = T_w + n (v - b n theta').
+        j = p.j_total_kg_m2
+        a = np.array([[0.0, 1.0], [0.0, -n * n * b / j]])
+        bm = np.array([[0.0, 0.0], [1.0 / j, n / j]])
+        c = np.array([[1.0, 0.0], [0.0, 1.0]])
+        return control.ss(a, bm, c, np.zeros((2, 2)))
+    jm, ja, ks, f = p.j_m_kg_m2, p.j_a_kg_m2, p.k_s_n_m_rad, p.f_n_m_s_rad
+    if p.model == 'flexible':
+        # x = [theta1, theta1', theta, theta'].
+        # Eq. 1.37: J_m theta1'' = v - b theta1' - (K_s (theta1/n - theta)
+        #                                        + f (theta1'/n - theta'))/n
+        # Eq. 1.38: J_a theta'' = T_w + K_s (theta1/n - theta) + f (theta1'/n - theta')
+        a = np.array([
+            [0.0, 1.0, 0.0, 0.0],
+            [-ks / (n * n * jm), -(b + f / (n * n)) / jm, ks / (n * jm), f / (n * jm)],
+            [0.0, 0.0, 0.0, 1.0],
+            [ks / (n * ja), f / (n * ja), -ks / ja, -f / ja],
+        ])
+        bm = np.array([[0.0, 0.0], [0.0, 1.0 / jm], [0.0, 0.0], [1.0 / ja, 0.0]])
+        # no tachometer in this model (memo Fig. 1.5): its row is the antenna rate
+        c = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+        return control.ss(a, bm, c, np.zeros((2, 2)))
+    kg = p.k_g_n_m_rad
+    # x = [theta1, theta1', theta2, theta, theta'].
+    # Eq. 1.48 (massless gear output): K_g (theta1/n - theta2) = K_s (theta2 - theta)
+    #   + f (theta2' - theta')  ->  theta2' = theta' + (K_g (theta1/n - theta2)
+    #   - K_s (theta2 - theta))/f
+    # Eq. 1.46: J_m theta1'' = v - b theta1' - K_g (theta1/n - theta2)/n
+    # Eq. 1.47: J_a theta'' = T_w + K_g (theta1/n - theta2)  (the node passes the torque on)
+    th2dot = np.array([kg / (n * f), 0.0, -(kg + ks) / f, ks / f, 1.0])
+    a = np.array([
+        [0.0, 1.0, 0.0, 0.0, 0.0],
+        [-kg / (n * n * jm), -b / jm, kg / (n * jm), 0.0, 0.0],
+        th2dot,
+        [0.0, 0.0, 0.0, 0.0, 1.0],
+        [kg / (n * ja), 0.0, -kg / ja, 0.0, 0.0],
+    ])
+    bm = np.array([[0.0, 0.0], [0.0, 1.0 / jm], [0.0, 0.0], [0.0, 0.0], [1.0 / ja, 0.0]])
+    c = np.vstack([[0.0, 0.0, 0.0, 1.0, 0.0], th2dot])
+    return control.ss(a, bm, c, np.zeros((2, 2)))
+
+
+def closed_loop_ss(p: WindModelParams) -> control.StateSpace:
+    """Closed loop from T_w [N m] to theta [rad] (SISO state space).
+
+    The controller is v = -b n (C(s) theta + k_tach theta2'), i.e. the armature
+    voltage e_a = -n K_v (C(s) theta + k_tach theta2') of memo Fig. 1.2/1.7 times K_T/R_a.
+
+    Parameters
+    ----------
+    p : WindModelParams
+        Model parameters.
+    """
+    plant = _plant_ss(p)
+    comp = _compensator_ss(p)
+    gain = p.backemf_damping * p.gear_ratio
+    nc = comp.nstates
+    # controller: inputs [theta, tach], outputs [0 (onto T_w), v]
+    ak, bk = comp.A, np.hstack([comp.B, np.zeros((nc, 1))])
+    ck = np.vstack([np.zeros((1, nc)), gain * comp.C])
+    dk = np.array([[0.0, 0.0], [gain * comp.D[0, 0], gain * p.k_tach]])
+    ctrl = control.ss(ak, bk, ck, dk)
+    loop = control.feedback(plant, ctrl, sign=-1)
+    return control.ss(loop.A, loop.B[:, [0]], loop.C[[0], :], loop.D[[0], [0]])
+
+
+def is_stable(p: WindModelParams) -> bool:
+    """Return True when every closed-loop pole has a negative real part."""
+    return bool(np.all(np.real(np.linalg.eigvals(closed_loop_ss(p).A)) < 0.0))
+
+
+def augmented_ou(sys: control.StateSpace, wg_rad_s: float, beta_n_m: float):
+    """Append the OU gust filter to ``sys`` (input T_w); return (A, G, C).
+
+    T_w' = -wg T_w + sqrt(2 wg) beta w, w unit-intensity white noise, so that
+    E[T_w(t) T_w(t+tau)] = beta^2 exp(-wg |tau|) (memo Eq. 2.14, 2.18).
+    """
+    n = sys.nstates
+    a = np.zeros((n + 1, n + 1))
+    a[:n, :n] = sys.A
+    a[:n, n] = sys.B[:, 0]
+    a[n, n] = -wg_rad_s
+    g = np.zeros((n + 1, 1))
+    g[n, 0] = math.sqrt(2.0 * wg_rad_s) * beta_n_m
+    c = np.zeros((1, n + 1))
+    c[0, :n] = sys.C[0, :]
+    return a, g, c
+
+
+def wind_variance_lyapunov(p: WindModelParams) -> float:
+    """Stationary variance of theta under the gust torque [rad^2] (Lyapunov).
+
+    Solves A P + P A^T + G G^T = 0 for the closed loop plus OU filter. Returns NaN
+    when the closed loop is unstable.
+
+    Parameters
+    ----------
+    p : WindModelParams
+        Model and wind parameters.
+    """
+    sys = closed_loop_ss(p)
+    if not np.all(np.real(np.linalg.eigvals(sys.A)) < 0.0):
+        return float('nan')
+    # solve with beta = 1 (the system is linear) to keep the numbers well scaled
+    a, g, c = augmented_ou(sys, p.wg_rad_s, 1.0)
+    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    return float((c @ cov @ c.T)[0, 0]) * p.beta_n_m ** 2
+
+
+def wind_variance_frequency(p: WindModelParams, n_points: int = 200001) -> float:
+    """Variance of theta by integrating |H(jw)|^2 S_T(w) on a log grid [rad^2].
+
+    S_T(w) = 2 beta^2 wg/(w^2 + wg^2) (two-sided in rad/s, integral beta^2 * 2 pi),
+    var = (1/pi) int_0^inf |H|^2 S_T dw (memo Eq. 3.1-3.3). A third, independent check.
+    """
+    w = np.logspace(-6, 5, n_points)
+    h = closed_loop_ss(p)(1j * w)
+    h = np.asarray(h).reshape(-1)
+    s_t = 2.0 * p.beta_n_m ** 2 * p.wg_rad_s / (w ** 2 + p.wg_rad_s ** 2)
+    return float(np.trapezoid(np.abs(h) ** 2 * s_t, w) / math.pi)
+
+
+def i5_closed_form(c: list[float], d: list[float]) -> float:
+    """The memo's I5 integral (Eq. 3.9-3.10), exactly as printed.
+
+    I5 = (1/2 pi j) int c(s) c(-s) / (d(s) d(-s)) ds along the imaginary axis with
+    c(s) = c4 s^4 + ... + c0 and d(s) = d5 s^5 + ... + d0.
+
+    Parameters
+    ----------
+    c : list of float
+        [c0, c1, c2, c3, c4], ascending powers.
+    d : list of float
+        [d0, d1, d2, d3, d4, d5], ascending powers (d(s) Hurwitz).
+    """
+    c0, c1, c2, c3, c4 = c
+    d0, d1, d2, d3, d4, d5 = d
+    m1 = -d0 * d3 + d1 * d2
+    m2 = -d0 * d5 + d1 * d4
+    m0 = (d3 * m1 - d1 * m2) / d5
+    m3 = (d2 * m2 - d4 * m1) / d0
+    m4 = (d2 * m3 - d4 * m2) / d0
+    delta5 = d0 * (d1 * m4 - d3 * m3 + d5 * m2)
+    return (c4 ** 2 * m0 + (c3 ** 2 - 2 * c2 * c4) * m1
+            + (c2 ** 2 - 2 * c1 * c3 + 2 * c0 * c4) * m2
+            + (c1 ** 2 - 2 * c0 * c2) * m3 + c0 ** 2 * m4) / (2.0 * delta5)
+
+
+def rigid_i5_coefficients(p: WindModelParams) -> tuple[list[float], list[float]]:
+    """(c, d) of memo Eq. 3.6-3.8 (rigid model times the OU pole), ascending powers."""
+    tau1, tau2, ka = compensator(p.wc_rad_s)
+    tm, wg = p.tau_m_s, p.wg_rad_s
+    c = [0.0, 1.0, tau2, 0.0, 0.0]
+    d = [wg * ka / (tm * tau2),
+         wg * ka / tau2 * (tau1 + tm) / tm + ka / (tm * tau2),
+         wg / tau2 * (1.0 / tm + ka * tau1) + ka / tau2 * (tau1 + tm) / tm,
+         (1.0 / tau2 + 1.0 / tm) * wg + (1.0 / tau2) * (1.0 / tm + ka * tau1),
+         1.0 / tau2 + 1.0 / tm + wg,
+         1.0]
+    return c, d
+
+
+def rigid_wind_variance_i5(p: WindModelParams) -> float:
+    """Rigid-model wind variance by the memo's closed form, Eq. 3.11 [rad^2].
+
+    e^2 = 2 beta^2 wg I5 / (tau2^2 J^2).
+    """
+    if p.model != 'rigid':
+        raise ValueError(f'model={p.model!r}: the I5 closed form is for the rigid model')
+    _, tau2, _ = compensator(p.wc_rad_s)
+    c, d = rigid_i5_coefficients(p)
+    return 2.0 * p.beta_n_m ** 2 * p.wg_rad_s * i5_closed_form(c, d) / (
+        tau2 ** 2 * p.j_total_kg_m2 ** 2)
+
+
+def three_sigma_arcsec(variance_rad2: float) -> float:
+    """3 sqrt(variance) converted to arcsec (the memo's 3-sigma, Section IV)."""
+    return 3.0 * math.sqrt(variance_rad2) * RAD_TO_ARCSEC
+
+
+def wind_three_sigma_arcsec(p: WindModelParams) -> float:
+    """3-sigma wind-gust pointing error of model ``p`` [arcsec] (Lyapunov; NaN: unstable)."""
+    var = wind_variance_lyapunov(p)
+    return float('nan') if not math.isfinite(var) else three_sigma_arcsec(var)
+
+
+def servo_stiffness(p: WindModelParams, w_rad_s: np.ndarray) -> np.ndarray:
+    """Servo stiffness |T_w/theta (jw)| [N m/rad] at frequencies ``w_rad_s`` [rad/s].
+
+    The reciprocal of H_n of memo Eq. 3.3 (Fig. 4.1 uses the rigid model, Eq. 1.24).
+    """
+    h = np.asarray(closed_loop_ss(p)(1j * np.asarray(w_rad_s, dtype=float))).reshape(-1)
+    return 1.0 / np.abs(h)
+
+
+# ---------------------------------------------------------------- Monte Carlo
+
+
+def discretize_exact(a: np.ndarray, g: np.ndarray, dt_s: float):
+    """Exact discretisation of x' = A x + G w (unit white w) over ``dt_s`` [s].
+
+    Returns (Ad, Qd) with Ad = exp(A dt) and Qd = int_0^dt e^{A t} G G^T e^{A^T t} dt
+    (Van Loan's method).
+    """
+    n = a.shape[0]
+    m = np.zeros((2 * n, 2 * n))
+    m[:n, :n] = -a
+    m[:n, n:] = g @ g.T
+    m[n:, n:] = a.T
+    e = linalg.expm(m * dt_s)
+    ad = e[n:, n:].T
+    qd = ad @ e[:n, n:]
+    return ad, 0.5 * (qd + qd.T)
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """Result of a batch of independent stationary runs."""
+
+    variance_rad2: float          # [rad^2] pooled sample variance of theta
+    analytic_variance_rad2: float  # [rad^2] Lyapunov value of the same model
+    rel_std: float                # [-] predicted relative std of variance_rad2
+    n_runs: int
+    duration_s: float             # [s] simulated length of each run
+    wall_s: float                 # [s] wall time of the batch loop (set by the caller)
+
+
+def simulate_batch(p: WindModelParams, dt_s: float, n_steps: int, n_runs: int,
+                   rng: np.random.Generator) -> np.ndarray:
+    """Simulate ``n_runs`` independent closed loops with OU wind; return theta samples.
+
+    The closed loop of ``p`` plus the OU filter is discretised exactly (Van Loan) and
+    started from its stationary covariance, so every sample is stationary. The runs
+    are the columns of one matrix (a vectorised batch loop).
+
+    Parameters
+    ----------
+    p : WindModelParams
+        Model and wind parameters.
+    dt_s : float
+        Sample interval [s].
+    n_steps, n_runs : int
+        Samples per run, number of runs.
+    rng : numpy.random.Generator
+        Seeded generator.
+
+    Returns
+    -------
+    numpy.ndarray
+        theta [rad], shape (n_steps, n_runs).
+    """
+    sys = closed_loop_ss(p)
+    a, g, c = augmented_ou(sys, p.wg_rad_s, p.beta_n_m)
+    ad, qd = discretize_exact(a, g, dt_s)
+    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    lq = np.linalg.cholesky(qd + 1e-30 * np.eye(len(qd)) * np.trace(qd))
+    l0 = np.linalg.cholesky(0.5 * (cov + cov.T) + 1e-30 * np.eye(len(cov)) * np.trace(cov))
+    x = l0 @ rng.standard_normal((a.shape[0], n_runs))
+    out = np.empty((n_steps, n_runs))
+    cr = c[0]
+    for k in range(n_steps):
+        out[k] = cr @ x
+        x = ad @ x + lq @ rng.standard_normal((a.shape[0], n_runs))
+    return out
+
+
+def variance_relative_std(p: WindModelParams, dt_s: float, n_steps: int, n_runs: int) -> float:
+    """Predicted relative std of the pooled sample variance of theta.
+
+    For a zero-mean stationary Gaussian sequence with autocorrelation rho_k, the
+    sample mean of x^2 over N samples has variance (2 sigma^4/N) sum_k rho_k^2
+    (k from -inf to inf). With rho_k = C Ad^k P C^T / sigma^2 the sum is
+    C (I - Ad (x) Ad)^-1 applied to P C^T (x) P C^T: the tolerance follows from the run
+    length measured in correlation times, not from a guess.
+    """
+    sys = closed_loop_ss(p)
+    a, g, c = augmented_ou(sys, p.wg_rad_s, 1.0)
+    ad, _ = discretize_exact(a, g, dt_s)
+    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    pc = cov @ c.T
+    var = float(c @ pc)
+    n = a.shape[0]
+    kron_sum = np.linalg.solve(np.eye(n * n) - np.kron(ad, ad), np.kron(pc, pc))
+    s0 = float(np.kron(c, c) @ kron_sum)           # sum_{k>=0} R_k^2
+    sum_rho2 = (2.0 * s0 - var ** 2) / var ** 2    # k from -inf to inf
+    return math.sqrt(2.0 * sum_rho2 / (n_steps * n_runs))
+
+
+def monte_carlo(p: WindModelParams, duration_s: float, n_runs: int, dt_s: float,
+                seed: int) -> MonteCarloResult:
+    """Run :func:`simulate_batch` and compare with the Lyapunov variance.
+
+    Parameters
+    ----------
+    p : WindModelParams
+        Model and wind parameters.
+    duration_s : float
+        Simulated length of each run [s].
+    n_runs : int
+        Independent runs.
+    dt_s : float
+        Sample interval [s].
+    seed : int
+        numpy default_rng seed.
+    """
+    n_steps = int(round(duration_s / dt_s))
+    theta = simulate_batch(p, dt_s, n_steps, n_runs, np.random.default_rng(seed))
+    return MonteCarloResult(
+        variance_rad2=float(np.mean(theta ** 2)),
+        analytic_variance_rad2=wind_variance_lyapunov(p),
+        rel_std=variance_relative_std(p, dt_s, n_steps, n_runs),
+        n_runs=n_runs, duration_s=n_steps * dt_s, wall_s=float('nan'))

@@ -1,0 +1,440 @@
+"""One axis of the servo: a tachometer rate loop inside a digital position loop (spec 3.2.4).
+
+Pure core (no rclpy, no clock): the node passes every measurement and ``dt_s`` in.
+
+Structure (memo Section I, spec 3.2.4-3.2.4.2):
+
+* Rate loop, run on every sensor sample (200 Hz): current-source amplifiers and two DC motors
+  per axis. Total current demand ``d = 2 K_r (w_cmd - w_tach) [+ PI term] + i_ff``; motor
+  currents ``d/2 + bias`` and ``d/2 - bias`` (torque bias, spec 3.2.7.1), each clipped to the
+  current limit (200 % rated, spec 3.2.7.1.1). With the rigid plant J w' = n K_T (i1 + i2)
+  (memo Eq. 1.16-1.17) the closed rate loop is 1/(tau_r s + 1) with tau_r = J/(2 n K_T K_r);
+  this is the memo's voltage-driven motor (Eq. 1.18-1.22) written as a proportional loop.
+* Position loop, every ``position_decimation``-th sample (50 Hz): C(s) = Ka (tau1 s + 1) /
+  (s (tau2 s + 1)) so that C(s) / (s (tau_r s + 1)) approximates memo Eq. 1.15 (in the
+  reading of seed-reading.md); tau1, tau2, Ka from the crossover wc by memo Eq. 1.28-1.32.
+  Discretised with Tustin prewarped at wc: the bilinear map is stable-to-stable and, with
+  prewarping, exact in gain and phase at the crossover, where the margins are decided;
+  at wc T = 0.034 rad the remaining distortion is < 0.1 %. The output is held for the
+  decimation period (ZOH), whose T/2 lag (0.6 deg at 1.7 rad/s) the design module accounts.
+* Feedforward (beyond the memo): commanded rate added to the rate command and commanded
+  acceleration as current J a / (n K_T). With both the loop sees zero error for any command
+  that the rate loop can follow (see design.py and test_servo_loop.py for what it gains).
+* Anti-windup: the position-loop integrator and the rate-loop integrator are frozen while
+  the rate command or the current limit saturates in the direction the error pushes
+  (conditional integration).
+* Bumpless transfer (spec 3.2.3): on entering or switching operating modes the compensator
+  states are initialised from the present measurement, so the rate command starts at the
+  measured tachometer rate and only the error integrates from there.
+* Defence in depth: the rate command is never allowed to point further into a tripped limit
+  (switch or soft travel limit), whatever the supervisor does.
+"""
+
+from dataclasses import dataclass, fields
+import math
+from typing import Mapping, Tuple
+
+# Mode numbers: the single definition is AxisStatus.MODE_* in vla_interfaces; repeated here
+# as plain ints so the core needs no ROS import (test_servo_modes checks they agree).
+MODE_EMERGENCY_OFF = 0
+MODE_POWER_OFF = 1
+MODE_PRE_STANDBY = 2
+MODE_STANDBY = 3
+MODE_LOCAL_RATE = 4
+MODE_LOCAL_POSITION = 5
+MODE_REMOTE_POSITION = 6
+OPERATING_MODES = (MODE_LOCAL_RATE, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
+POSITION_MODES = (MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
+ALL_MODES = tuple(range(7))
+
+FT_LB = 1.3558179483          # N m per ft-lb, and kg m^2 per slug ft^2
+DEG = math.pi / 180.0
+DISCRETISATIONS = ('tustin_prewarp', 'tustin')
+
+
+def compensation_constants(crossover_rad_s: float) -> Tuple[float, float, float]:
+    """Return (tau1_s, tau2_s, ka_per_s2) of the memo's compensation for a crossover.
+
+    memo Eq. 1.30 tau1 = 2.5/wc, Eq. 1.32 tau2 = 1/(tau1 wc^2), Eq. 1.31 Ka = 2.5/tau1^2
+    (read as in seed-reading.md; Eq. 1.28 wc = 1/sqrt(tau1 tau2) holds by construction).
+
+    Parameters
+    ----------
+    crossover_rad_s : float
+        Open-loop crossover frequency wc [rad/s], > 0.
+    """
+    if not (math.isfinite(crossover_rad_s) and crossover_rad_s > 0.0):
+        raise ValueError(f'crossover_rad_s={crossover_rad_s!r} must be finite and > 0')
+    tau1 = 2.5 / crossover_rad_s
+    tau2 = 1.0 / (tau1 * crossover_rad_s ** 2)
+    ka = 2.5 / tau1 ** 2
+    return tau1, tau2, ka
+
+
+_AXIS_DEFAULTS = {
+    # memo Eq. 1.43: J_a = 1.8e6 slug ft^2, K_s = 2.84e8 ft-lb/rad (Rohr, azimuth)
+    'az': dict(axis_inertia_kg_m2=1.8e6 * FT_LB, structure_stiffness_n_m_rad=2.84e8 * FT_LB,
+               lower_limit_rad=-270.0 * DEG, upper_limit_rad=270.0 * DEG),
+    # elevation structure CHOSEN in the brief (the memo gives none): 1.2e6 slug ft^2, 3.6e8
+    'el': dict(axis_inertia_kg_m2=1.2e6 * FT_LB, structure_stiffness_n_m_rad=3.6e8 * FT_LB,
+               lower_limit_rad=5.0 * DEG, upper_limit_rad=125.0 * DEG),
+}
+
+
+@dataclass(frozen=True)
+class AxisLoopParams:
+    """Parameters of one axis loop (controller view of the plant + compensation).
+
+    Every field is SI; the source is given beside it. Build per axis with
+    :meth:`for_axis` and from the node's flat parameter dict with :meth:`from_dict`.
+    """
+
+    axis: str = 'az'                              # 'az' | 'el'
+    crossover_rad_s: float = 1.7                  # [rad/s] wc, memo Eq. 1.28-1.32, Fig. 1.3
+    discretisation: str = 'tustin_prewarp'        # C(s) -> C(z) method (module docstring)
+    rate_loop_tau_s: float = 0.02                 # [s] closed rate-loop time constant tau_r
+    rate_loop_ki_per_s: float = 0.0               # [1/s] PI integral rate of the rate loop
+    rate_period_s: float = 0.005                  # [s] nominal rate-loop sample (200 Hz)
+    position_decimation: int = 4                  # position loop every 4th sample (50 Hz)
+    gear_ratio: float = 31500.0                   # n, memo Eq. 1.43 (spec 3.2.7.1.2: 31,000)
+    torque_constant_n_m_a: float = 0.5            # [N m/A] K_T per motor (brief)
+    motor_inertia_kg_m2: float = 0.005            # [kg m^2] J_m per motor incl. pinion (brief)
+    motors: int = 2                               # per axis, spec 3.2.4.1
+    axis_inertia_kg_m2: float = 1.8e6 * FT_LB     # [kg m^2] J_a, memo Eq. 1.43 (az)
+    structure_stiffness_n_m_rad: float = 2.84e8 * FT_LB  # [N m/rad] K_s, memo Eq. 1.43 (az)
+    structure_damping_ratio: float = 0.02         # zeta, memo Eq. 1.44
+    gear_stiffness_n_m_rad: float = 1.0e9 * FT_LB  # [N m/rad] K_g, memo Eq. 1.45-1.48
+    rated_current_a: float = 12.18                # [A] per motor: 2 K_T I n = 283,000 ft-lb
+    current_limit_a: float = 24.36                # [A] per motor, 200 % rated, spec 3.2.7.1.1
+    torque_bias_a: float = 1.218                  # [A] anti-backlash bias, 10 % rated
+    rate_limit_rad_s: float = 20.0 * DEG / 60.0   # [rad/s] 20 deg/min, spec 3.2.7.1
+    local_rate_accel_rad_s2: float = 15.0 * DEG / 3600.0  # [rad/s^2] 15 deg/min^2 slew of
+    #                                               the local rate knob (spec 3.2.7.1, 3.2.2.1)
+    ff_rate_gain: float = 1.0                     # [-] commanded-rate feedforward, 0..1
+    ff_accel_gain: float = 1.0                    # [-] commanded-accel (torque) feedforward
+    lower_limit_rad: float = -270.0 * DEG         # [rad] travel limit switch, spec 3.2.1.4
+    upper_limit_rad: float = 270.0 * DEG          # [rad]
+
+    def __post_init__(self):
+        """Validate every field; raise ValueError naming the value and its valid range."""
+        if self.axis not in ('az', 'el'):
+            raise ValueError(f"axis={self.axis!r} must be 'az' or 'el'")
+        if self.discretisation not in DISCRETISATIONS:
+            raise ValueError(f'discretisation={self.discretisation!r} must be one of '
+                             f'{DISCRETISATIONS}')
+        positive = ('crossover_rad_s', 'rate_loop_tau_s', 'rate_period_s', 'gear_ratio',
+                    'torque_constant_n_m_a', 'motor_inertia_kg_m2', 'axis_inertia_kg_m2',
+                    'structure_stiffness_n_m_rad', 'gear_stiffness_n_m_rad',
+                    'rated_current_a', 'current_limit_a', 'rate_limit_rad_s',
+                    'local_rate_accel_rad_s2')
+        for name in positive:
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
+                raise ValueError(f'{name}={v!r} must be finite and > 0')
+        for name, lo, hi in (('structure_damping_ratio', 0.0, 1.0),
+                             ('rate_loop_ki_per_s', 0.0, 1.0e3),
+                             ('ff_rate_gain', 0.0, 1.0), ('ff_accel_gain', 0.0, 1.0)):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and lo <= v <= hi):
+                raise ValueError(f'{name}={v!r} must be in [{lo}, {hi}]')
+        if not (isinstance(self.position_decimation, int) and 1 <= self.position_decimation
+                <= 100):
+            raise ValueError(f'position_decimation={self.position_decimation!r} must be an '
+                             'integer in [1, 100]')
+        if not (isinstance(self.motors, int) and self.motors == 2):
+            raise ValueError(f'motors={self.motors!r}: the torque-bias drive needs 2 motors')
+        if not 0.0 <= self.torque_bias_a < self.current_limit_a:
+            raise ValueError(f'torque_bias_a={self.torque_bias_a!r} must be in '
+                             f'[0, current_limit_a={self.current_limit_a})')
+        if not (math.isfinite(self.lower_limit_rad) and math.isfinite(self.upper_limit_rad)
+                and self.lower_limit_rad < self.upper_limit_rad):
+            raise ValueError(f'limits [{self.lower_limit_rad!r}, {self.upper_limit_rad!r}] '
+                             'must be finite with lower < upper')
+        if self.rate_loop_tau_s < self.rate_period_s:
+            raise ValueError(f'rate_loop_tau_s={self.rate_loop_tau_s!r} must be >= '
+                             f'rate_period_s={self.rate_period_s!r}: a sampled proportional '
+                             'loop with tau_r < T is near its stability limit')
+
+    @classmethod
+    def for_axis(cls, axis: str, **overrides) -> 'AxisLoopParams':
+        """Return the nominal parameters of ``axis`` ('az' or 'el'), with overrides."""
+        if axis not in _AXIS_DEFAULTS:
+            raise ValueError(f"axis={axis!r} must be 'az' or 'el'")
+        kw = dict(_AXIS_DEFAULTS[axis])
+        kw.update(overrides)
+        return cls(axis=axis, **kw)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, object]) -> 'AxisLoopParams':
+        """Build from a flat dict of field names (the node's ROS parameter names).
+
+        Unknown keys are refused (ValueError) so a typo in a YAML file is not ignored.
+        Missing keys take the nominal value of ``d['axis']`` (default 'az').
+        """
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(d) - names)
+        if unknown:
+            raise ValueError(f'unknown axis-loop parameters: {unknown}')
+        kw = dict(d)
+        axis = kw.pop('axis', 'az')
+        if 'position_decimation' in kw:
+            kw['position_decimation'] = int(kw['position_decimation'])
+        return cls.for_axis(axis, **kw)
+
+    # Derived quantities -------------------------------------------------------------
+    @property
+    def inertia_kg_m2(self) -> float:
+        """Rigid inertia at the axis J = J_a + motors n^2 J_m [kg m^2] (memo Eq. 1.17)."""
+        return self.axis_inertia_kg_m2 + self.motors * self.gear_ratio ** 2 * \
+            self.motor_inertia_kg_m2
+
+    @property
+    def rate_gain_a_per_rad_s(self) -> float:
+        """Per-motor rate-loop gain K_r [A/(rad/s)] giving tau_r = J/(2 n K_T K_r)."""
+        return self.inertia_kg_m2 / (self.motors * self.gear_ratio *
+                                     self.torque_constant_n_m_a * self.rate_loop_tau_s)
+
+    @property
+    def amps_per_rad_s2(self) -> float:
+        """Total current per unit axis acceleration J/(n K_T) [A s^2/rad] (memo Eq. 1.17)."""
+        return self.inertia_kg_m2 / (self.gear_ratio * self.torque_constant_n_m_a)
+
+    @property
+    def position_period_s(self) -> float:
+        """Nominal position-loop sample period [s]."""
+        return self.rate_period_s * self.position_decimation
+
+    @property
+    def compensation(self) -> Tuple[float, float, float]:
+        """(tau1_s, tau2_s, ka_per_s2) by memo Eq. 1.28-1.32."""
+        return compensation_constants(self.crossover_rad_s)
+
+
+@dataclass(frozen=True)
+class CompensatorCoefficients:
+    """Discrete C(z) = C_i(z) + C_f(z), both Tustin, as the loop implements them.
+
+    C_i(z) = gi (z + 1)/(z - 1)              (integrator Ka/s)
+    C_f(z) = gf (z + 1)/(z - af)             (lag Ka (tau1 - tau2)/(tau2 s + 1))
+    The partial fraction C(s) = Ka/s + Ka (tau1 - tau2)/(tau2 s + 1) is exact, and the
+    bilinear map is linear, so the sum of the sections is the Tustin map of C(s).
+    """
+
+    gi: float      # [1/s] integrator section gain
+    gf: float      # [1/s] lag section gain
+    af: float      # [-] lag section pole
+    period_s: float
+
+
+def compensator_coefficients(p: AxisLoopParams) -> CompensatorCoefficients:
+    """Return the discrete position compensator the loop runs (see :class:`AxisLoop`)."""
+    tau1, tau2, ka = p.compensation
+    t = p.position_period_s
+    if p.discretisation == 'tustin_prewarp':
+        # s = (w / tan(w T/2)) (z - 1)/(z + 1): Tustin with the warped step T' below.
+        w = p.crossover_rad_s
+        t_eff = 2.0 * math.tan(w * t / 2.0) / w
+    else:
+        t_eff = t
+    gi = ka * t_eff / 2.0
+    gf = ka * (tau1 - tau2) * t_eff / (2.0 * tau2 + t_eff)
+    af = (2.0 * tau2 - t_eff) / (2.0 * tau2 + t_eff)
+    return CompensatorCoefficients(gi=gi, gf=gf, af=af, period_s=t)
+
+
+@dataclass(frozen=True)
+class AxisLoopOutput:
+    """Result of one rate-loop sample (names match DriveCommand / AxisStatus fields)."""
+
+    motor_current_a: Tuple[float, float]   # [A] commanded current, motor 1 and 2
+    rate_command_rad_s: float              # [rad/s] rate-loop input after all limits
+    error_rad: float                       # [rad] command minus measured (NaN in local rate)
+    current_limited: bool                  # a motor current sits at the limit
+    brakes_released: bool
+    power_on: bool
+    rate_limited: bool = False             # rate command clipped at the rate limit
+    limit_clamped: bool = False            # motion into a tripped limit refused
+
+
+def _finite(name: str, v: float) -> float:
+    if not math.isfinite(v):
+        raise ValueError(f'{name}={v!r} must be finite')
+    return float(v)
+
+
+class AxisLoop:
+    """Rate loop inside a digital position loop for one axis (spec 3.2.4).
+
+    Call :meth:`step` on every tachometer/encoder sample. The position compensator runs on
+    every ``position_decimation``-th call while in a position mode; its output is held.
+    """
+
+    def __init__(self, params: AxisLoopParams):
+        """Build the loop; states start disengaged (brakes set, no current)."""
+        self.params = params
+        self.coef = compensator_coefficients(params)
+        self._kr = params.rate_gain_a_per_rad_s
+        self._engaged_mode = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Disengage: clear all states (the next operating sample re-initialises them)."""
+        self._yi = 0.0            # [rad/s] integrator section output
+        self._yf = 0.0            # [rad/s] lag section output
+        self._e_prev = 0.0        # [rad] previous position error
+        self._w_pos = 0.0         # [rad/s] held position-loop output
+        self._rate_int = 0.0      # [rad] rate-loop integral of the rate error
+        self._count = 0
+        self._local_rate = 0.0    # [rad/s] slewed local rate command
+        self._engaged_mode = None
+        self._last_sat = 0        # sign of the last saturation (+1/-1/0)
+
+    @property
+    def engaged_mode(self):
+        """The operating mode the loop is engaged in, or None."""
+        return self._engaged_mode
+
+    def _init_position(self, error_rad: float, tach_rate_rad_s: float,
+                       ff_rate_rad_s: float) -> None:
+        # Bumpless (spec 3.2.3): lag section at its steady state for the present error,
+        # integrator such that the compensator output plus feedforward equals the measured
+        # rate, so the rate command does not jump at the switch.
+        tau1, tau2, ka = self.params.compensation
+        self._yf = ka * (tau1 - tau2) * error_rad
+        self._yi = tach_rate_rad_s - ff_rate_rad_s - self._yf
+        self._e_prev = error_rad
+        self._w_pos = self._yi + self._yf
+        self._count = 0
+
+    def step(self, mode: int, ref_rad: float, ref_rate_rad_s: float, ref_accel_rad_s2: float,
+             position_rad: float, tach_rate_rad_s: float, dt_s: float, *,
+             limit_upper: bool = False, limit_lower: bool = False) -> AxisLoopOutput:
+        """Run one rate-loop sample.
+
+        Parameters
+        ----------
+        mode : int
+            MODE_* (AxisStatus numbering). Non-operating modes set the brakes, remove drive
+            power and command zero current (spec 3.2.1).
+        ref_rad : float
+            [rad] position command at this sample (position modes; unused in local rate).
+        ref_rate_rad_s : float
+            [rad/s] commanded rate: feedforward in position modes, the command in local rate.
+        ref_accel_rad_s2 : float
+            [rad/s^2] commanded acceleration (feedforward, position modes).
+        position_rad : float
+            [rad] measured axis angle (encoder/GREE); may be NaN in local rate, which does
+            not depend on the encoders (spec 3.2.2.1).
+        tach_rate_rad_s : float
+            [rad/s] tachometer rate referred to the axis.
+        dt_s : float
+            [s] time since the previous sample (> 0). The digital loops run at their design
+            periods; dt_s drives only the local-rate slew limiter.
+        limit_upper, limit_lower : bool
+            A limit switch of this side is tripped: no motion further into it.
+
+        Raises
+        ------
+        ValueError
+            On an unknown mode or a non-finite required input; no state changes.
+        """
+        p = self.params
+        if mode not in ALL_MODES:
+            raise ValueError(f'mode={mode!r} is not one of {ALL_MODES}')
+        if not (math.isfinite(dt_s) and dt_s > 0.0):
+            raise ValueError(f'dt_s={dt_s!r} must be finite and > 0')
+        if mode not in OPERATING_MODES:
+            self.reset()
+            return AxisLoopOutput((0.0, 0.0), 0.0, math.nan, False, False, False)
+        tach = _finite('tach_rate_rad_s', tach_rate_rad_s)
+        if mode in POSITION_MODES:
+            ref = _finite('ref_rad', ref_rad)
+            ref_rate = _finite('ref_rate_rad_s', ref_rate_rad_s)
+            ref_accel = _finite('ref_accel_rad_s2', ref_accel_rad_s2)
+            pos = _finite('position_rad', position_rad)
+        else:
+            ref_rate = _finite('ref_rate_rad_s', ref_rate_rad_s)
+            pos = position_rad if math.isfinite(position_rad) else math.nan
+
+        if mode in POSITION_MODES:
+            # Both angles are unwrapped axis angles inside the travel (cable wrap explicit in
+            # the ephemeris); wrapping to (-pi, pi] would send a 300 deg azimuth move the
+            # wrong way round the wrap, so the difference is taken as it is.
+            error = ref - pos
+            ff_rate = p.ff_rate_gain * ref_rate
+            if self._engaged_mode not in POSITION_MODES:
+                self._init_position(error, tach, ff_rate)
+            self._engaged_mode = mode
+            if self._count % p.position_decimation == 0:
+                self._position_update(error)
+            self._count += 1
+            w_cmd = self._w_pos + ff_rate
+            i_ff = p.ff_accel_gain * p.amps_per_rad_s2 * ref_accel
+        else:
+            # Local rate (spec 3.2.2.1): the operator's rate, slewed smoothly, tach only.
+            error = math.nan
+            if self._engaged_mode != MODE_LOCAL_RATE:
+                self._local_rate = tach      # bumpless: start from the present rate
+                self._rate_int = 0.0
+            self._engaged_mode = mode
+            target = max(-p.rate_limit_rad_s, min(p.rate_limit_rad_s, ref_rate))
+            dmax = p.local_rate_accel_rad_s2 * dt_s
+            self._local_rate += max(-dmax, min(dmax, target - self._local_rate))
+            w_cmd = self._local_rate
+            i_ff = 0.0
+
+        rate_limited = abs(w_cmd) > p.rate_limit_rad_s
+        w_cmd = max(-p.rate_limit_rad_s, min(p.rate_limit_rad_s, w_cmd))
+        # Defence in depth: never further into a tripped switch or past the soft limit.
+        up = limit_upper or (math.isfinite(pos) and pos >= p.upper_limit_rad)
+        low = limit_lower or (math.isfinite(pos) and pos <= p.lower_limit_rad)
+        clamped = (up and w_cmd > 0.0) or (low and w_cmd < 0.0)
+        if up:
+            w_cmd = min(w_cmd, 0.0)
+            i_ff = min(i_ff, 0.0)
+        if low:
+            w_cmd = max(w_cmd, 0.0)
+            i_ff = max(i_ff, 0.0)
+
+        rate_err = w_cmd - tach
+        kr2 = 2.0 * self._kr          # total A per rad/s (two motors)
+        demand = kr2 * (rate_err + p.rate_loop_ki_per_s * self._rate_int) + i_ff
+        i1, i2, limited = self._split(demand)
+        # Rate-loop PI integrator: conditional integration (anti-windup).
+        sat_dir = 0
+        if limited:
+            sat_dir = 1 if demand > 0.0 else -1
+        if p.rate_loop_ki_per_s > 0.0 and not (sat_dir and sat_dir * rate_err > 0.0):
+            self._rate_int += rate_err * dt_s
+        # Saturation seen by the position loop at its next update (direction it blocks).
+        if clamped:
+            self._last_sat = 1 if (up and w_cmd >= 0.0) else -1
+        elif rate_limited:
+            self._last_sat = 1 if w_cmd > 0.0 else -1
+        else:
+            self._last_sat = sat_dir
+        return AxisLoopOutput((i1, i2), w_cmd, error, limited, True, True,
+                              rate_limited, clamped)
+
+    def _position_update(self, error: float) -> None:
+        c = self.coef
+        e_sum = error + self._e_prev
+        yi_new = self._yi + c.gi * e_sum
+        # Anti-windup: freeze the integrator while the output saturates in the direction
+        # the error pushes it (conditional integration).
+        if self._last_sat and self._last_sat * error > 0.0:
+            yi_new = self._yi
+        self._yi = yi_new
+        self._yf = c.af * self._yf + c.gf * e_sum
+        self._e_prev = error
+        self._w_pos = self._yi + self._yf
+
+    def _split(self, demand: float) -> Tuple[float, float, bool]:
+        """Split total demand into the two motors with torque bias, each current-limited."""
+        p = self.params
+        lim = p.current_limit_a
+        b = p.torque_bias_a
+        i1 = max(-lim, min(lim, demand / 2.0 + b))
+        i2 = max(-lim, min(lim, demand / 2.0 - b))
+        limited = abs((i1 + i2) - demand) > 1e-9 * max(1.0, abs(demand))
+        return i1, i2, limited
