@@ -1,4 +1,4 @@
-"""Install vla_servo as an ament_python package (executables go to lib/vla_servo for ros2 run)."""
+"""Install vla_servo as an ament_python package (executables in lib/<package>)."""
 
 from glob import glob
 

@@ -1,1 +1,1 @@
-"""Launch files, parameter YAML, the pip-only runner, the rosbag recorder and the analysis reports of the VLA pointing graph."""
+"""ROS 2 package vla_bringup (see package.xml for what it holds)."""
