@@ -7,11 +7,14 @@
   <maintainer email="vla-pointing@example.org">VLA pointing developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>vla_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-control</test_depend>
+  <test_depend>python3-yaml</test_depend>
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -90,8 +90,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     specs = list(NODES) + ([] if args.no_record else [RECORDER])
     per_node = {
         # Start the antenna half a degree from the source so acquisition is short.
-        'plant': {'initial_az_rad': az0_rad - math.radians(0.5),
-                  'initial_el_rad': el0_rad - math.radians(0.5)},
+        'plant': {'az0_rad': az0_rad - math.radians(0.5),
+                  'el0_rad': el0_rad - math.radians(0.5)},
         'recorder': {'bag_path': str(bag)},
     }
     graph = GraphProcesses(specs, args.ns, default_param_files(), log_dir=run_dir / 'logs')

@@ -75,6 +75,9 @@ class WindModelParams:
     k_tach: float = 0.0                  # [-] tachometer gain, see module docstring
     wg_rad_s: float = 0.36               # [rad/s] gust break frequency (spec 3.2.8)
     beta_n_m: float = 26400.0 * FT_LB_TO_N_M       # [N m] rms gust torque (spec 3.2.8)
+    motor_zero: bool = True              # compensator zero at 1/tau_m (memo Fig. 1.2 G1);
+    #                                      False: C(s) = Ka (tau1 s+1)/(s (tau2 s+1)), the
+    #                                      vla_servo rate-loop design (tau_m = tau_r)
 
     def __post_init__(self):
         """Validate every field."""
@@ -86,6 +89,8 @@ class WindModelParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'{name}={value!r}: must be finite and > 0')
+        if not isinstance(self.motor_zero, bool):
+            raise ValueError(f'motor_zero={self.motor_zero!r}: must be a bool')
         if not (math.isfinite(self.k_tach) and self.k_tach >= 0.0):
             raise ValueError(f'k_tach={self.k_tach!r}: must be finite and >= 0')
 
@@ -143,10 +148,13 @@ def rigid_tf(p: WindModelParams) -> control.TransferFunction:
 
 
 def _compensator_ss(p: WindModelParams) -> control.StateSpace:
-    """C(s) = Ka (tau1 s + 1)(tau_m s + 1)/(s (tau2 s + 1)) (memo Fig. 1.2 G1 / (n K_v))."""
+    """C(s) = Ka (tau1 s + 1)(tau_m s + 1)/(s (tau2 s + 1)) (memo Fig. 1.2 G1 / (n K_v)).
+
+    Without ``motor_zero`` the (tau_m s + 1) factor is left out.
+    """
     tau1, tau2, ka = compensator(p.wc_rad_s)
     tm = p.tau_m_s
-    num = ka * np.polymul([tau1, 1.0], [tm, 1.0])
+    num = ka * np.polymul([tau1, 1.0], [tm, 1.0] if p.motor_zero else [1.0])
     return control.tf2ss(control.tf(num, [tau2, 1.0, 0.0]))
 
 
@@ -327,8 +335,9 @@ def rigid_wind_variance_i5(p: WindModelParams) -> float:
 
     e^2 = 2 beta^2 wg I5 / (tau2^2 J^2).
     """
-    if p.model != 'rigid':
-        raise ValueError(f'model={p.model!r}: the I5 closed form is for the rigid model')
+    if p.model != 'rigid' or not p.motor_zero:
+        raise ValueError(f'model={p.model!r}, motor_zero={p.motor_zero}: the I5 closed form '
+                         'is for the rigid model of Eq. 1.24')
     _, tau2, _ = compensator(p.wc_rad_s)
     c, d = rigid_i5_coefficients(p)
     return 2.0 * p.beta_n_m ** 2 * p.wg_rad_s * i5_closed_form(c, d) / (
@@ -375,6 +384,29 @@ def discretize_exact(a: np.ndarray, g: np.ndarray, dt_s: float):
     return ad, 0.5 * (qd + qd.T)
 
 
+def _scaled_model(p: WindModelParams):
+    """Closed loop + OU filter with every state scaled to unit stationary std.
+
+    The raw states span ~15 decades (gust torque ~1e4 N m, angles ~1e-5 rad); without
+    this similarity transform the square root of the discrete noise covariance loses the
+    small states to rounding (a few % variance bias). Returns (A, G, C, P) in the scaled
+    coordinates (P has a unit diagonal).
+    """
+    sys = closed_loop_ss(p)
+    a, g, c = augmented_ou(sys, p.wg_rad_s, p.beta_n_m)
+    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    sd = np.where(sd > 0.0, sd, 1.0)
+    a_s = a * sd[None, :] / sd[:, None]
+    return a_s, g / sd[:, None], c * sd[None, :], cov / np.outer(sd, sd)
+
+
+def _psd_sqrt(m: np.ndarray) -> np.ndarray:
+    """L with L L^T = m for a (numerically rank-deficient) covariance matrix."""
+    w, v = np.linalg.eigh(0.5 * (m + m.T))
+    return v * np.sqrt(np.clip(w, 0.0, None))
+
+
 @dataclass(frozen=True)
 class MonteCarloResult:
     """Result of a batch of independent stationary runs."""
@@ -411,12 +443,10 @@ def simulate_batch(p: WindModelParams, dt_s: float, n_steps: int, n_runs: int,
     numpy.ndarray
         theta [rad], shape (n_steps, n_runs).
     """
-    sys = closed_loop_ss(p)
-    a, g, c = augmented_ou(sys, p.wg_rad_s, p.beta_n_m)
+    a, g, c, cov = _scaled_model(p)
     ad, qd = discretize_exact(a, g, dt_s)
-    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
-    lq = np.linalg.cholesky(qd + 1e-30 * np.eye(len(qd)) * np.trace(qd))
-    l0 = np.linalg.cholesky(0.5 * (cov + cov.T) + 1e-30 * np.eye(len(cov)) * np.trace(cov))
+    lq = _psd_sqrt(qd)
+    l0 = _psd_sqrt(cov)
     x = l0 @ rng.standard_normal((a.shape[0], n_runs))
     out = np.empty((n_steps, n_runs))
     cr = c[0]
@@ -435,15 +465,13 @@ def variance_relative_std(p: WindModelParams, dt_s: float, n_steps: int, n_runs:
     C (I - Ad (x) Ad)^-1 applied to P C^T (x) P C^T: the tolerance follows from the run
     length measured in correlation times, not from a guess.
     """
-    sys = closed_loop_ss(p)
-    a, g, c = augmented_ou(sys, p.wg_rad_s, 1.0)
+    a, g, c, cov = _scaled_model(p)
     ad, _ = discretize_exact(a, g, dt_s)
-    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
     pc = cov @ c.T
-    var = float(c @ pc)
+    var = float((c @ pc)[0, 0])
     n = a.shape[0]
     kron_sum = np.linalg.solve(np.eye(n * n) - np.kron(ad, ad), np.kron(pc, pc))
-    s0 = float(np.kron(c, c) @ kron_sum)           # sum_{k>=0} R_k^2
+    s0 = float((np.kron(c, c) @ kron_sum)[0, 0])           # sum_{k>=0} R_k^2
     sum_rho2 = (2.0 * s0 - var ** 2) / var ** 2    # k from -inf to inf
     return math.sqrt(2.0 * sum_rho2 / (n_steps * n_runs))
 

@@ -52,22 +52,29 @@ DEG = math.pi / 180.0
 DISCRETISATIONS = ('tustin_prewarp', 'tustin')
 
 
-def compensation_constants(crossover_rad_s: float) -> Tuple[float, float, float]:
+def compensation_constants(crossover_rad_s: float,
+                           lead_ratio: float = 2.5) -> Tuple[float, float, float]:
     """Return (tau1_s, tau2_s, ka_per_s2) of the memo's compensation for a crossover.
 
     memo Eq. 1.30 tau1 = 2.5/wc, Eq. 1.32 tau2 = 1/(tau1 wc^2), Eq. 1.31 Ka = 2.5/tau1^2
     (read as in seed-reading.md; Eq. 1.28 wc = 1/sqrt(tau1 tau2) holds by construction).
+    ``lead_ratio`` r generalises the memo's 2.5 (tau1 wc = r, tau2 wc = 1/r, Ka = wc^2/r);
+    |G(j wc)| = 1 for every r, and the phase margin of Eq. 1.15 is atan(r) - atan(1/r).
 
     Parameters
     ----------
     crossover_rad_s : float
         Open-loop crossover frequency wc [rad/s], > 0.
+    lead_ratio : float
+        r = tau1 wc [-], > 1 (memo: 2.5).
     """
     if not (math.isfinite(crossover_rad_s) and crossover_rad_s > 0.0):
         raise ValueError(f'crossover_rad_s={crossover_rad_s!r} must be finite and > 0')
-    tau1 = 2.5 / crossover_rad_s
+    if not (math.isfinite(lead_ratio) and lead_ratio > 1.0):
+        raise ValueError(f'lead_ratio={lead_ratio!r} must be finite and > 1')
+    tau1 = lead_ratio / crossover_rad_s
     tau2 = 1.0 / (tau1 * crossover_rad_s ** 2)
-    ka = 2.5 / tau1 ** 2
+    ka = lead_ratio / tau1 ** 2
     return tau1, tau2, ka
 
 
@@ -91,8 +98,13 @@ class AxisLoopParams:
 
     axis: str = 'az'                              # 'az' | 'el'
     crossover_rad_s: float = 1.7                  # [rad/s] wc, memo Eq. 1.28-1.32, Fig. 1.3
+    lead_ratio: float = 2.5                       # [-] tau1 wc, memo Eq. 1.30-1.31 ("2.5")
     discretisation: str = 'tustin_prewarp'        # C(s) -> C(z) method (module docstring)
-    rate_loop_tau_s: float = 0.02                 # [s] closed rate-loop time constant tau_r
+    rate_loop_tau_s: float = 0.0075               # [s] closed rate-loop time constant tau_r:
+    #   chosen (design.report, check against vla_plant): the memo's tau_m = 0.005 s is
+    #   unstable with one sample of delay at 200 Hz; 0.02 s lets the el structural mode
+    #   (17 rad/s) go unstable with the tach at the gear output (geared fidelity); 0.0075 s
+    #   damps it best while keeping the sampled rate loop stable with a full-sample delay.
     rate_loop_ki_per_s: float = 0.0               # [1/s] PI integral rate of the rate loop
     rate_period_s: float = 0.005                  # [s] nominal rate-loop sample (200 Hz)
     position_decimation: int = 4                  # position loop every 4th sample (50 Hz)
@@ -106,7 +118,10 @@ class AxisLoopParams:
     gear_stiffness_n_m_rad: float = 1.0e9 * FT_LB  # [N m/rad] K_g, memo Eq. 1.45-1.48
     rated_current_a: float = 12.18                # [A] per motor: 2 K_T I n = 283,000 ft-lb
     current_limit_a: float = 24.36                # [A] per motor, 200 % rated, spec 3.2.7.1.1
-    torque_bias_a: float = 1.218                  # [A] anti-backlash bias, 10 % rated
+    torque_bias_a: float = 3.654                  # [A] anti-backlash bias, 30 % rated:
+    #   chosen (brief default 10 %): with 10 % the worst-case gust (beta 35.8 kN m rms)
+    #   unloads one gear train, K_g halves and the el structural mode goes unstable
+    #   (design.check_design 'one train' check; closed-loop run on vla_plant geared).
     rate_limit_rad_s: float = 20.0 * DEG / 60.0   # [rad/s] 20 deg/min, spec 3.2.7.1
     local_rate_accel_rad_s2: float = 15.0 * DEG / 3600.0  # [rad/s^2] 15 deg/min^2 slew of
     #                                               the local rate knob (spec 3.2.7.1, 3.2.2.1)
@@ -131,7 +146,7 @@ class AxisLoopParams:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
                 raise ValueError(f'{name}={v!r} must be finite and > 0')
-        for name, lo, hi in (('structure_damping_ratio', 0.0, 1.0),
+        for name, lo, hi in (('structure_damping_ratio', 0.0, 1.0), ('lead_ratio', 1.01, 20.0),
                              ('rate_loop_ki_per_s', 0.0, 1.0e3),
                              ('ff_rate_gain', 0.0, 1.0), ('ff_accel_gain', 0.0, 1.0)):
             v = getattr(self, name)
@@ -207,7 +222,7 @@ class AxisLoopParams:
     @property
     def compensation(self) -> Tuple[float, float, float]:
         """(tau1_s, tau2_s, ka_per_s2) by memo Eq. 1.28-1.32."""
-        return compensation_constants(self.crossover_rad_s)
+        return compensation_constants(self.crossover_rad_s, self.lead_ratio)
 
 
 @dataclass(frozen=True)

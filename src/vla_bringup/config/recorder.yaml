@@ -1,0 +1,24 @@
+# Parameters of the rosbag2 recorder node (vla_bringup.recorder_node). All read-only.
+# ROS params-file form so it works in any namespace.
+/**/recorder:
+  ros__parameters:
+    # Output rosbag2 directory; empty: bags/vla_<UTC date-time> under the working dir.
+    # The recorder refuses to overwrite an existing path.
+    bag_path: ""
+    # Topics to record (relative names resolve in the recorder's namespace);
+    # [""] = every topic discovered in the graph.
+    topics: [""]
+    # Never recorded (rosout/parameter events are bookkeeping, not the antenna's data).
+    exclude_topics: ["/rosout", "/parameter_events"]
+    # 'mcap' (ROS 2 Jazzy's default storage) or 'sqlite3'.
+    storage: mcap
+    # [s] period of graph re-discovery: new topics and restarted nodes are picked up
+    # within this time.
+    discovery_period_s: 1.0
+    # [messages] subscription history per topic: plant sensors arrive at 200 Hz per
+    # axis, so 1000 holds 5 s of backlog before a RELIABLE reader would block the writer.
+    queue_depth: 1000
+    # [s] after SIGINT/SIGTERM keep taking queued messages for at most this long (it
+    # stops earlier once none arrived for 0.25 s), then close the bag. Well inside the
+    # runner's 8 s SIGINT -> SIGTERM escalation.
+    shutdown_drain_s: 2.0

@@ -1,0 +1,260 @@
+"""rosbag2 recording core (pure: no rclpy): topic selection, message definitions, writer.
+
+The recorder node (:mod:`vla_bringup.recorder_node`) discovers topics, subscribes with
+``raw=True`` and hands the serialized CDR bytes to :class:`BagRecorder`, which writes a
+rosbag2 directory (metadata.yaml version 9 + one MCAP or sqlite3 file) with the
+``rosbags`` library. Every connection carries its message definition (``ros2msg`` text
+with its dependencies, the format ``ros2 bag record`` writes) and RIHS01 type hash, so
+``ros2 bag``, Foxglove, the ``mcap`` tools and ``rosbags`` can decode the bag. Custom
+types (vla_interfaces) are registered from their .msg files with
+``rosbags.typesys.get_types_from_msg``.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import pathlib
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                QosReliability, QosTime)
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
+
+_LOG = logging.getLogger(__name__)
+
+STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+DEFAULT_EXCLUDE = ('/rosout', '/parameter_events')
+_TYPE_RE = re.compile(r'^[A-Za-z_][A-Za-z0-9_]*/msg/[A-Za-z_][A-Za-z0-9_]*$')
+# the largest ROS 2 QoS duration, as ros2 bag writes "infinite" durations
+_QOS_INFINITE = QosTime(2147483647, 4294967295)
+
+
+class BagExistsError(FileExistsError):
+    """The output bag path exists already: the recorder never overwrites a bag."""
+
+
+# ------------------------------------------------------------------ message definitions
+
+
+def interface_search_dirs(package: str, extra: Sequence[pathlib.Path] = ()) -> list[pathlib.Path]:
+    """Directories that may hold ``<package>``'s .msg files, most specific first.
+
+    ``share/<package>/msg`` under every AMENT_PREFIX_PATH entry (the colcon install), then
+    the source tree ``src/<package>/msg`` next to this package, then ``extra``.
+    """
+    dirs = [pathlib.Path(p) / 'share' / package / 'msg'
+            for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    dirs.append(pathlib.Path(__file__).resolve().parents[2] / package / 'msg')
+    dirs.extend(pathlib.Path(e) for e in extra)
+    return [d for d in dirs if d.is_dir()]
+
+
+def find_msg_files(package: str, extra: Sequence[pathlib.Path] = ()) -> dict[str, pathlib.Path]:
+    """Map ``package/msg/Type`` to its .msg file (first search directory wins)."""
+    found: dict[str, pathlib.Path] = {}
+    for d in interface_search_dirs(package, extra):
+        for f in sorted(d.glob('*.msg')):
+            found.setdefault(f'{package}/msg/{f.stem}', f)
+    return found
+
+
+def register_package(typestore, package: str, extra: Sequence[pathlib.Path] = ()) -> list[str]:
+    """Register every .msg of ``package`` in ``typestore``; return the type names."""
+    files = find_msg_files(package, extra)
+    types: dict = {}
+    for name, path in files.items():
+        types.update(get_types_from_msg(path.read_text(), name))
+    if types:
+        typestore.register(types)
+    return sorted(files)
+
+
+def make_typestore(packages: Iterable[str] = ('vla_interfaces',),
+                   extra: Sequence[pathlib.Path] = ()):
+    """A ROS 2 Jazzy rosbags Typestore with the given interface packages registered."""
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for package in packages:
+        if not register_package(store, package, extra):
+            _LOG.warning('no .msg files found for %s', package)
+    return store
+
+
+def ensure_type(typestore, msgtype: str, extra: Sequence[pathlib.Path] = ()) -> str | None:
+    """Make ``msgtype`` and its dependencies known to ``typestore``.
+
+    Returns None when the type is usable, else a reason in words. Unknown packages are
+    looked up in the AMENT_PREFIX_PATH share directories (then ``extra``), a few levels
+    of dependencies deep.
+    """
+    if not _TYPE_RE.match(msgtype):
+        return f'{msgtype!r} is not a ROS 2 message type name (pkg/msg/Type)'
+    for _ in range(8):
+        try:
+            typestore.generate_msgdef(msgtype, ros_version=2)
+            typestore.hash_rihs01(msgtype)
+            return None
+        except (KeyError, TypesysError) as exc:
+            found = re.search(r"([A-Za-z0-9_]+/msg/[A-Za-z0-9_]+)", str(exc))
+            missing = found.group(1) if found else msgtype
+            package = missing.split('/')[0]
+            if not register_package(typestore, package, extra):
+                return f'no message definition found for {missing} (package {package})'
+    return f'could not resolve the dependencies of {msgtype}'
+
+
+# ------------------------------------------------------------------ topic selection
+
+
+def select_topics(discovered: Iterable[tuple[str, Sequence[str]]], include: Sequence[str],
+                  exclude: Sequence[str] = DEFAULT_EXCLUDE) -> tuple[dict[str, str], list[str]]:
+    """Choose the topics to record from a graph discovery result.
+
+    Parameters
+    ----------
+    discovered : iterable of (topic, [types])
+        ``Node.get_topic_names_and_types()`` output (fully qualified names).
+    include : sequence of str
+        Fully qualified topics to record; empty means every discovered topic.
+    exclude : sequence of str
+        Topics never recorded (applied after ``include``).
+
+    Returns
+    -------
+    (dict, list)
+        {topic: type} to record, and warnings in words (multiple types on one topic).
+    """
+    wanted = set(include)
+    chosen: dict[str, str] = {}
+    warnings: list[str] = []
+    for topic, types in discovered:
+        if topic in exclude or (wanted and topic not in wanted):
+            continue
+        types = list(types)
+        if not types:
+            continue
+        if len(types) > 1:
+            warnings.append(f'{topic} has several types {types}: recording {types[0]}')
+        chosen[topic] = types[0]
+    return chosen, warnings
+
+
+def subscription_qos(offered: Sequence[tuple[int, int]]) -> tuple[bool, bool]:
+    """(reliable, transient_local) for a subscription matching every publisher.
+
+    ``offered`` holds (reliability, durability) enum values of the publishers (ROS
+    numbering: reliability 1 RELIABLE, 2 BEST_EFFORT; durability 1 TRANSIENT_LOCAL,
+    2 VOLATILE). A RELIABLE subscription does not match a BEST_EFFORT publisher and a
+    TRANSIENT_LOCAL one does not match a VOLATILE publisher, so ask for the strong policy
+    only when every publisher offers it (ros2 bag's adaptive QoS rule).
+    """
+    if not offered:
+        return True, False
+    reliable = all(r == QosReliability.RELIABLE.value for r, _ in offered)
+    transient = all(d == QosDurability.TRANSIENT_LOCAL.value for _, d in offered)
+    return reliable, transient
+
+
+def _qos_time(ns: int) -> QosTime:
+    if ns < 0 or ns >= 2 ** 62:
+        return _QOS_INFINITE
+    sec, nsec = divmod(int(ns), 1_000_000_000)
+    return _QOS_INFINITE if sec > 2147483647 else QosTime(sec, nsec)
+
+
+def make_qos(history: int, depth: int, reliability: int, durability: int, deadline_ns: int,
+             lifespan_ns: int, liveliness: int, lease_ns: int) -> Qos:
+    """A rosbags Qos (offered_qos_profiles entry) from ROS enum values and durations [ns]."""
+    return Qos(QosHistory(history), int(depth), QosReliability(reliability),
+               QosDurability(durability), _qos_time(deadline_ns), _qos_time(lifespan_ns),
+               QosLiveliness(liveliness), _qos_time(lease_ns), False)
+
+
+# ------------------------------------------------------------------ writer
+
+
+@dataclass
+class TopicRecord:
+    """One recorded topic: its rosbags connection and message count."""
+
+    msgtype: str
+    connection: object
+    count: int = 0
+
+
+class BagRecorder:
+    """Write serialized messages to a new rosbag2 directory (version 9).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        Bag directory to create; must not exist.
+    typestore : rosbags Typestore
+        Types known for message definitions (see :func:`make_typestore`).
+    storage : str
+        'mcap' (Jazzy's default) or 'sqlite3'.
+
+    Raises
+    ------
+    BagExistsError
+        If ``path`` exists (file or directory): nothing is overwritten.
+    ValueError
+        If ``storage`` is unknown.
+    """
+
+    def __init__(self, path, typestore, storage: str = 'mcap'):
+        if storage not in STORAGES:
+            raise ValueError(f'storage={storage!r}: must be one of {sorted(STORAGES)}')
+        self.path = pathlib.Path(path)
+        if self.path.exists():
+            raise BagExistsError(f'bag {self.path} exists already; refusing to overwrite it '
+                                 '(choose another bag_path or remove it)')
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.typestore = typestore
+        self._writer = Writer(self.path, version=9, storage_plugin=STORAGES[storage])
+        self._writer.open()
+        self.topics: dict[str, TopicRecord] = {}
+        self.closed = False
+
+    def add_topic(self, topic: str, msgtype: str, offered_qos: Sequence[Qos] = ()) -> str | None:
+        """Add a connection for ``topic``; None on success (or already there), else a reason.
+
+        The message definition and RIHS01 hash are generated from the typestore, which
+        is extended from the .msg files when ``msgtype`` is unknown.
+        """
+        if self.closed:
+            return 'the bag is closed'
+        known = self.topics.get(topic)
+        if known is not None:
+            if known.msgtype != msgtype:
+                return f'{topic} is recorded as {known.msgtype}; ignoring type {msgtype}'
+            return None
+        reason = ensure_type(self.typestore, msgtype)
+        if reason is not None:
+            return reason
+        conn = self._writer.add_connection(topic, msgtype, typestore=self.typestore,
+                                           offered_qos_profiles=list(offered_qos))
+        self.topics[topic] = TopicRecord(msgtype, conn)
+        return None
+
+    def write(self, topic: str, timestamp_ns: int, data: bytes) -> None:
+        """Append one serialized (CDR) message received at ``timestamp_ns`` [ns]."""
+        if self.closed:
+            return
+        rec = self.topics[topic]
+        self._writer.write(rec.connection, int(timestamp_ns), bytes(data))
+        rec.count += 1
+
+    @property
+    def message_count(self) -> int:
+        """Messages written so far (all topics)."""
+        return sum(r.count for r in self.topics.values())
+
+    def close(self) -> None:
+        """Flush the storage and write metadata.yaml (idempotent)."""
+        if not self.closed:
+            self.closed = True
+            self._writer.close()

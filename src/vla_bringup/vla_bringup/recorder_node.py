@@ -1,0 +1,197 @@
+"""The ``recorder`` node: records the graph's topics into a rosbag2 (MCAP) directory.
+
+Parameters (all read-only; see ``config/recorder.yaml``):
+  bag_path (string)            output directory; '' -> ``bags/vla_<UTC date-time>``
+  topics (string[])            topics to record (relative names resolve in the node's
+                               namespace); [''] or [] -> every discovered topic
+  exclude_topics (string[])    never recorded (default /rosout, /parameter_events)
+  storage (string)             'mcap' (default) or 'sqlite3'
+  discovery_period_s (double)  [s] how often the graph is searched for new topics
+  queue_depth (int)            subscription history depth per topic
+  shutdown_drain_s (double)    [s] after SIGINT/SIGTERM keep taking messages for at most
+                               this long (less once none arrive for 0.25 s), then close
+
+Subscriptions are created with ``raw=True`` (serialized CDR, no deserialisation) using
+the type found by discovery, and are never destroyed: when a node of the graph is
+restarted its new publisher matches the same subscription, so recording continues.
+
+Shutdown: rclpy's default signal handler shuts the context down at once, dropping
+messages already delivered to the DDS reader but not yet taken. ``main`` therefore
+installs its own SIGINT/SIGTERM handler, drains the subscriptions, closes the bag
+(writing the MCAP summary and metadata.yaml), and only then shuts rclpy down.
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import threading
+import time
+
+import rclpy
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                ParameterType)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from vla_bringup import recorder as core
+
+
+def import_message_class(msgtype: str):
+    """The rclpy message class of ``pkg/msg/Type`` (raises ImportError/AttributeError)."""
+    package, _, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+class RecorderNode(Node):
+    """Discover topics and write every received message to a rosbag2 directory."""
+
+    def __init__(self, **kwargs):
+        super().__init__('recorder', **kwargs)
+        self.declare_parameter('bag_path', '', ParameterDescriptor(
+            description='output rosbag2 directory; empty: bags/vla_<UTC date-time>',
+            read_only=True))
+        self.declare_parameter('topics', [''], ParameterDescriptor(
+            type=ParameterType.PARAMETER_STRING_ARRAY, read_only=True,
+            description='topics to record; empty list or [""]: every discovered topic'))
+        self.declare_parameter('exclude_topics', list(core.DEFAULT_EXCLUDE),
+                               ParameterDescriptor(
+                                   type=ParameterType.PARAMETER_STRING_ARRAY,
+                                   read_only=True, description='topics never recorded'))
+        self.declare_parameter('storage', 'mcap', ParameterDescriptor(
+            description="storage plugin: 'mcap' or 'sqlite3'", read_only=True))
+        self.declare_parameter('discovery_period_s', 1.0, ParameterDescriptor(
+            description='[s] period of the graph discovery', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
+        self.declare_parameter('queue_depth', 1000, ParameterDescriptor(
+            description='[messages] subscription history depth per topic', read_only=True,
+            integer_range=[IntegerRange(from_value=1, to_value=100000)]))
+        self.declare_parameter('shutdown_drain_s', 2.0, ParameterDescriptor(
+            description='[s] longest drain after a shutdown signal', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0)]))
+
+        path = self.get_parameter('bag_path').value or time.strftime(
+            'bags/vla_%Y%m%d_%H%M%S', time.gmtime())
+        storage = self.get_parameter('storage').value
+        self._include = [self.resolve_topic_name(t)
+                         for t in self.get_parameter('topics').value if t]
+        self._exclude = [self.resolve_topic_name(t)
+                         for t in self.get_parameter('exclude_topics').value if t]
+        self._depth = self.get_parameter('queue_depth').value
+        self.drain_s = self.get_parameter('shutdown_drain_s').value
+
+        self.bag = core.BagRecorder(path, core.make_typestore(), storage)   # raises if exists
+        self._subs = {}
+        self._refused: set[str] = set()
+        self.last_receive_monotonic = time.monotonic()
+        self.get_logger().info(f'recording into {self.bag.path} ({storage}); topics: '
+                               f'{self._include or "all"}')
+        self.discover()
+        self._timer = self.create_timer(self.get_parameter('discovery_period_s').value,
+                                        self.discover)
+
+    def discover(self) -> None:
+        """Subscribe to every selected topic not yet recorded (called periodically)."""
+        chosen, warnings = core.select_topics(self.get_topic_names_and_types(),
+                                              self._include, self._exclude)
+        for w in warnings:
+            self.get_logger().warning(w, throttle_duration_sec=30.0)
+        for topic, msgtype in chosen.items():
+            if topic in self._subs or (topic, msgtype) in self._refused:
+                continue
+            infos = self.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue            # only subscribers so far: QoS unknown, try again later
+            try:
+                self._subscribe(topic, msgtype, infos)
+            except Exception as exc:   # noqa: BLE001 - a bad topic must not stop recording
+                self._refused.add((topic, msgtype))
+                self.get_logger().error(f'not recording {topic} ({msgtype}): {exc}')
+
+    def _subscribe(self, topic: str, msgtype: str, infos) -> None:
+        offered = [core.make_qos(
+            q.history.value, q.depth, q.reliability.value, q.durability.value,
+            q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
+            q.liveliness_lease_duration.nanoseconds) for q in (i.qos_profile for i in infos)]
+        reliable, transient = core.subscription_qos(
+            [(q.reliability.value, q.durability.value) for q in offered])
+        reason = self.bag.add_topic(topic, msgtype, offered)
+        if reason is not None:
+            raise ValueError(reason)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=self._depth,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if transient
+            else DurabilityPolicy.VOLATILE)
+        self._subs[topic] = self.create_subscription(
+            import_message_class(msgtype), topic,
+            lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+        self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def _on_message(self, topic: str, data: bytes) -> None:
+        stamp_ns = self.get_clock().now().nanoseconds
+        if stamp_ns <= 0:          # sim time before the first /clock: use the wall clock
+            stamp_ns = time.time_ns()
+        self.bag.write(topic, stamp_ns, data)
+        self.last_receive_monotonic = time.monotonic()
+
+    def drain(self, executor, quiet_s: float = 0.25) -> None:
+        """Take queued messages after a shutdown request.
+
+        Stops when nothing arrived for ``quiet_s`` [s] (the graph has stopped; 0.25 s
+        covers a DDS reliable retransmission, heartbeat 0.1 s) or, with publishers still
+        running, after ``shutdown_drain_s``: every message sent before the signal is in
+        transit for far less than that on one host.
+        """
+        start = time.monotonic()
+        quiet_since = start
+        quiet_s = min(quiet_s, self.drain_s)
+        while time.monotonic() - start < self.drain_s:
+            before = self.bag.message_count
+            executor.spin_once(timeout_sec=0.02)
+            now = time.monotonic()
+            if self.bag.message_count != before:
+                quiet_since = now
+            elif now - quiet_since >= quiet_s:
+                break
+
+    def destroy_node(self):
+        """Close the bag (flush + metadata) before the node goes."""
+        self.bag.close()
+        self.get_logger().info(f'bag closed: {self.bag.path}, {self.bag.message_count} '
+                               f'messages on {len(self.bag.topics)} topics')
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Run the recorder until SIGINT/SIGTERM, then drain and close the bag."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    node = None
+    try:
+        node = RecorderNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while not stop.is_set() and rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+        if rclpy.ok():
+            node.drain(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except core.BagExistsError as exc:
+        print(f'recorder: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

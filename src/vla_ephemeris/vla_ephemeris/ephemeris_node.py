@@ -1,0 +1,269 @@
+"""ROS 2 node `ephemeris`: sources in, a limit-safe pointing command stream out.
+
+Thin adapter around :class:`vla_ephemeris.tracker.Tracker` (the core does all the work):
+
+* subscribes ``source`` (vla_interfaces/Source) and serves ``set_source`` (SetSource);
+* subscribes ``az/sensors`` and ``el/sensors`` (AxisSensors, encoder_angle_rad) for the
+  present position a slew starts from;
+* publishes ``pointing_command`` (PointingCommand: current + look-ahead) at ``rate_hz`` and
+  ``source_status`` (SourceStatus, TRANSIENT_LOCAL) for every source and on state changes.
+
+Time is the node clock (wall or /clock with use_sim_time), in Unix seconds.
+"""
+
+import math
+from dataclasses import replace
+
+import rclpy
+from builtin_interfaces.msg import Time
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from vla_interfaces.msg import AxisSensors, PointingCommand, PointingSample, Source, SourceStatus
+from vla_interfaces.srv import SetSource
+
+from . import qos
+from .tracker import SourceSpec, Tracker, TrackerParams
+
+_DEG = math.pi / 180.0
+
+# name: (default, unit/description, lo, hi, read_only). *_deg are user-edge inputs
+# converted once to radians for the core.
+_FLOAT_PARAMS = {
+    'site_lat_deg': (34.0784, '[deg] geodetic latitude, north positive (VLA)', -89.9, 89.9,
+                     True),
+    'site_lon_deg': (-107.6184, '[deg] longitude, east positive (VLA: 107.6184 W)', -180.0,
+                     180.0, True),
+    'site_height_m': (2124.0, '[m] height above the WGS84 ellipsoid (VLA)', -500.0, 10000.0,
+                      True),
+    'dut1_s': (0.0, '[s] UT1 - UTC (IERS); 0 = UT1 ~ UTC', -1.0, 1.0, False),
+    'pressure_hpa': (0.0, '[hPa] site pressure for refraction; 0 = refraction off', 0.0,
+                     1200.0, False),
+    'temperature_c': (10.0, '[deg C] site temperature for refraction', -60.0, 60.0, False),
+    'relative_humidity': (0.3, '[1] relative humidity 0..1 for refraction', 0.0, 1.0, False),
+    'wavelength_um': (1.0e6, '[um] observing wavelength; > 100 um = radio refraction', 0.1,
+                      1.0e9, False),
+    'az_min_rad': (-270.0 * _DEG, '[rad] azimuth travel lower limit, az 0 = north (spec '
+                   '3.2.1.4)', -2 * math.pi, math.pi, False),
+    'az_max_rad': (270.0 * _DEG, '[rad] azimuth travel upper limit (spec 3.2.1.4)', 0.0,
+                   3 * math.pi, False),
+    'el_min_rad': (5.0 * _DEG, '[rad] elevation travel lower limit (spec 3.2.1.6)', 0.0,
+                   0.5 * math.pi, False),
+    'el_max_rad': (125.0 * _DEG, '[rad] elevation travel upper limit (spec 3.2.1.6)',
+                   0.5 * math.pi, math.pi, False),
+    'limit_margin_rad': (0.1 * _DEG, '[rad] commands stay this far inside travel', 0.0, 0.1,
+                         False),
+    'az_v_max_rad_s': (20.0 * _DEG / 60.0, '[rad/s] azimuth velocity limit (spec 3.2.7.1: '
+                       '20 deg/min)', 1e-6, 1.0, False),
+    'el_v_max_rad_s': (20.0 * _DEG / 60.0, '[rad/s] elevation velocity limit (spec 3.2.7.1)',
+                       1e-6, 1.0, False),
+    'az_a_max_rad_s2': (15.0 * _DEG / 3600.0, '[rad/s^2] azimuth acceleration limit (spec '
+                        '3.2.7.1: 15 deg/min^2)', 1e-7, 1.0, False),
+    'el_a_max_rad_s2': (15.0 * _DEG / 3600.0, '[rad/s^2] elevation acceleration limit (spec '
+                        '3.2.7.1)', 1e-7, 1.0, False),
+    'keyhole_fraction': (0.9, '[1] share of the rate/acceleration limits a followed track '
+                         'may use; beyond it is the zenith keyhole', 0.1, 1.0, False),
+    'plan_step_s': (5.0, '[s] plan grid step', 0.1, 60.0, False),
+    'plan_horizon_s': (43200.0, '[s] longest track planned at once', 60.0, 604800.0, False),
+    'rise_search_s': (86400.0, '[s] how far ahead to look for the source to rise', 0.0,
+                      604800.0, False),
+    'replan_tolerance_rad': (0.5 * _DEG, '[rad] a new source starts from the present command '
+                             'if the encoders are within this of it', 0.0, 0.5, False),
+    'rate_hz': (20.0, '[Hz] pointing_command publication rate', 0.1, 200.0, True),
+    'lookahead_s': (1.0, '[s] span of the look-ahead samples', 0.0, 60.0, False),
+}
+_CORE_FROM_NODE = ('dut1_s', 'pressure_hpa', 'temperature_c', 'relative_humidity',
+                   'wavelength_um', 'az_min_rad', 'az_max_rad', 'el_min_rad', 'el_max_rad',
+                   'limit_margin_rad', 'az_v_max_rad_s', 'el_v_max_rad_s', 'az_a_max_rad_s2',
+                   'el_a_max_rad_s2', 'keyhole_fraction', 'plan_step_s', 'plan_horizon_s',
+                   'rise_search_s', 'replan_tolerance_rad')
+
+
+def tracker_params_from(values):
+    """Build TrackerParams from a dict of this node's parameter values (degrees converted)."""
+    kw = {k: float(values[k]) for k in _CORE_FROM_NODE}
+    return TrackerParams(site_lat_rad=float(values['site_lat_deg']) * _DEG,
+                         site_lon_rad=float(values['site_lon_deg']) * _DEG,
+                         site_height_m=float(values['site_height_m']),
+                         allow_over_the_top=bool(values['allow_over_the_top']),
+                         allow_unwind=bool(values['allow_unwind']), **kw)
+
+
+def spec_from_msg(msg, t_now_s):
+    """SourceSpec from a vla_interfaces/Source; a zero stamp means the time of receipt."""
+    stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    return SourceSpec(name=msg.name, frame=int(msg.frame), ha_rad=msg.ha_rad,
+                      ra_rad=msg.ra_rad, dec_rad=msg.dec_rad, az_rad=msg.az_rad,
+                      el_rad=msg.el_rad, epoch_unix_s=stamp if stamp > 0.0 else t_now_s,
+                      duration_s=msg.duration_s)
+
+
+def _stamp(t_s):
+    sec = math.floor(t_s)
+    return Time(sec=int(sec), nanosec=min(int(round((t_s - sec) * 1e9)), 999999999))
+
+
+def status_to_msg(st):
+    """SourceStatus message from a tracker TrackStatus."""
+    m = SourceStatus()
+    m.header.stamp = _stamp(st.stamp_unix_s)
+    m.name = st.name
+    m.accepted = bool(st.accepted)
+    m.reason = st.reason
+    m.state = int(st.state)
+    m.az_wrap_turns = int(max(-128, min(127, st.az_wrap_turns)))
+    m.over_the_top = bool(st.over_the_top)
+    m.acquisition_time_s = float(st.acquisition_time_s)
+    m.time_to_set_s = float(st.time_to_set_s)
+    m.keyhole_start_s = float(st.keyhole_start_s)
+    m.keyhole_end_s = float(st.keyhole_end_s)
+    return m
+
+
+def sample_to_msg(s):
+    """PointingSample message from a tracker PointingSample."""
+    return PointingSample(stamp=_stamp(s.t_unix_s), az_rad=s.az_rad, el_rad=s.el_rad,
+                          az_rate_rad_s=s.az_rate_rad_s, el_rate_rad_s=s.el_rate_rad_s,
+                          az_accel_rad_s2=s.az_accel_rad_s2, el_accel_rad_s2=s.el_accel_rad_s2)
+
+
+class EphemerisNode(Node):
+    """The central computer's pointing for one antenna."""
+
+    def __init__(self, **kwargs):
+        super().__init__('ephemeris', **kwargs)
+        for name, (default, desc, lo, hi, ro) in _FLOAT_PARAMS.items():
+            self.declare_parameter(name, float(default), ParameterDescriptor(
+                description=desc, read_only=ro, floating_point_range=[
+                    FloatingPointRange(from_value=float(lo), to_value=float(hi))]))
+        self.declare_parameter('lookahead_n', 5, ParameterDescriptor(
+            description='[1] number of look-ahead samples per command',
+            integer_range=[IntegerRange(from_value=0, to_value=100)]))
+        self.declare_parameter('allow_over_the_top', True, ParameterDescriptor(
+            description='[bool] use elevations beyond 90 deg (travel to el_max_rad)'))
+        self.declare_parameter('allow_unwind', True, ParameterDescriptor(
+            description='[bool] unwind the cable wrap (360 deg slew) when a track needs it'))
+        self.tracker = Tracker(tracker_params_from(self._values()))
+        self.add_on_set_parameters_callback(self._on_set)
+        self._az_meas = None
+        self._el_meas = None
+        self._last_state = None
+        self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
+        self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
+        self.create_subscription(Source, 'source', self._on_source, qos.COMMAND)
+        self.create_subscription(AxisSensors, 'az/sensors', self._on_az, qos.SENSORS)
+        self.create_subscription(AxisSensors, 'el/sensors', self._on_el, qos.SENSORS)
+        self.create_service(SetSource, 'set_source', self._on_set_source)
+        period = 1.0 / self.get_parameter('rate_hz').value
+        self.timer = self.create_timer(period, self._on_timer)
+
+    # -- parameters
+    def _values(self, overrides=None):
+        names = list(_FLOAT_PARAMS) + ['lookahead_n', 'allow_over_the_top', 'allow_unwind']
+        vals = {n: self.get_parameter(n).value for n in names}
+        vals.update(overrides or {})
+        return vals
+
+    def _on_set(self, params):
+        over = {p.name: p.value for p in params}
+        try:
+            new = tracker_params_from(self._values(over))
+        except (ValueError, TypeError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.tracker.update_params(new)   # applies to the next source
+        return SetParametersResult(successful=True)
+
+    # -- inputs
+    def _now_s(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_az(self, msg):
+        if math.isfinite(msg.encoder_angle_rad):
+            self._az_meas = msg.encoder_angle_rad
+
+    def _on_el(self, msg):
+        if math.isfinite(msg.encoder_angle_rad):
+            self._el_meas = msg.encoder_angle_rad
+
+    def _handle(self, msg):
+        t = self._now_s()
+        try:
+            spec = spec_from_msg(msg, t)
+            if t <= 0.0:
+                return replace(self.tracker.status(t), name=spec.name, accepted=False,
+                               reason='clock not started (use_sim_time without /clock yet)')
+            if self._az_meas is None or self._el_meas is None:
+                cmd = self.tracker.command(t)
+                if cmd is None:
+                    st = self.tracker.status(t)
+                    st = replace(st, name=spec.name, accepted=False,
+                                 reason='no antenna position yet (az/sensors, el/sensors)')
+                    return st
+                az, el = cmd.az_rad, cmd.el_rad
+            else:
+                az, el = self._az_meas, self._el_meas
+            st = self.tracker.set_source(spec, t, az, el)
+        except Exception as exc:   # a callback never crashes the executor
+            st = replace(self.tracker.status(t), name=getattr(msg, 'name', ''),
+                         accepted=False, reason=f'internal error: {exc}')
+        if st.accepted:
+            self.get_logger().info(f'source {st.name!r} accepted: {st.reason}')
+        else:
+            self.get_logger().warning(f'source {st.name!r} rejected: {st.reason}')
+        self.status_pub.publish(status_to_msg(st))
+        self._last_state = self.tracker.status(t).state
+        return st
+
+    def _on_source(self, msg):
+        self._handle(msg)
+
+    def _on_set_source(self, request, response):
+        st = self._handle(request.source)
+        response.success = bool(st.accepted)
+        response.message = st.reason
+        response.status = status_to_msg(st)
+        return response
+
+    # -- the 20 Hz loop
+    def _on_timer(self):
+        t = self._now_s()
+        if t <= 0.0:      # sim time not started yet
+            return
+        try:
+            n = self.get_parameter('lookahead_n').value
+            span = self.get_parameter('lookahead_s').value
+            cur, ahead = self.tracker.command_and_lookahead(t, span, n)
+            if cur is None:
+                return
+            msg = PointingCommand()
+            msg.header.stamp = _stamp(t)
+            msg.source_name = self.tracker.source_name
+            msg.current = sample_to_msg(cur)
+            msg.lookahead = [sample_to_msg(s) for s in ahead]
+            self.cmd_pub.publish(msg)
+            st = self.tracker.status(t)
+            if st.state != self._last_state:
+                self._last_state = st.state
+                self.status_pub.publish(status_to_msg(st))
+        except Exception as exc:   # never crash the executor; keep the last command stream
+            self.get_logger().error(f'command cycle failed: {exc}', throttle_duration_sec=5.0)
+
+
+def main(args=None):
+    """Run the ephemeris node (Jazzy idiom)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = EphemerisNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

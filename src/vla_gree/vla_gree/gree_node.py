@@ -1,0 +1,149 @@
+"""ROS 2 node ``gree``: the emulated GREE on the reflector (thin adapter over GreeEmulator).
+
+Subscribes ``plant/truth`` (PlantTruth: el_boresight_rad, el_rate_rad_s, el_accel_rad_s2)
+and steps the emulator from one truth sample to the next (sub-stepping internally at
+``model.dt_internal_s`` with the elevation interpolated); publishes ``gree/reading``
+(GreeReading) at ``publish_rate_hz``, with STATUS_FAULT while the truth is older than
+``stale_timeout_s`` (or never arrived).  Model parameters are ``model.<group>.<field>``
+(the fields of vla_gree.params, SI units in their names) and are read-only.
+"""
+
+import math
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.time import Time
+from vla_interfaces.msg import GreeReading, PlantTruth
+
+from vla_gree.emulator import GreeEmulator, GreeStatus
+from vla_gree.params import GreeParams
+from vla_gree.qos import READING, TRUTH
+
+_UNITS = (('_kg_m2', 'kg m^2'), ('_n_m_rad', 'N m/rad'), ('_n_m_a', 'N m/A'),
+          ('_v_s_rad', 'V s/rad'), ('_v_rad', 'V/rad'), ('_rad_s2', 'rad/s^2'),
+          ('_m_s2', 'm/s^2'), ('_rad_s', 'rad/s'), ('_n_m', 'N m'), ('_kg', 'kg'),
+          ('_ohm', 'ohm'), ('_hz', 'Hz'), ('_rad', 'rad'), ('_s', 's'), ('_h', 'H'),
+          ('_v', 'V'), ('_m', 'm'))
+
+
+def _unit(name: str) -> str:
+    for suffix, unit in _UNITS:
+        if name.endswith(suffix):
+            return unit
+    return '-'
+
+
+class GreeNode(Node):
+    """The ``gree`` node."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the emulator, then pub, sub and the publish timer."""
+        super().__init__('gree', **kwargs)
+        self.declare_parameter('publish_rate_hz', 50.0, ParameterDescriptor(
+            description='gree/reading publication rate [Hz]', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=1.0, to_value=1000.0)]))
+        self.declare_parameter('stale_timeout_s', 0.5, ParameterDescriptor(
+            description='truth older than this puts the reading in STATUS_FAULT [s]',
+            floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
+        self.declare_parameter('seed', 0, ParameterDescriptor(
+            description='seed of noise, drift and vibration phases [-]', read_only=True,
+            integer_range=[IntegerRange(from_value=0, to_value=2 ** 31 - 1, step=1)]))
+        defaults = GreeParams().to_dict()
+        for key, value in defaults.items():
+            name = key.rsplit('.', 1)[-1]
+            desc = ParameterDescriptor(
+                description=f'GREE model {key} [{_unit(name)}] (vla_gree.params, report '
+                            'Tables 1-2)', read_only=True)
+            if isinstance(value, float) and 'offset' in name:
+                desc.floating_point_range = [FloatingPointRange(from_value=-1.5,
+                                                                to_value=1.5)]
+            elif isinstance(value, float) and 'trend' not in name:
+                desc.floating_point_range = [FloatingPointRange(from_value=0.0,
+                                                                to_value=1.0e12)]
+            self.declare_parameter('model.' + key, value, desc)
+        flat = {k: self.get_parameter('model.' + k).value for k in defaults}
+        self.emulator = GreeEmulator(GreeParams.from_dict(flat),
+                                     seed=int(self.get_parameter('seed').value))
+        self.stale_timeout_s = float(self.get_parameter('stale_timeout_s').value)
+        self.add_on_set_parameters_callback(self._on_set)
+        self._last_truth_wall = None
+        self._last_stamp_s = None
+        self.pub = self.create_publisher(GreeReading, 'gree/reading', READING)
+        self.sub = self.create_subscription(PlantTruth, 'plant/truth', self._on_truth, TRUTH)
+        rate = float(self.get_parameter('publish_rate_hz').value)
+        self.timer = self.create_timer(1.0 / rate, self._on_timer)
+
+    def _on_set(self, params):
+        for p in params:
+            if p.name == 'stale_timeout_s':
+                v = p.value
+                if not isinstance(v, float) or not math.isfinite(v) or not 0.01 <= v <= 60.0:
+                    return SetParametersResult(
+                        successful=False, reason=f'stale_timeout_s = {v!r}: [0.01, 60] s')
+                self.stale_timeout_s = v
+        return SetParametersResult(successful=True)
+
+    def _on_truth(self, msg: PlantTruth):
+        """Step the emulator to the new truth sample (bad samples refused, logged)."""
+        t = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
+        el, rate, acc = msg.el_boresight_rad, msg.el_rate_rad_s, msg.el_accel_rad_s2
+        if not all(math.isfinite(v) for v in (el, rate, acc)):
+            self.get_logger().warn('plant/truth with non-finite elevation refused',
+                                   throttle_duration_sec=5.0)
+            return
+        try:
+            if self._last_stamp_s is None or t - self._last_stamp_s > self.stale_timeout_s:
+                self.emulator.reset(el, rate, acc, time_s=t)
+            elif t <= self._last_stamp_s:
+                self.get_logger().warn(f'plant/truth stamp {t:.6f} s not after '
+                                       f'{self._last_stamp_s:.6f} s: refused',
+                                       throttle_duration_sec=5.0)
+                return
+            else:
+                self.emulator.step(t - self._last_stamp_s, el, rate, acc)
+        except (ValueError, FloatingPointError) as exc:
+            self.get_logger().error(f'GREE emulator refused the sample: {exc}; reset',
+                                    throttle_duration_sec=5.0)
+            self.emulator.reset(el, rate, acc, time_s=t)
+        self._last_stamp_s = t
+        self._last_truth_wall = self.get_clock().now()
+
+    def _on_timer(self):
+        """Publish the latest reading, or FAULT when the truth is stale."""
+        out = GreeReading()
+        now = self.get_clock().now()
+        r = self.emulator.reading
+        stale = (self._last_truth_wall is None or r is None
+                 or (now - self._last_truth_wall).nanoseconds * 1e-9 > self.stale_timeout_s)
+        if r is not None:
+            out.header.stamp = Time(nanoseconds=int(round(r.time_s * 1e9))).to_msg()
+            out.elevation_rad = r.elevation_rad
+            out.shaft_angle_rad = r.shaft_angle_rad
+            out.null_error_rad = r.null_error_rad
+            out.motor_torque_n_m = r.motor_torque_n_m
+        else:
+            out.header.stamp = now.to_msg()
+            out.elevation_rad = math.nan
+        out.status = GreeReading.STATUS_FAULT if stale else int(r.status)
+        if not stale and r.status != GreeStatus.NULLED:
+            self.get_logger().info(f'GREE status {r.status.name}, null error '
+                                   f'{r.null_error_rad:.3e} rad', throttle_duration_sec=5.0)
+        self.pub.publish(out)
+
+
+def main(args=None):
+    """Run the ``gree`` node (Jazzy idiom)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = GreeNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,302 @@
+"""ROS 2 node ``plant``: the thin adapter around :class:`vla_plant.plant.AntennaPlant`.
+
+Subscribes ``az/drive_command``, ``el/drive_command`` (DriveCommand); publishes
+``az/sensors``, ``el/sensors`` (AxisSensors) at ``publish_rate_hz``, ``joint_states``
+(names 'azimuth', 'elevation', true shaft angles and rates), ``plant/truth`` (PlantTruth)
+and, with ``sim_time: true``, ``/clock``.
+
+Live mode: a wall timer steps the plant by the elapsed ROS (system) time. Sim-time mode:
+the plant is the clock; it publishes /clock and the sensors at t, waits until both drive
+commands stamped at or after t have arrived (or ``lockstep_timeout_s`` of wall time),
+then steps 1/publish_rate_hz. A drive command stream older than ``watchdog_timeout_s``
+(in the plant's time base) makes that axis fail-safe: no power, brakes set.
+"""
+
+import math
+import time
+
+from builtin_interfaces.msg import Time as TimeMsg
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.clock import Clock as RclClock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
+
+from vla_plant.params import PlantParams
+from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
+from vla_plant.qos import CLOCK_QOS, COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
+
+AXES = ('az', 'el')
+RUNTIME_PLANT_PARAMS = ('az.failed_motor', 'el.failed_motor')
+
+
+def to_time_msg(t_s: float) -> TimeMsg:
+    """Convert seconds [s] to builtin_interfaces/Time."""
+    sec = math.floor(t_s)
+    nsec = int(round((t_s - sec) * 1e9))
+    if nsec >= 1_000_000_000:
+        sec, nsec = sec + 1, nsec - 1_000_000_000
+    return TimeMsg(sec=int(sec), nanosec=nsec)
+
+
+def parse_switch_faults(text: str):
+    """Parse ``'az.upper.0:stuck_open, el.lower.1:stuck_closed'`` into tuples.
+
+    Raises
+    ------
+    ValueError
+        With the offending entry.
+    """
+    out = []
+    for item in filter(None, (s.strip() for s in text.split(','))):
+        try:
+            where, mode = item.split(':')
+            axis, side, index = where.split('.')
+            index = int(index)
+        except ValueError:
+            raise ValueError(f'switch fault {item!r} is not axis.side.index:mode') from None
+        if axis not in AXES or side not in ('upper', 'lower') or index not in (0, 1) \
+                or mode not in SWITCH_MODES:
+            raise ValueError(f'switch fault {item!r}: axis az|el, side upper|lower, index '
+                             f'0|1, mode {"|".join(SWITCH_MODES)}')
+        out.append((axis, side, index, mode))
+    return out
+
+
+class PlantNode(Node):
+    """The physical antenna as a ROS node (see the module docstring)."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the core, then pubs, subs and the one timer."""
+        super().__init__('plant', **kwargs)
+        nominal = PlantParams().to_dict()
+        for name, default in nominal.items():
+            unit, src, rng = PlantParams.describe(name)
+            self._declare(name, default, f'[{unit}] {src}', rng,
+                          read_only=name not in RUNTIME_PLANT_PARAMS)
+        self._declare('seed', 0, '[1] seed of wind and sensor noise', (0, 2 ** 31 - 1))
+        self._declare('az0_rad', 0.0, '[rad] initial azimuth', (-5.0, 5.0))
+        self._declare('el0_rad', math.pi / 2.0, '[rad] initial elevation', (0.0, 2.5))
+        self._declare('sim_time', False, 'publish /clock and step in lockstep', None)
+        self._declare('sim_start_unix_s', 1.7e9, '[s] UTC epoch of sim time 0', (0.0, 4e9))
+        self._declare('publish_rate_hz', 200.0, '[Hz] AxisSensors rate', (1.0, 1000.0))
+        self._declare('truth_divider', 1, '[1] truth/joint_states every Nth sensor sample',
+                      (1, 1000))
+        self._declare('watchdog_timeout_s', 0.1,
+                      '[s] drive-command age that sets the brakes (fail-safe)', (0.001, 10.0),
+                      read_only=False)
+        self._declare('lockstep_timeout_s', 0.05,
+                      '[s] wall time to wait for drive commands in sim time', (0.0, 10.0),
+                      read_only=False)
+        self._declare('az.stow_pin_inserted', False, 'azimuth stow pin (spec 3.2.7.5)', None,
+                      read_only=False)
+        self._declare('el.stow_pin_inserted', False, 'elevation stow pin (spec 3.2.7.5)',
+                      None, read_only=False)
+        self._declare('switch_faults', '', "injected limit-switch faults, e.g. "
+                      "'az.upper.0:stuck_open,el.lower.1:stuck_closed'", None, read_only=False)
+        gp = self.get_parameter
+        self._params = PlantParams.from_dict(
+            {n: gp(n).value for n in nominal})   # ValueError here stops the node: bad config
+        self._plant = AntennaPlant(self._params, seed=gp('seed').value,
+                                   az0_rad=gp('az0_rad').value, el0_rad=gp('el0_rad').value)
+        for axis in AXES:
+            if gp(f'{axis}.stow_pin_inserted').value:
+                ok, why = self._plant.set_stow_pin(axis, True)
+                if not ok:
+                    self.get_logger().error(why)
+        for fault in parse_switch_faults(gp('switch_faults').value):
+            self._plant.set_switch_fault(*fault)
+        self._sim = gp('sim_time').value
+        self._t0 = gp('sim_start_unix_s').value
+        self._period = 1.0 / gp('publish_rate_hz').value
+        self._divider = gp('truth_divider').value
+        self._watchdog_s = gp('watchdog_timeout_s').value
+        self._lockstep_s = gp('lockstep_timeout_s').value
+        self._last_cmd_t = {a: -math.inf for a in AXES}     # arrival, plant time base [s]
+        self._last_stamp = {a: -math.inf for a in AXES}     # command stamp [s]
+        self._ticks = 0
+        self.add_on_set_parameters_callback(self._on_set)
+
+        self._pub_sensors = {a: self.create_publisher(AxisSensors, f'{a}/sensors', SENSOR_QOS)
+                             for a in AXES}
+        self._pub_joints = self.create_publisher(JointState, 'joint_states', TELEMETRY_QOS)
+        self._pub_truth = self.create_publisher(PlantTruth, 'plant/truth', TELEMETRY_QOS)
+        self._pub_clock = (self.create_publisher(Clock, '/clock', CLOCK_QOS)
+                           if self._sim else None)
+        for axis in AXES:
+            self.create_subscription(DriveCommand, f'{axis}/drive_command',
+                                     lambda msg, a=axis: self._on_drive(a, msg), COMMAND_QOS)
+        if self._sim:
+            if self.get_parameter('use_sim_time').value:
+                self.get_logger().warning('sim_time: the plant is the clock; it ignores '
+                                          'use_sim_time and runs its loop on wall time')
+            self._wait_since = time.monotonic()
+            self._publish()
+            # the plant publishes /clock, so its own loop must run on a steady clock
+            self.create_timer(min(0.001, self._period), self._on_sim_tick,
+                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        else:
+            self._live_t0 = self._now_s()
+            self.create_timer(self._period, self._on_live_tick)
+
+    # -- helpers -------------------------------------------------------------------------
+    def _declare(self, name, default, text, rng, read_only=True):
+        d = ParameterDescriptor(description=text, read_only=read_only)
+        if rng is not None and isinstance(default, float) and all(map(math.isfinite, rng)):
+            d.floating_point_range = [FloatingPointRange(
+                from_value=float(rng[0]), to_value=float(rng[1]), step=0.0)]
+        elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
+            d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]),
+                                            step=1)]
+        self.declare_parameter(name, default, d)
+
+    def _now_s(self) -> float:
+        if self._sim:
+            return self._t0 + self._plant.time_s
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_set(self, params):
+        """Validate and apply run-time changes; a refusal says why."""
+        for prm in params:
+            try:
+                if prm.name in RUNTIME_PLANT_PARAMS:
+                    self._plant.set_failed_motor(prm.name[:2], int(prm.value))
+                elif prm.name.endswith('.stow_pin_inserted'):
+                    ok, why = self._plant.set_stow_pin(prm.name[:2], bool(prm.value))
+                    if not ok:
+                        return SetParametersResult(successful=False, reason=why)
+                elif prm.name == 'switch_faults':
+                    faults = parse_switch_faults(prm.value)
+                    for axis in AXES:
+                        for side in ('upper', 'lower'):
+                            for k in (0, 1):
+                                self._plant.set_switch_fault(axis, side, k, 'ok')
+                    for fault in faults:
+                        self._plant.set_switch_fault(*fault)
+                elif prm.name == 'watchdog_timeout_s':
+                    self._watchdog_s = float(prm.value)
+                elif prm.name == 'lockstep_timeout_s':
+                    self._lockstep_s = float(prm.value)
+            except (ValueError, TypeError) as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _on_drive(self, axis: str, msg: DriveCommand) -> None:
+        """Drive command in: validate, hold it in the core, feed the watchdog."""
+        want = DriveCommand.AXIS_AZ if axis == 'az' else DriveCommand.AXIS_EL
+        try:
+            if msg.axis != want:
+                raise ValueError(f'axis field {msg.axis} on {axis}/drive_command')
+            drive = DriveInput(bool(msg.power_on), bool(msg.brakes_released),
+                               tuple(float(c) for c in msg.motor_current_a))
+        except ValueError as exc:
+            self.get_logger().warning(f'refused {axis} drive command: {exc}',
+                                      throttle_duration_sec=1.0)
+            return
+        self._plant.set_drive(axis, drive)
+        self._last_cmd_t[axis] = self._now_s()
+        self._last_stamp[axis] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if self._sim:
+            # step as soon as the handshake completes, not on the next timer tick
+            self._on_sim_tick()
+
+    def _watchdog(self, now_s: float) -> None:
+        for axis in AXES:
+            lost = now_s - self._last_cmd_t[axis] > self._watchdog_s
+            if lost and not self._plant.command_lost(axis):
+                self.get_logger().warning(
+                    f'{axis} drive commands older than {self._watchdog_s:.3f} s: brakes set',
+                    throttle_duration_sec=5.0)
+            self._plant.set_command_lost(axis, lost)
+
+    # -- loops ---------------------------------------------------------------------------
+    def _on_live_tick(self) -> None:
+        now = self._now_s()
+        # whole internal steps only (no remainder step, so no re-discretisation); the
+        # plant follows wall time, with a bounded catch-up of 0.1 s after a stall
+        h = self._params.step_s
+        behind = now - self._live_t0 - self._plant.time_s
+        if behind > 0.1:
+            self._live_t0 += behind - 0.1
+            behind = 0.1
+        n = int(behind / h + 1e-9)
+        self._watchdog(now)
+        if n > 0:
+            self._plant.step(n * h)
+        self._publish(now)
+
+    def _on_sim_tick(self) -> None:
+        t = self._t0 + self._plant.time_s
+        ready = all(self._last_stamp[a] >= t - 1e-9 for a in AXES)
+        if not ready and time.monotonic() - self._wait_since < self._lockstep_s:
+            return
+        self._watchdog(t)
+        self._plant.step(self._period)
+        self._wait_since = time.monotonic()
+        self._publish()
+
+    def _publish(self, now_s: float = None) -> None:
+        """Publish /clock (sim), both AxisSensors and, every Nth tick, truth and joints."""
+        t = self._now_s() if now_s is None else now_s
+        stamp = to_time_msg(t)
+        if self._pub_clock is not None:
+            self._pub_clock.publish(Clock(clock=stamp))
+        for axis in AXES:
+            r = self._plant.sensors(axis)
+            m = AxisSensors()
+            m.header.stamp = stamp
+            m.header.frame_id = axis
+            m.axis = r.axis
+            m.encoder_counts = r.encoder_counts
+            m.encoder_angle_rad = r.encoder_angle_rad
+            m.encoder_overlap_bits = r.encoder_overlap_bits
+            m.tach_rate_rad_s = r.tach_rate_rad_s
+            m.motor_current_a = list(r.motor_current_a)
+            m.motor_temperature_k = list(r.motor_temperature_k)
+            m.motor_overload = list(r.motor_overload)
+            m.brake_set = list(r.brake_set)
+            m.drive_power_on = r.drive_power_on
+            m.limit_upper = list(r.limit_upper)
+            m.limit_lower = list(r.limit_lower)
+            m.stow_pin_engaged = r.stow_pin_engaged
+            self._pub_sensors[axis].publish(m)
+        self._ticks += 1
+        if (self._ticks - 1) % self._divider:
+            return
+        tr = self._plant.truth()
+        pt = PlantTruth()
+        pt.header.stamp = stamp
+        for name in ('az_axis_rad', 'el_axis_rad', 'az_boresight_rad', 'el_boresight_rad',
+                     'az_rate_rad_s', 'el_rate_rad_s', 'az_accel_rad_s2', 'el_accel_rad_s2',
+                     'az_wind_torque_n_m', 'el_wind_torque_n_m'):
+            setattr(pt, name, getattr(tr, name))
+        self._pub_truth.publish(pt)
+        js = JointState()
+        js.header.stamp = stamp
+        js.name = ['azimuth', 'elevation']
+        js.position = [tr.az_axis_rad, tr.el_axis_rad]
+        js.velocity = [self._plant.shaft_rate_rad_s('az'), self._plant.shaft_rate_rad_s('el')]
+        self._pub_joints.publish(js)
+
+
+def main(args=None):
+    """Run the plant node (Jazzy idiom)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlantNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,380 @@
+"""The controller's own plant models and the margin check of the implemented loop.
+
+Pure core (python-control, numpy, scipy; no rclpy). Three plant fidelities, all referred to
+the axis (motor angle q_m = theta_1 / n, motor inertia n^2 J_m per motor), inputs
+[total motor current i1 + i2 (A), wind torque T_w (N m)], outputs [tachometer rate (rad/s),
+encoder angle (rad)]:
+
+* ``rigid``    memo Eq. 1.16-1.20: J theta'' = n K_T i + T_w, J = J_a + 2 n^2 J_m.
+* ``flexible`` memo Eq. 1.35-1.38 (dots restored per seed-reading.md): motor side
+  2 n^2 J_m q_m'' = n K_T i - (K_s + s f)(q_m - theta), antenna J_a theta'' = T_w +
+  (K_s + s f)(q_m - theta), f = 2 zeta sqrt(K_s J_a) (memo Eq. 1.44).
+* ``geared``   memo Eq. 1.45-1.48: a gear-train spring K_g between q_m and a massless node
+  theta_2, and the structure (K_s + s f) between theta_2 and the antenna (Eq. 1.48 is the
+  force balance of the massless node).
+
+Sensor locations (defaults as the plant engineer's vla_plant.models places them): the
+tachometer at the gear output (memo Eq. 1.45-1.48: "tachometer ... at the output of the gear
+train"; ``tach='motor'`` puts it on the motor, memo Fig. 4.5), and the 17-bit encoder on the
+axis shaft at the gear output (spec 3.2.6, "directly coupled to the shafts").
+``encoder='antenna'`` feeds back the boresight angle instead: the memo's theta, the
+non-collocated (and harder) case, reported beside the default. In the flexible model the
+gear output and the motor side coincide (rigid gears).
+
+The implemented loop is modelled exactly as :class:`vla_servo.axis_loop.AxisLoop` runs it:
+plant discretised with ZOH at the rate period, proportional (or PI) sampled rate loop with an
+optional computation delay, lifted to the position period (rate command held over
+``position_decimation`` samples, position sampled every ``position_decimation``-th sample),
+and the Tustin compensator with the loop's own coefficients.
+"""
+
+from dataclasses import dataclass, replace
+import math
+from typing import Dict, Iterable, Tuple
+import warnings
+
+import control
+import numpy as np
+from scipy.linalg import solve_continuous_lyapunov
+
+from vla_servo.axis_loop import (AxisLoopParams, compensation_constants,
+                                 compensator_coefficients)
+
+FIDELITIES = ('rigid', 'flexible', 'geared')
+M_SPEC = 1.4              # spec 3.2.4.2.1: maximum closed-loop M
+PM_TARGET_DEG = 45.0      # memo Section I: phase margin of 45 deg
+
+
+def plant_matrices(p: AxisLoopParams, fidelity: str = 'rigid', tach: str = 'gear_output',
+                   encoder: str = 'gear_output') -> Tuple[np.ndarray, ...]:
+    """Return continuous (A, B, C) of the plant; B columns [i_total, T_w], C rows [tach, enc].
+
+    Parameters
+    ----------
+    p : AxisLoopParams
+        Axis parameters (SI).
+    fidelity : {'rigid', 'flexible', 'geared'}
+        Plant model (module docstring).
+    tach : {'motor', 'gear_output'}
+        Tachometer location (only differs for 'geared').
+    encoder : {'gear_output', 'antenna'}
+        Encoder location (only differs for the flexible models).
+    """
+    if fidelity not in FIDELITIES:
+        raise ValueError(f'fidelity={fidelity!r} must be one of {FIDELITIES}')
+    if tach not in ('motor', 'gear_output') or encoder not in ('antenna', 'gear_output'):
+        raise ValueError(f"tach={tach!r} must be 'motor'|'gear_output', encoder={encoder!r} "
+                         "'antenna'|'gear_output'")
+    nkt = p.gear_ratio * p.torque_constant_n_m_a               # memo Eq. 1.16
+    if fidelity == 'rigid':
+        j = p.inertia_kg_m2                                   # memo Eq. 1.17
+        a = np.array([[0.0, 1.0], [0.0, 0.0]])
+        b = np.array([[0.0, 0.0], [nkt / j, 1.0 / j]])
+        c = np.array([[0.0, 1.0], [1.0, 0.0]])
+        return a, b, c
+    jm = p.motors * p.gear_ratio ** 2 * p.motor_inertia_kg_m2  # motors at the axis
+    ja = p.axis_inertia_kg_m2
+    ks = p.structure_stiffness_n_m_rad
+    f = 2.0 * p.structure_damping_ratio * math.sqrt(ks * ja)   # memo Eq. 1.44
+    if fidelity == 'flexible':
+        # x = [q_m, w_m, theta, w]: memo Eq. 1.37-1.38
+        a = np.array([[0.0, 1.0, 0.0, 0.0],
+                      [-ks / jm, -f / jm, ks / jm, f / jm],
+                      [0.0, 0.0, 0.0, 1.0],
+                      [ks / ja, f / ja, -ks / ja, -f / ja]])
+        b = np.array([[0.0, 0.0], [nkt / jm, 0.0], [0.0, 0.0], [0.0, 1.0 / ja]])
+        enc = [1.0, 0, 0, 0] if encoder == 'gear_output' else [0, 0, 1.0, 0]
+        c = np.array([[0.0, 1.0, 0.0, 0.0], enc])
+        return a, b, c
+    kg = p.gear_stiffness_n_m_rad
+    # x = [q_m, w_m, theta2, theta, w]: memo Eq. 1.46-1.48, theta2 massless:
+    # Kg (q_m - th2) = Ks (th2 - th) + f (th2' - th')  ->  th2' = ... + w
+    a = np.array([[0.0, 1.0, 0.0, 0.0, 0.0],
+                  [-kg / jm, 0.0, kg / jm, 0.0, 0.0],
+                  [kg / f, 0.0, -(kg + ks) / f, ks / f, 1.0],
+                  [0.0, 0.0, 0.0, 0.0, 1.0],
+                  [kg / ja, 0.0, -kg / ja, 0.0, 0.0]])
+    b = np.array([[0.0, 0.0], [nkt / jm, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 1.0 / ja]])
+    tach_row = a[2].copy() if tach == 'gear_output' else np.array([0.0, 1, 0, 0, 0])
+    enc = [0, 0, 1.0, 0, 0] if encoder == 'gear_output' else [0, 0, 0, 1.0, 0]
+    c = np.array([tach_row, enc])
+    return a, b, c
+
+
+def plant_ss(p: AxisLoopParams, fidelity: str = 'rigid', **kw) -> control.StateSpace:
+    """Return the continuous plant as a python-control StateSpace (see plant_matrices)."""
+    a, b, c = plant_matrices(p, fidelity, **kw)
+    return control.ss(a, b, c, np.zeros((2, 2)))
+
+
+def compensator_tf(p: AxisLoopParams) -> control.TransferFunction:
+    """Return the implemented discrete C(z) (Tustin sections of AxisLoop), dt = 50 Hz period."""
+    c = compensator_coefficients(p)
+    ci = control.tf([c.gi, c.gi], [1.0, -1.0], c.period_s)
+    cf = control.tf([c.gf, c.gf], [1.0, -c.af], c.period_s)
+    return ci + cf
+
+
+def compensator_tf_continuous(p: AxisLoopParams) -> control.TransferFunction:
+    """Return C(s) = Ka (tau1 s + 1)/(s (tau2 s + 1)) (memo Eq. 1.15 with the rate loop)."""
+    tau1, tau2, ka = p.compensation
+    return control.tf([ka * tau1, ka], [tau2, 1.0, 0.0])
+
+
+def memo_open_loop(crossover_rad_s: float, lead_ratio: float = 2.5) -> control.TransferFunction:
+    """Return memo Eq. 1.15 G(s) = Ka (tau1 s + 1)/(s^2 (tau2 s + 1)) (seed-reading.md)."""
+    tau1, tau2, ka = compensation_constants(crossover_rad_s, lead_ratio)
+    return control.tf([ka * tau1, ka], [tau2, 1.0, 0.0, 0.0])
+
+
+def closed_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
+                     **kw) -> control.StateSpace:
+    """Return the sampled closed rate loop w_cmd -> encoder angle at the rate period.
+
+    The plant is ZOH-discretised (exact for the held current), the rate loop is
+    i = 2 K_r (w_cmd - tach + ki z), z+ = z + T (w_cmd - tach), with ``delay_samples``
+    (0 or 1) samples of computation delay between tach sample and applied current.
+    """
+    a, b, c = plant_matrices(p, fidelity, **kw)
+    t = p.rate_period_s
+    pd = control.c2d(control.ss(a, b[:, :1], c, np.zeros((2, 1))), t, method='zoh')
+    ad, bd, ct, ce = pd.A, pd.B, pd.C[:1], pd.C[1:]
+    n = ad.shape[0]
+    k = 2.0 * p.rate_gain_a_per_rad_s
+    ki = p.rate_loop_ki_per_s
+    if delay_samples not in (0, 1):
+        raise ValueError(f'delay_samples={delay_samples!r} must be 0 or 1')
+    # States [x, z(, i_prev)]; input w_cmd; output encoder.
+    if delay_samples == 0:
+        acl = np.block([[ad - bd @ (k * ct), bd * (k * ki)],
+                        [-t * ct, np.ones((1, 1))]])
+        bcl = np.vstack([bd * k, [[t]]])
+        ccl = np.hstack([ce, np.zeros((1, 1))])
+    else:
+        acl = np.block([[ad, np.zeros((n, 1)), bd],
+                        [-t * ct, np.ones((1, 1)), np.zeros((1, 1))],
+                        [-k * ct, np.full((1, 1), k * ki), np.zeros((1, 1))]])
+        bcl = np.vstack([np.zeros((n, 1)), [[t]], [[k]]])
+        ccl = np.hstack([ce, np.zeros((1, 2))])
+    if ki == 0.0:
+        # Drop the unused integrator state (it would be an uncontrollable pole at z = 1).
+        keep = [i for i in range(acl.shape[0]) if i != n]
+        acl, bcl, ccl = acl[np.ix_(keep, keep)], bcl[keep], ccl[:, keep]
+    return control.ss(acl, bcl, ccl, np.zeros((1, 1)), dt=t)
+
+
+def lifted_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
+                     **kw) -> control.StateSpace:
+    """Return the closed rate loop seen by the 50 Hz position loop (held input, decimated)."""
+    r = closed_rate_loop(p, fidelity, delay_samples, **kw)
+    m = p.position_decimation
+    a4 = np.linalg.matrix_power(r.A, m)
+    b4 = sum(np.linalg.matrix_power(r.A, i) for i in range(m)) @ r.B
+    return control.ss(a4, b4, r.C, r.D, dt=p.position_period_s)
+
+
+def open_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
+              **kw) -> control.StateSpace:
+    """Return the implemented position open loop L(z) = C(z) P50(z), broken at the error."""
+    return control.series(lifted_rate_loop(p, fidelity, delay_samples, **kw),
+                          control.ss(compensator_tf(p)))
+
+
+@dataclass(frozen=True)
+class LoopMargins:
+    """Margins of one loop (numbers as reported)."""
+
+    fidelity: str
+    stable: bool                 # closed loop stable
+    gain_margin_db: float        # [dB] smallest (inf: none); may be a lower-gain margin
+    phase_margin_deg: float      # [deg] at the gain crossover
+    crossover_rad_s: float       # [rad/s] gain crossover
+    peak_m: float                # [-] max |T(jw)| of the closed loop (spec: <= 1.4)
+    peak_m_rad_s: float          # [rad/s] where the peak is
+
+
+def _grid(loop, w_max: float) -> np.ndarray:
+    """Frequency grid [rad/s]: dense log grid plus refinement at lightly damped poles.
+
+    A lightly damped structural mode (zeta ~ 0.005) has a peak a few 1e-3 wide in relative
+    frequency; a plain grid can step over it and miss a gain or phase crossing there.
+    """
+    w = list(np.logspace(-3, math.log10(w_max), 3000))
+    dt = loop.dt if loop.dt else 0
+    for pole in np.concatenate([control.poles(loop), control.zeros(loop)]):
+        if dt:
+            if abs(pole) < 1e-9:
+                continue
+            s = np.log(pole) / dt
+        else:
+            s = pole
+        wn = abs(s)
+        if 1e-3 < wn < w_max and abs(s.real) < 0.05 * wn:
+            width = max(abs(s.real), 1e-6 * wn)
+            w.extend(wn + width * np.linspace(-20.0, 20.0, 201))
+    w = np.unique(np.clip(np.array(w), 1e-3, w_max))
+    return w
+
+
+def loop_margins(loop, fidelity: str = '') -> LoopMargins:
+    """Return gain/phase margins, crossover and closed-loop peak M of an open loop.
+
+    Works for continuous and discrete python-control systems. The margins come from
+    python-control's stability_margins on the frequency response over :func:`_grid` (up to
+    the Nyquist frequency for a discrete loop); with several gain crossings (a structural
+    resonance above 0 dB) the smallest margins are returned. Stability is decided from the
+    closed-loop poles, not from the margins.
+    """
+    dt = loop.dt if loop.dt else 0
+    w_max = math.pi / dt * 0.999 if dt else 1.0e3
+    w = _grid(loop, w_max)
+    fr = control.frd(loop, w)
+    with warnings.catch_warnings():
+        warnings.filterwarnings('ignore', message='stability_margins')
+        gm, pm, _, _, wgc, _ = control.stability_margins(fr)
+    cl = control.feedback(loop, 1)
+    poles = control.poles(cl)
+    stable = bool(np.all(np.abs(poles) < 1.0)) if dt else bool(np.all(np.real(poles) < 0))
+    g = np.squeeze(fr.frdata)
+    mag = np.abs(g / (1.0 + g))
+    i = int(np.argmax(mag))
+    gm_db = 20.0 * math.log10(gm) if gm and np.isfinite(gm) and gm > 0 else math.inf
+    return LoopMargins(fidelity, stable, gm_db, float(pm), float(wgc), float(mag[i]),
+                       float(w[i]))
+
+
+def margins(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
+            **kw) -> LoopMargins:
+    """Return the margins of the implemented loop on one plant fidelity."""
+    return loop_margins(open_loop(p, fidelity, delay_samples, **kw), fidelity)
+
+
+def check_design(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
+                 delay_samples: int = 0, min_phase_margin_deg: float = 30.0,
+                 max_peak_m: float = M_SPEC) -> Dict[str, LoopMargins]:
+    """Check the loop on each fidelity: refuse an unstable one, warn on a weak one.
+
+    Raises
+    ------
+    ValueError
+        If the closed loop is unstable on any fidelity (the message gives the numbers).
+
+    Warns
+    -----
+    UserWarning
+        If the phase margin is below ``min_phase_margin_deg`` or M exceeds ``max_peak_m``
+        (spec 3.2.4.2.1: M <= 1.4).
+    """
+    out = {}
+    for fid in fidelities:
+        m = margins(p, fid, delay_samples)
+        out[fid] = m
+        if not m.stable:
+            raise ValueError(
+                f'{p.axis} loop (wc={p.crossover_rad_s} rad/s, tau_r={p.rate_loop_tau_s} s) '
+                f'is unstable on the {fid} plant (PM {m.phase_margin_deg:.1f} deg, '
+                f'GM {m.gain_margin_db:.1f} dB): refused')
+        if m.phase_margin_deg < min_phase_margin_deg or m.peak_m > max_peak_m:
+            warnings.warn(
+                f'{p.axis} loop on the {fid} plant: PM {m.phase_margin_deg:.1f} deg '
+                f'(want >= {min_phase_margin_deg}), M {m.peak_m:.2f} (spec <= {max_peak_m})',
+                UserWarning, stacklevel=2)
+    if 'geared' in fidelities:
+        # Backlash: when the load exceeds the torque bias one gear train unloads and the
+        # drive stiffness halves. Warn only: the bias (spec 3.2.7.1) is what prevents it.
+        one = replace(p, gear_stiffness_n_m_rad=p.gear_stiffness_n_m_rad / 2.0)
+        m = margins(one, 'geared', delay_samples)
+        out['geared_one_train'] = m
+        if not m.stable:
+            load = 2.0 * p.gear_ratio * p.torque_constant_n_m_a * p.torque_bias_a
+            warnings.warn(
+                f'{p.axis} loop is unstable on the geared plant with one gear train unloaded '
+                f'(K_g/2): keep the net load torque below 2 n K_T bias = {load:.3g} N m',
+                UserWarning, stacklevel=2)
+    return out
+
+
+def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid', wg_rad_s: float = 0.36,
+                   beta_n_m: float = 26400.0 * 1.3558179483) -> float:
+    """Return the rms boresight (antenna-side) angle error from wind gusts [rad].
+
+    Continuous-time model: plant of ``fidelity``, continuous proportional rate loop, C(s),
+    and the gust torque as the OU process of memo Eq. 2.18 (variance beta^2, break wg),
+    covariance from the Lyapunov equation A P + P A' + q b b' = 0 with q = 2 wg beta^2.
+    """
+    a, b, c = plant_matrices(p, fidelity)
+    tau1, tau2, ka = p.compensation
+    k = 2.0 * p.rate_gain_a_per_rad_s
+    n = a.shape[0]
+    bi, bw = b[:, :1], b[:, 1:]
+    ct, ce = c[:1], c[1:]
+    # C(s) states: xi' = Ka e, xf' = (-xf + Ka (tau1 - tau2) e)/tau2, e = -theta_enc.
+    # w_cmd = xi + xf ; i = k (w_cmd - tach).
+    big = np.zeros((n + 3, n + 3))
+    big[:n, :n] = a - k * bi @ ct
+    big[:n, n:n + 1] = k * bi
+    big[:n, n + 1:n + 2] = k * bi
+    big[:n, n + 2:n + 3] = bw
+    big[n, :n] = -ka * ce
+    big[n + 1, :n] = -ka * (tau1 - tau2) / tau2 * ce
+    big[n + 1, n + 1] = -1.0 / tau2
+    big[n + 2, n + 2] = -wg_rad_s
+    g = np.zeros((n + 3, 1))
+    g[n + 2, 0] = 1.0
+    q = 2.0 * wg_rad_s * beta_n_m ** 2
+    if np.max(np.real(np.linalg.eigvals(big))) >= 0.0:
+        return math.inf
+    cov = solve_continuous_lyapunov(big, -q * g @ g.T)
+    _, _, c_ant = plant_matrices(p, fidelity, encoder='antenna')
+    sel = np.zeros((1, n + 3))
+    sel[0, :n] = c_ant[1]
+    return float(math.sqrt((sel @ cov @ sel.T)[0, 0]))
+
+
+def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
+           lead_ratio: float = 2.5) -> str:
+    """Return a text report of margins, M and wind error for both axes (all fidelities)."""
+    lines = []
+    for r in sorted({2.5, lead_ratio, 2.75, 3.0}):
+        mm = loop_margins(memo_open_loop(crossover_rad_s, r), 'memo Eq. 1.15')
+        lines.append(f'memo Eq. 1.15 wc={crossover_rad_s} r={r}: PM '
+                     f'{mm.phase_margin_deg:.1f} deg at {mm.crossover_rad_s:.3f} rad/s, M '
+                     f'{mm.peak_m:.3f} at {mm.peak_m_rad_s:.2f} rad/s')
+    arcsec = 180.0 / math.pi * 3600.0
+    for axis in axes:
+        p = AxisLoopParams.for_axis(axis, crossover_rad_s=crossover_rad_s,
+                                    lead_ratio=lead_ratio)
+        tau1, tau2, ka = p.compensation
+        lines.append(f'{axis}: tau1 {tau1:.4f} s tau2 {tau2:.4f} s Ka {ka:.4f} s^-2, '
+                     f'J {p.inertia_kg_m2:.4e} kg m^2, K_r {p.rate_gain_a_per_rad_s:.4e} '
+                     f'A/(rad/s) per motor')
+        for tau_r in (0.005, 0.0075, 0.01, 0.02):
+            q = replace(p, rate_loop_tau_s=tau_r)
+            lc = control.series(control.tf([1.0], [tau_r, 1.0, 0.0]),
+                                compensator_tf_continuous(q))
+            m = loop_margins(lc, 'continuous')
+            lines.append(f'  tau_r {tau_r}: continuous C(s)/(s(tau_r s+1)) PM '
+                         f'{m.phase_margin_deg:.1f} deg M {m.peak_m:.3f}')
+            for delay, enc in ((0, 'gear_output'), (1, 'gear_output'), (0, 'antenna')):
+                for fid in FIDELITIES:
+                    if enc == 'antenna' and fid == 'rigid':
+                        continue
+                    m = margins(q, fid, delay, encoder=enc)
+                    lines.append(
+                        f'    {fid:8s} delay {delay} enc {enc:11s}: stable {m.stable!s:5s} '
+                        f'PM {m.phase_margin_deg:6.1f} deg GM {m.gain_margin_db:5.1f} dB '
+                        f'wc {m.crossover_rad_s:6.3f} rad/s M {m.peak_m:.3f} at '
+                        f'{m.peak_m_rad_s:.2f} rad/s')
+            one = replace(q, gear_stiffness_n_m_rad=q.gear_stiffness_n_m_rad / 2.0)
+            m = margins(one, 'geared', 0)
+            lines.append(f'    geared, one train unloaded (K_g/2): stable {m.stable} '
+                         f'M {m.peak_m:.3f} at {m.peak_m_rad_s:.2f} rad/s')
+            for fid in FIDELITIES:
+                s = wind_sigma_rad(q, fid)
+                lines.append(f'    wind 3-sigma {fid:8s} (boresight, wg 0.36, beta 26400 '
+                             f'ft-lb): {3 * s * arcsec:.2f} arcsec')
+    return '\n'.join(lines)
+
+
+if __name__ == '__main__':
+    print(report())

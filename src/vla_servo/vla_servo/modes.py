@@ -1,0 +1,430 @@
+"""The supervisor's mode state machine, interlocks and command authority (spec 3.2.1-3.2.3).
+
+Pure core (no rclpy, no clock: every call takes ``t_s``). Numbers follow AxisStatus.MODE_*,
+AxisStatus.INTERLOCK_*, SetMode.REQUESTER_* / AXIS_* and AntennaStatus.AUTHORITY_*.
+
+Rules (spec paragraph in brackets):
+
+* Emergency off [3.2.1.1] is accepted from every state, from the local unit and remotely,
+  whoever holds authority; it removes power and sets the brakes on both axes. It is left
+  only by a power-off request (the reset), then power on as usual.
+* Power on-off [3.2.1.2] is antenna-wide. Power on (a request for standby or pre-standby
+  while powered off) enters pre-standby for the start-up hold [3.2.1.3].
+* Pre-standby [3.2.1.3] is held while the start-up hold lasts or an interlock is present on
+  the axis; it is left for standby automatically. Pre-standby cannot be requested.
+  An interlock in standby or in an operating mode drops that axis back to pre-standby.
+* Standby and the operating modes (local rate, local position, remote position) [3.2.2]:
+  operating modes are entered from standby or directly from one another [3.2.3].
+* Brakes are set and drive power is off in every non-operating mode [3.2.1].
+* Command authority: the local control unit may take authority at any time; while it holds
+  it every remote request except emergency off is refused with a reason, and axes in remote
+  position drop to standby (the central computer's stream is no longer obeyed). The central
+  computer regains authority when the local unit releases it.
+* Limit override [3.2.1.4]: granted only while a limit of the axis is tripped; it masks the
+  limit interlock only while the axis does not move further into that limit (the servo
+  also clamps its rate command, see axis_loop); it is withdrawn when the limit clears.
+
+Every refused request returns a reason in words and changes no state.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Dict, Optional, Sequence, Tuple
+
+from vla_servo.axis_loop import (ALL_MODES, MODE_EMERGENCY_OFF, MODE_LOCAL_POSITION,
+                                 MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
+                                 MODE_REMOTE_POSITION, MODE_STANDBY, OPERATING_MODES)
+
+INTERLOCK_LIMIT_UPPER = 1
+INTERLOCK_LIMIT_LOWER = 2
+INTERLOCK_OVERSPEED = 4
+INTERLOCK_OVERLOAD = 8
+INTERLOCK_MOTOR_THERMAL = 16
+INTERLOCK_STOW = 32
+INTERLOCK_LIMIT_SWITCH_FAULT = 64
+INTERLOCK_EMERGENCY_OFF = 128
+INTERLOCK_SENSOR_STALE = 256
+LIMIT_BITS = INTERLOCK_LIMIT_UPPER | INTERLOCK_LIMIT_LOWER
+INTERLOCK_NAMES = {
+    INTERLOCK_LIMIT_UPPER: 'upper limit', INTERLOCK_LIMIT_LOWER: 'lower limit',
+    INTERLOCK_OVERSPEED: 'overspeed', INTERLOCK_OVERLOAD: 'overload',
+    INTERLOCK_MOTOR_THERMAL: 'motor thermal overload', INTERLOCK_STOW: 'stow pin engaged',
+    INTERLOCK_LIMIT_SWITCH_FAULT: 'redundant limit switches disagree',
+    INTERLOCK_EMERGENCY_OFF: 'emergency off', INTERLOCK_SENSOR_STALE: 'sensor data stale',
+}
+
+REQUESTER_REMOTE = 0
+REQUESTER_LOCAL = 1
+AUTHORITY_REMOTE = 0
+AUTHORITY_LOCAL = 1
+AXIS_AZ = 0
+AXIS_EL = 1
+AXIS_BOTH = 2
+AXES = ('az', 'el')
+MODE_NAMES = {
+    MODE_EMERGENCY_OFF: 'emergency off', MODE_POWER_OFF: 'power off',
+    MODE_PRE_STANDBY: 'pre-standby', MODE_STANDBY: 'standby',
+    MODE_LOCAL_RATE: 'local rate', MODE_LOCAL_POSITION: 'local position',
+    MODE_REMOTE_POSITION: 'remote position',
+}
+REQUESTER_NAMES = {REQUESTER_REMOTE: 'central computer', REQUESTER_LOCAL: 'local control unit'}
+
+
+def interlock_text(bits: int) -> str:
+    """Return the interlock bits in words ('none' when clear)."""
+    names = [name for bit, name in INTERLOCK_NAMES.items() if bits & bit]
+    return ', '.join(names) if names else 'none'
+
+
+@dataclass(frozen=True)
+class ModeParams:
+    """Parameters of the mode machine and the interlock monitor (SI)."""
+
+    startup_hold_s: float = 2.0        # [s] pre-standby start-up hold, spec 3.2.1.3
+    power_on_at_start: bool = True     # power on when the supervisor starts (brief)
+    override_creep_rad_s: float = 1.0e-5  # [rad/s] rate into a limit that ends the override
+    overspeed_rad_s: float = 1.25 * 20.0 * math.pi / 180.0 / 60.0  # [rad/s] 125 % of
+    #                                    20 deg/min, spec 3.2.7.1 (drive interlock)
+    overload_current_a: float = 24.0   # [A] per motor: at the 200 % current limit
+    overload_time_s: float = 0.5       # [s] 200 % allowed 0.5 s, spec 3.2.7.1.1
+    sensor_timeout_s: float = 0.1      # [s] no sensor message -> INTERLOCK_SENSOR_STALE
+
+    def __post_init__(self):
+        """Validate; raise ValueError naming the value and its valid range."""
+        for name in ('startup_hold_s', 'override_creep_rad_s', 'overspeed_rad_s',
+                     'overload_current_a', 'overload_time_s', 'sensor_timeout_s'):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0) or (name != 'startup_hold_s' and v == 0):
+                raise ValueError(f'{name}={v!r} must be finite and > 0 (startup_hold_s >= 0)')
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Answer to a request: success and the reason in words."""
+
+    success: bool
+    message: str
+
+
+class InterlockMonitor:
+    """Raw interlock bits of one axis from its sensor readings (spec 3.2.1.4-3.2.1.6).
+
+    Limit switches are fail-safe: either switch of a redundant pair tripped counts as the
+    limit tripped, and a disagreement between the two is itself an interlock (3.2.3.1).
+    """
+
+    def __init__(self, params: ModeParams):
+        """Build with no history."""
+        self.params = params
+        self._overload_since: Optional[float] = None
+        self._last_t: Optional[float] = None
+        self.thermal_reported = False
+
+    def update(self, t_s: float, tach_rate_rad_s: float, motor_current_a: Sequence[float],
+               motor_overload: Sequence[bool], limit_upper: Sequence[bool],
+               limit_lower: Sequence[bool], stow_pin_engaged: bool) -> int:
+        """Return the raw interlock bits for one sensor sample at ``t_s`` [s].
+
+        Parameters
+        ----------
+        tach_rate_rad_s : float
+            [rad/s] axis rate (non-finite counts as overspeed: fail safe).
+        motor_current_a : sequence of 2 float
+            [A] measured motor currents.
+        motor_overload, limit_upper, limit_lower : sequences of 2 bool
+            Thermal switches and redundant limit switches (True = tripped).
+        stow_pin_engaged : bool
+        """
+        p = self.params
+        bits = 0
+        up, low = list(limit_upper), list(limit_lower)
+        if any(up):
+            bits |= INTERLOCK_LIMIT_UPPER
+        if any(low):
+            bits |= INTERLOCK_LIMIT_LOWER
+        if up[0] != up[1] or low[0] != low[1] or (any(up) and any(low)):
+            bits |= INTERLOCK_LIMIT_SWITCH_FAULT
+        if not math.isfinite(tach_rate_rad_s) or abs(tach_rate_rad_s) > p.overspeed_rad_s:
+            bits |= INTERLOCK_OVERSPEED
+        high = any((not math.isfinite(i)) or abs(i) >= p.overload_current_a
+                   for i in motor_current_a)
+        if high:
+            if self._overload_since is None:
+                self._overload_since = t_s
+            if t_s - self._overload_since >= p.overload_time_s:
+                bits |= INTERLOCK_OVERLOAD
+        else:
+            self._overload_since = None
+        if any(motor_overload):
+            bits |= INTERLOCK_MOTOR_THERMAL
+        self.thermal_reported = any(motor_overload)
+        if stow_pin_engaged:
+            bits |= INTERLOCK_STOW
+        self._last_t = t_s
+        return bits
+
+
+def _axes_of(axis: int) -> Tuple[str, ...]:
+    return {AXIS_AZ: ('az',), AXIS_EL: ('el',), AXIS_BOTH: AXES}[axis]
+
+
+class ModeMachine:
+    """Modes of both axes, interlocks, limit overrides and command authority."""
+
+    def __init__(self, params: ModeParams = ModeParams(), t_s: float = 0.0):
+        """Start powered off, or powered on in pre-standby (``power_on_at_start``)."""
+        self.params = params
+        self._mode = {'az': MODE_POWER_OFF, 'el': MODE_POWER_OFF}
+        self._raw = {'az': 0, 'el': 0}
+        self._override = {'az': False, 'el': False}
+        self._rate = {'az': 0.0, 'el': 0.0}
+        self._servo_ok = {'az': True, 'el': True}
+        self.notes = []            # what the last update() changed, in words
+        self.power_on = False
+        self.authority = AUTHORITY_REMOTE
+        self._hold_until = -math.inf
+        self.message = 'power off'
+        if params.power_on_at_start:
+            self._power_on(t_s)
+
+    # ---- state ----------------------------------------------------------------------
+    def mode(self, axis: str) -> int:
+        """Return the MODE_* of 'az' or 'el'."""
+        return self._mode[axis]
+
+    @property
+    def modes(self) -> Dict[str, int]:
+        """Return {'az': MODE_*, 'el': MODE_*}."""
+        return dict(self._mode)
+
+    def override(self, axis: str) -> bool:
+        """Return whether the limit override is granted on the axis."""
+        return self._override[axis]
+
+    def raw_interlocks(self, axis: str) -> int:
+        """Return the interlock bits last measured on the axis (before the override mask)."""
+        bits = self._raw[axis]
+        if self._mode[axis] == MODE_EMERGENCY_OFF:
+            bits |= INTERLOCK_EMERGENCY_OFF
+        return bits
+
+    def interlocks(self, axis: str) -> int:
+        """Return the effective interlock bits (limit masked by a valid override)."""
+        bits = self.raw_interlocks(axis)
+        if self._override[axis] and not self._into_limit(axis):
+            bits &= ~LIMIT_BITS
+        return bits
+
+    def brakes_set(self, axis: str) -> bool:
+        """Brakes are set in every non-operating mode (spec 3.2.1)."""
+        return self._mode[axis] not in OPERATING_MODES
+
+    def snapshot(self) -> tuple:
+        """Return a hashable snapshot of the whole state (to detect changes)."""
+        return (tuple(self._mode.values()), tuple(self.interlocks(a) for a in AXES),
+                tuple(self._override.values()), self.power_on, self.authority,
+                tuple(self._servo_ok.values()))
+
+    def servo_ok(self, axis: str) -> bool:
+        """Return whether the axis servo is reporting (last update())."""
+        return self._servo_ok[axis]
+
+    def _blocked(self, axis: str) -> str:
+        """Return why the axis may not operate ('' if it may): interlocks, servo silent."""
+        eff = self.interlocks(axis)
+        if eff:
+            return f'interlock {interlock_text(eff)}'
+        if not self._servo_ok[axis]:
+            return f'the {axis} servo is not reporting'
+        return ''
+
+    def _into_limit(self, axis: str) -> bool:
+        creep = self.params.override_creep_rad_s
+        raw = self._raw[axis]
+        w = self._rate[axis]
+        return bool((raw & INTERLOCK_LIMIT_UPPER and w > creep)
+                    or (raw & INTERLOCK_LIMIT_LOWER and w < -creep))
+
+    # ---- transitions ----------------------------------------------------------------
+    def _power_on(self, t_s: float) -> None:
+        self.power_on = True
+        self._hold_until = t_s + self.params.startup_hold_s
+        for a in AXES:
+            self._mode[a] = MODE_PRE_STANDBY
+        self.message = (f'power on: pre-standby for the {self.params.startup_hold_s:g} s '
+                        'start-up hold')
+
+    def _refuse(self, why: str) -> Decision:
+        return Decision(False, why)
+
+    def request_mode(self, axis: int, mode: int, requester: int, t_s: float) -> Decision:
+        """Request ``mode`` (MODE_*) for ``axis`` (AXIS_AZ/EL/BOTH) by ``requester``.
+
+        Returns
+        -------
+        Decision
+            success and the reason in words; on refusal nothing changes.
+        """
+        if axis not in (AXIS_AZ, AXIS_EL, AXIS_BOTH):
+            return self._refuse(f'unknown axis {axis!r}: use 0 (az), 1 (el) or 2 (both)')
+        if mode not in ALL_MODES:
+            return self._refuse(f'unknown mode {mode!r}: valid modes are 0..6 '
+                                f'({", ".join(MODE_NAMES.values())})')
+        if requester not in REQUESTER_NAMES:
+            return self._refuse(f'unknown requester {requester!r}: 0 remote, 1 local')
+        who = REQUESTER_NAMES[requester]
+        name = MODE_NAMES[mode]
+        if mode == MODE_EMERGENCY_OFF:
+            for a in AXES:
+                self._mode[a] = MODE_EMERGENCY_OFF
+                self._override[a] = False
+            self.power_on = False
+            self.message = f'emergency off by the {who}: power removed, brakes set'
+            return Decision(True, self.message)
+        if requester == REQUESTER_REMOTE and self.authority == AUTHORITY_LOCAL:
+            return self._refuse(f'{name} refused: the local control unit holds command '
+                                'authority (only emergency off is accepted remotely)')
+        axes = _axes_of(axis)
+        modes = [self._mode[a] for a in axes]
+        if mode == MODE_POWER_OFF:
+            was_emergency = MODE_EMERGENCY_OFF in self._mode.values()
+            for a in AXES:
+                self._mode[a] = MODE_POWER_OFF
+                self._override[a] = False
+            self.power_on = False
+            self.message = (f'emergency off reset by the {who}: power off' if was_emergency
+                            else f'power off by the {who} (both axes)')
+            return Decision(True, self.message)
+        if MODE_EMERGENCY_OFF in self._mode.values():
+            return self._refuse(f'{name} refused: emergency off is active; reset it with a '
+                                'power-off request first')
+        if mode in (MODE_PRE_STANDBY, MODE_STANDBY) and not self.power_on:
+            self._power_on(t_s)
+            self.message = f'{self.message} (power on by the {who}, both axes)'
+            return Decision(True, self.message)
+        if mode == MODE_PRE_STANDBY:
+            return self._refuse('pre-standby is entered by the supervisor (power on or an '
+                                'interlock), it cannot be requested')
+        if not self.power_on:
+            return self._refuse(f'{name} refused: power is off; request standby to power on')
+        for a, m in zip(axes, modes):
+            if m == MODE_PRE_STANDBY:
+                left = self._hold_until - t_s
+                why = self._blocked(a) or f'start-up hold, {max(left, 0.0):.1f} s left'
+                return self._refuse(f'{name} refused: {a} is in pre-standby ({why})')
+        if mode == MODE_STANDBY:
+            for a in axes:
+                self._mode[a] = MODE_STANDBY
+            self.message = f'{"/".join(axes)} standby by the {who}'
+            return Decision(True, self.message)
+        # Operating modes: from standby or directly from another operating mode (3.2.3).
+        for a in axes:
+            if self._blocked(a):
+                return self._refuse(f'{name} refused: {a}: {self._blocked(a)}')
+        for a in axes:
+            self._mode[a] = mode
+        self.message = f'{"/".join(axes)} {name} by the {who}'
+        return Decision(True, self.message)
+
+    def request_authority(self, requester: int, take: bool, t_s: float) -> Decision:
+        """Take or release command authority (CommandAuthority.srv semantics)."""
+        if requester not in REQUESTER_NAMES:
+            return self._refuse(f'unknown requester {requester!r}: 0 remote, 1 local')
+        if requester == REQUESTER_LOCAL:
+            if take:
+                if self.authority == AUTHORITY_LOCAL:
+                    return Decision(True, 'the local control unit already holds authority')
+                self.authority = AUTHORITY_LOCAL
+                dropped = [a for a in AXES if self._mode[a] == MODE_REMOTE_POSITION]
+                for a in dropped:
+                    self._mode[a] = MODE_STANDBY
+                self.message = 'local control unit took command authority' + (
+                    f'; {"/".join(dropped)} remote position -> standby' if dropped else '')
+                return Decision(True, self.message)
+            if self.authority == AUTHORITY_REMOTE:
+                return Decision(True, 'authority is already with the central computer')
+            self.authority = AUTHORITY_REMOTE
+            self.message = 'local control unit released authority to the central computer'
+            return Decision(True, self.message)
+        if self.authority == AUTHORITY_LOCAL:
+            return self._refuse('the local control unit holds command authority; it must '
+                                'release it before the central computer can take it')
+        return Decision(True, 'the central computer holds authority' if take else
+                        'the central computer holds authority; only the local control '
+                        'unit can take it')
+
+    def request_override(self, axis: int, enable: bool, requester: int,
+                         t_s: float) -> Decision:
+        """Grant or withdraw the limit override of one axis (spec 3.2.1.4)."""
+        if axis not in (AXIS_AZ, AXIS_EL):
+            return self._refuse(f'unknown axis {axis!r}: override is per axis, 0 az or 1 el')
+        if requester not in REQUESTER_NAMES:
+            return self._refuse(f'unknown requester {requester!r}: 0 remote, 1 local')
+        if requester == REQUESTER_REMOTE and self.authority == AUTHORITY_LOCAL:
+            return self._refuse('override refused: the local control unit holds authority')
+        a = AXES[axis]
+        if not enable:
+            self._override[a] = False
+            self.message = f'{a} limit override withdrawn'
+            return Decision(True, self.message)
+        if self._mode[a] == MODE_EMERGENCY_OFF or not self.power_on:
+            return self._refuse(f'override refused: {a} is in {MODE_NAMES[self._mode[a]]}')
+        if not self._raw[a] & LIMIT_BITS:
+            return self._refuse(f'override refused: no {a} limit is tripped')
+        if self._raw[a] & INTERLOCK_LIMIT_SWITCH_FAULT:
+            return self._refuse(f'override refused: the {a} limit switches disagree '
+                                '(fault); inspect them first')
+        self._override[a] = True
+        side = 'upper' if self._raw[a] & INTERLOCK_LIMIT_UPPER else 'lower'
+        self.message = (f'{a} limit override granted: motion away from the {side} limit '
+                        'only')
+        return Decision(True, self.message)
+
+    def update(self, t_s: float, interlocks: Dict[str, int],
+               rates_rad_s: Optional[Dict[str, float]] = None,
+               servo_ok: Optional[Dict[str, bool]] = None) -> bool:
+        """Apply measured interlock bits and axis rates; return True if the state changed.
+
+        Parameters
+        ----------
+        t_s : float
+            [s] present time.
+        interlocks : dict
+            {'az': bits, 'el': bits} raw bits (InterlockMonitor), missing axes unchanged.
+        rates_rad_s : dict, optional
+            {'az': rate, 'el': rate} [rad/s] (to check that an override moves away).
+        servo_ok : dict, optional
+            {'az': bool, 'el': bool}: the axis servo is reporting. A silent servo keeps the
+            axis in pre-standby (a start-up transient, spec 3.2.1.3) and drops an operating
+            axis back there, like an interlock.
+        """
+        before = self.snapshot()
+        for a, bits in interlocks.items():
+            self._raw[a] = int(bits) & ~INTERLOCK_EMERGENCY_OFF
+        for a, w in (rates_rad_s or {}).items():
+            if math.isfinite(w):
+                self._rate[a] = float(w)
+        for a, ok in (servo_ok or {}).items():
+            self._servo_ok[a] = bool(ok)
+        notes = []
+        for a in AXES:
+            if self._override[a] and not self._raw[a] & LIMIT_BITS:
+                self._override[a] = False
+                notes.append(f'{a} out of the limit: override withdrawn')
+            elif self._override[a] and self._into_limit(a):
+                # The override permits motion away from the limit only (spec 3.2.1.4).
+                self._override[a] = False
+                notes.append(f'{a} override revoked: moving further into the limit at '
+                             f'{self._rate[a]:.2e} rad/s')
+            m = self._mode[a]
+            why = self._blocked(a)
+            if m == MODE_PRE_STANDBY and not why and t_s >= self._hold_until:
+                self._mode[a] = MODE_STANDBY
+                notes.append(f'{a} standby (interlocks clear)')
+            elif (m == MODE_STANDBY or m in OPERATING_MODES) and why:
+                self._mode[a] = MODE_PRE_STANDBY
+                notes.append(f'{a} {MODE_NAMES[m]} -> pre-standby: {why}')
+        self.notes = notes
+        if notes:
+            self.message = '; '.join(notes)
+        return self.snapshot() != before

@@ -1,0 +1,114 @@
+"""Reference handling for one axis: command interpolation, stale hold, position blending.
+
+Pure core (no rclpy, no clock). The 20 Hz pointing command carries position, rate and
+acceleration at its stamp; the 200 Hz loop evaluates the second-order Taylor polynomial at
+its own sample time (spec 3.2.2.3 sampled-data input; memo Eq. 1.8 gives why the rate and
+acceleration matter: a type-2 loop's error is C2 r'' = r''/Ka).
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Optional
+
+
+@dataclass(frozen=True)
+class ReferenceSample:
+    """Reference at one loop sample."""
+
+    position_rad: float        # [rad]
+    rate_rad_s: float          # [rad/s]
+    accel_rad_s2: float        # [rad/s^2]
+    stale: bool                # no fresh command: holding position
+
+
+class CommandReference:
+    """Interpolate the remote command stream; hold position when it goes stale.
+
+    Parameters
+    ----------
+    timeout_s : float
+        [s] a command older than this (by its stamp, against the loop time) is stale.
+    """
+
+    def __init__(self, timeout_s: float = 0.5):
+        """Build with no command (stale until the first one)."""
+        if not (math.isfinite(timeout_s) and timeout_s > 0.0):
+            raise ValueError(f'timeout_s={timeout_s!r} must be finite and > 0')
+        self.timeout_s = timeout_s
+        self._cmd = None
+        self._hold: Optional[float] = None
+
+    def set(self, t_s: float, position_rad: float, rate_rad_s: float,
+            accel_rad_s2: float) -> None:
+        """Store the command valid at ``t_s`` [s]; ValueError (nothing stored) if non-finite."""
+        vals = (t_s, position_rad, rate_rad_s, accel_rad_s2)
+        if not all(math.isfinite(v) for v in vals):
+            raise ValueError(f'pointing command {vals!r} has a non-finite value: ignored')
+        self._cmd = tuple(float(v) for v in vals)
+
+    def clear_hold(self) -> None:
+        """Forget the hold position (call on entering the mode)."""
+        self._hold = None
+
+    def at(self, t_s: float, measured_rad: float) -> ReferenceSample:
+        """Return the reference at loop time ``t_s`` [s].
+
+        When stale, the axis holds the measured position of the first stale sample.
+        """
+        if self._cmd is not None:
+            t0, x0, v0, a0 = self._cmd
+            dt = t_s - t0
+            if dt <= self.timeout_s:
+                self._hold = None
+                return ReferenceSample(x0 + v0 * dt + 0.5 * a0 * dt * dt, v0 + a0 * dt,
+                                       a0, False)
+        if self._hold is None:
+            self._hold = measured_rad
+        return ReferenceSample(self._hold, 0.0, 0.0, True)
+
+
+class PositionBlender:
+    """Measured elevation from encoder, GREE, or a complementary blend of both.
+
+    ``blend``: position = encoder + low-pass(GREE - encoder) with time constant ``tau_s``,
+    so the fast loop sees the encoder and the low-frequency truth comes from the GREE.
+    Without a valid GREE reading (older than ``timeout_s``) 'gree' falls back to the encoder
+    and 'blend' keeps its last correction.
+    """
+
+    SOURCES = ('encoder', 'gree', 'blend')
+
+    def __init__(self, source: str = 'encoder', tau_s: float = 10.0, timeout_s: float = 1.0):
+        """Build; ValueError on an unknown source or a non-positive time."""
+        if source not in self.SOURCES:
+            raise ValueError(f'position_source={source!r} must be one of {self.SOURCES}')
+        if not (tau_s > 0.0 and timeout_s > 0.0):
+            raise ValueError(f'tau_s={tau_s!r} and timeout_s={timeout_s!r} must be > 0')
+        self.source = source
+        self.tau_s = tau_s
+        self.timeout_s = timeout_s
+        self._gree = None
+        self._corr: Optional[float] = None
+        self.gree_minus_encoder_rad = math.nan
+
+    def set_gree(self, t_s: float, elevation_rad: float, valid: bool) -> None:
+        """Store a GREE reading at ``t_s`` [s] (``valid``: status nulled)."""
+        if valid and math.isfinite(elevation_rad):
+            self._gree = (t_s, float(elevation_rad))
+
+    def position(self, t_s: float, encoder_rad: float, dt_s: float) -> float:
+        """Return the position for the loop [rad] at ``t_s``; ``dt_s`` [s] since last call."""
+        g = self._gree
+        fresh = g is not None and t_s - g[0] <= self.timeout_s
+        self.gree_minus_encoder_rad = (g[1] - encoder_rad) if fresh else math.nan
+        if self.source == 'encoder' or (self.source == 'gree' and not fresh):
+            return encoder_rad
+        if self.source == 'gree':
+            return g[1]
+        if fresh:
+            d = g[1] - encoder_rad
+            if self._corr is None:
+                self._corr = d
+            else:
+                self._corr += (d - self._corr) * min(1.0, dt_s / self.tau_s)
+        return encoder_rad + (self._corr or 0.0)

@@ -1,0 +1,284 @@
+"""Axis servo node (az_servo / el_servo): thin ROS adapter around vla_servo.axis_loop.
+
+Subscribes ``<axis>/sensors`` (runs one loop sample per message), ``pointing_command``,
+``local_command``, ``antenna_status`` and, for el, ``gree/reading``; publishes
+``<axis>/drive_command`` (every sample) and ``<axis>/servo_status`` (every position-loop
+sample). The mode comes from the supervisor's latched antenna_status; until one arrives the
+axis stays powered off with the brakes set.
+"""
+
+from dataclasses import fields, replace
+import math
+import warnings
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCommand,
+                                GreeReading, LocalCommand, PointingCommand)
+
+from vla_servo import qos
+from vla_servo.axis_loop import (AxisLoop, AxisLoopParams, MODE_LOCAL_POSITION,
+                                 MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_REMOTE_POSITION)
+from vla_servo.design import check_design
+from vla_servo.reference import CommandReference, PositionBlender
+
+# name: (description with unit, min, max); all from AxisLoopParams (see its comments).
+_FLOAT_PARAMS = {
+    'crossover_rad_s': ('position-loop crossover wc [rad/s], memo Eq. 1.28-1.32', 0.05, 10.0),
+    'lead_ratio': ('lead ratio r = tau1 wc [-], memo Eq. 1.30-1.31 use 2.5', 1.01, 20.0),
+    'rate_loop_tau_s': ('closed rate-loop time constant tau_r [s]', 0.001, 1.0),
+    'rate_loop_ki_per_s': ('rate-loop PI integral rate [1/s] (0: proportional)', 0.0, 1000.0),
+    'rate_period_s': ('nominal rate-loop sample period [s] (200 Hz)', 0.0005, 0.1),
+    'gear_ratio': ('gear ratio n [-], memo Eq. 1.43', 1000.0, 100000.0),
+    'torque_constant_n_m_a': ('motor torque constant K_T [N m/A]', 0.01, 10.0),
+    'motor_inertia_kg_m2': ('rotor+pinion inertia J_m per motor [kg m^2]', 1e-6, 1.0),
+    'axis_inertia_kg_m2': ('antenna inertia J_a [kg m^2], memo Eq. 1.43', 1e4, 1e8),
+    'structure_stiffness_n_m_rad': ('structure stiffness K_s [N m/rad]', 1e6, 1e11),
+    'structure_damping_ratio': ('structure damping ratio zeta [-], memo Eq. 1.44', 0.0, 1.0),
+    'gear_stiffness_n_m_rad': ('gear-train stiffness K_g [N m/rad]', 1e6, 1e12),
+    'rated_current_a': ('rated motor current [A]', 0.1, 1000.0),
+    'current_limit_a': ('motor current limit [A], spec 3.2.7.1.1 200 %', 0.1, 1000.0),
+    'torque_bias_a': ('anti-backlash torque bias current [A]', 0.0, 1000.0),
+    'rate_limit_rad_s': ('axis rate limit [rad/s], 20 deg/min', 1e-5, 0.1),
+    'local_rate_accel_rad_s2': ('local-rate slew limit [rad/s^2]', 1e-7, 1.0),
+    'ff_rate_gain': ('commanded-rate feedforward gain [-]', 0.0, 1.0),
+    'ff_accel_gain': ('commanded-acceleration feedforward gain [-]', 0.0, 1.0),
+    'lower_limit_rad': ('lower travel limit [rad]', -10.0, 10.0),
+    'upper_limit_rad': ('upper travel limit [rad]', -10.0, 10.0),
+}
+_RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s')
+
+
+class ServoNode(Node):
+    """One axis servo; ``axis`` parameter chooses az or el (node name az_servo/el_servo)."""
+
+    def __init__(self, axis: str = None, **kwargs):
+        """Declare parameters, build the core, then pubs/subs (house style order)."""
+        axis_name = axis or 'az'
+        super().__init__(kwargs.pop('node_name', f'{axis_name}_servo'), **kwargs)
+        self.declare_parameter('axis', axis_name, ParameterDescriptor(
+            description="axis served: 'az' or 'el'", read_only=True))
+        self.axis = self.get_parameter('axis').value
+        if self.axis not in ('az', 'el'):
+            raise ValueError(f"axis={self.axis!r} must be 'az' or 'el'")
+        nominal = AxisLoopParams.for_axis(self.axis)
+        for name, (desc, lo, hi) in _FLOAT_PARAMS.items():
+            self.declare_parameter(name, float(getattr(nominal, name)), ParameterDescriptor(
+                description=desc, read_only=name not in _RUNTIME,
+                floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
+        self.declare_parameter('position_decimation', nominal.position_decimation,
+                               ParameterDescriptor(
+                                   description='rate samples per position-loop sample [-]',
+                                   read_only=True,
+                                   integer_range=[IntegerRange(from_value=1, to_value=100,
+                                                               step=1)]))
+        self.declare_parameter('discretisation', nominal.discretisation, ParameterDescriptor(
+            description="C(s)->C(z): 'tustin_prewarp' or 'tustin'", read_only=True))
+        self.declare_parameter('position_source', 'encoder', ParameterDescriptor(
+            description="el position: 'encoder', 'gree' or 'blend'", read_only=True))
+        self.declare_parameter('blend_tau_s', 10.0, ParameterDescriptor(
+            description='GREE blend time constant [s]', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1e4)]))
+        self.declare_parameter('command_timeout_s', 0.5, ParameterDescriptor(
+            description='remote command older than this [s] is stale: hold position',
+            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
+        self.declare_parameter('local_command_timeout_s', 1.0, ParameterDescriptor(
+            description='local rate command older than this [s] counts as zero',
+            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
+
+        self.params = self._params_from_ros()
+        self._check(self.params)
+        self.loop = AxisLoop(self.params)
+        self.reference = CommandReference(self.get_parameter('command_timeout_s').value)
+        self.blender = PositionBlender(self.get_parameter('position_source').value,
+                                       self.get_parameter('blend_tau_s').value)
+        self.mode = MODE_POWER_OFF
+        self.override = False
+        self._local = None            # (t_s, rate, position)
+        self._local_hold = None
+        self._t_prev = None
+        self._count = 0
+        self.cycle_times = []         # sensor stamps of processed samples (bench)
+        self.add_on_set_parameters_callback(self._on_set)
+
+        a = self.axis
+        self.pub_drive = self.create_publisher(DriveCommand, f'{a}/drive_command', qos.COMMAND)
+        self.pub_status = self.create_publisher(AxisStatus, f'{a}/servo_status', qos.STATUS)
+        self.create_subscription(AxisSensors, f'{a}/sensors', self._on_sensors, qos.SENSORS)
+        self.create_subscription(PointingCommand, 'pointing_command', self._on_pointing,
+                                 qos.COMMAND)
+        self.create_subscription(LocalCommand, 'local_command', self._on_local, qos.COMMAND)
+        self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna,
+                                 qos.LATCHED)
+        if a == 'el':
+            self.create_subscription(GreeReading, 'gree/reading', self._on_gree, qos.COMMAND)
+
+    # ---- parameters -----------------------------------------------------------------
+    def _params_from_ros(self, overrides=None) -> AxisLoopParams:
+        d = {f.name: self.get_parameter(f.name).value for f in fields(AxisLoopParams)
+             if self.has_parameter(f.name)}
+        d.update(overrides or {})
+        return AxisLoopParams.from_dict(d)
+
+    def _check(self, p: AxisLoopParams) -> None:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter('always')
+            margins = check_design(p)     # raises ValueError if unstable: node refuses
+        for w in caught:
+            self.get_logger().warning(str(w.message))
+        for fid, m in margins.items():
+            self.get_logger().info(
+                f'{fid}: PM {m.phase_margin_deg:.1f} deg, GM {m.gain_margin_db:.1f} dB, '
+                f'wc {m.crossover_rad_s:.3f} rad/s, M {m.peak_m:.3f}')
+
+    def _on_set(self, params) -> SetParametersResult:
+        changes = {p.name: p.value for p in params if p.name in _RUNTIME}
+        try:
+            new = replace(self.params, **{k: float(v) for k, v in changes.items()})
+            if changes:
+                self._check(new)
+        except (ValueError, TypeError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        if changes:
+            self.params = new
+            self.loop = AxisLoop(new)     # re-engages bumplessly at the next sample
+        for p in params:
+            if p.name == 'command_timeout_s':
+                self.reference.timeout_s = float(p.value)
+        return SetParametersResult(successful=True)
+
+    # ---- inputs ---------------------------------------------------------------------
+    def _on_antenna(self, msg: AntennaStatus) -> None:
+        mode = msg.az_mode if self.axis == 'az' else msg.el_mode
+        if mode != self.mode:
+            self.reference.clear_hold()
+            self._local_hold = None
+        self.mode = mode
+        self.override = msg.az_override if self.axis == 'az' else msg.el_override
+
+    def _on_pointing(self, msg: PointingCommand) -> None:
+        c = msg.current
+        t = c.stamp.sec + 1e-9 * c.stamp.nanosec
+        if t == 0.0:
+            t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        pos, rate, acc = ((c.az_rad, c.az_rate_rad_s, c.az_accel_rad_s2) if self.axis == 'az'
+                          else (c.el_rad, c.el_rate_rad_s, c.el_accel_rad_s2))
+        try:
+            self.reference.set(t, pos, rate, acc)
+        except ValueError as exc:
+            self.get_logger().warning(str(exc), throttle_duration_sec=5.0)
+
+    def _on_local(self, msg: LocalCommand) -> None:
+        rate, pos = ((msg.az_rate_rad_s, msg.az_rad) if self.axis == 'az'
+                     else (msg.el_rate_rad_s, msg.el_rad))
+        p = self.params
+        if not (math.isfinite(rate) and abs(rate) <= p.rate_limit_rad_s * (1 + 1e-9)):
+            self.get_logger().warning(f'local rate {rate!r} rad/s refused: |rate| must be <= '
+                                      f'{p.rate_limit_rad_s:.4e} rad/s (20 deg/min)')
+            return
+        if not (math.isfinite(pos) and p.lower_limit_rad <= pos <= p.upper_limit_rad):
+            pos = math.nan     # position outside travel is refused; the rate still counts
+        t = self.get_clock().now().nanoseconds * 1e-9
+        self._local = (t, rate, pos)
+
+    def _on_gree(self, msg: GreeReading) -> None:
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        self.blender.set_gree(t, msg.elevation_rad, msg.status == GreeReading.STATUS_NULLED)
+
+    # ---- the loop -------------------------------------------------------------------
+    def _on_sensors(self, msg: AxisSensors) -> None:
+        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        p = self.params
+        dt = t - self._t_prev if self._t_prev is not None else p.rate_period_s
+        if not dt > 0.0:
+            dt = p.rate_period_s
+        self._t_prev = t
+        enc = msg.encoder_angle_rad
+        pos = self.blender.position(t, enc, dt) if math.isfinite(enc) else math.nan
+        mode = self.mode
+        ref, rate, acc, stale = math.nan, 0.0, 0.0, False
+        if mode == MODE_REMOTE_POSITION:
+            r = self.reference.at(t, pos)
+            ref, rate, acc, stale = r.position_rad, r.rate_rad_s, r.accel_rad_s2, r.stale
+        elif mode in (MODE_LOCAL_POSITION, MODE_LOCAL_RATE):
+            now = self.get_clock().now().nanoseconds * 1e-9
+            fresh = (self._local is not None
+                     and now - self._local[0] <= self.get_parameter(
+                         'local_command_timeout_s').value)
+            if mode == MODE_LOCAL_RATE:
+                rate = self._local[1] if fresh else 0.0
+            else:
+                if self._local_hold is None:
+                    self._local_hold = pos
+                if self._local is not None and math.isfinite(self._local[2]):
+                    self._local_hold = self._local[2]
+                ref = self._local_hold
+        try:
+            out = self.loop.step(mode, ref, rate, acc, pos, msg.tach_rate_rad_s, dt,
+                                 limit_upper=any(msg.limit_upper),
+                                 limit_lower=any(msg.limit_lower))
+        except ValueError as exc:
+            # Bad measurement: safe state (brakes, no current) for this sample, say why.
+            self.get_logger().error(f'{self.axis} loop sample refused: {exc}; brakes set',
+                                    throttle_duration_sec=1.0)
+            self.loop.reset()
+            out = self.loop.step(MODE_POWER_OFF, 0.0, 0.0, 0.0, 0.0, 0.0, dt)
+        self.cycle_times.append(t)
+        if len(self.cycle_times) > 100000:
+            del self.cycle_times[:50000]
+        d = DriveCommand()
+        d.header.stamp = msg.header.stamp
+        d.axis = msg.axis
+        d.power_on = out.power_on
+        d.brakes_released = out.brakes_released
+        d.motor_current_a = [float(out.motor_current_a[0]), float(out.motor_current_a[1])]
+        d.rate_command_rad_s = float(out.rate_command_rad_s)
+        self.pub_drive.publish(d)
+        self._count += 1
+        if self._count % p.position_decimation == 0:
+            self._publish_status(msg, mode, ref, pos, out, stale)
+
+    def _publish_status(self, msg, mode, ref, pos, out, stale) -> None:
+        s = AxisStatus()
+        s.header.stamp = msg.header.stamp
+        s.axis = AxisStatus.AXIS_AZ if self.axis == 'az' else AxisStatus.AXIS_EL
+        s.mode = int(mode)
+        s.interlocks = 0     # the supervisor owns interlocks; see antenna_status
+        s.position_source = {'encoder': AxisStatus.POSITION_SOURCE_ENCODER,
+                             'gree': AxisStatus.POSITION_SOURCE_GREE,
+                             'blend': AxisStatus.POSITION_SOURCE_BLEND}[self.blender.source]
+        s.command_rad = float(ref)
+        s.position_rad = float(pos)
+        s.error_rad = float(out.error_rad)
+        s.rate_command_rad_s = float(out.rate_command_rad_s)
+        s.rate_rad_s = float(msg.tach_rate_rad_s)
+        s.motor_current_a = [float(out.motor_current_a[0]), float(out.motor_current_a[1])]
+        s.current_limited = bool(out.current_limited)
+        s.brakes_set = not out.brakes_released
+        s.command_stale = bool(stale)
+        s.override_active = bool(self.override)
+        s.gree_minus_encoder_rad = float(self.blender.gree_minus_encoder_rad)
+        self.pub_status.publish(s)
+
+
+def main(args=None):
+    """Run one axis servo (``--ros-args -p axis:=el`` for elevation)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        # The node name depends on the axis: read it from the overrides with a probe node.
+        probe = rclpy.create_node('_axis_probe',
+                                  automatically_declare_parameters_from_overrides=True)
+        axis = probe.get_parameter('axis').value if probe.has_parameter('axis') else 'az'
+        probe.destroy_node()
+        node = ServoNode(axis=axis)
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

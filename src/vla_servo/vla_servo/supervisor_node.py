@@ -1,0 +1,217 @@
+"""Supervisor node: thin ROS adapter around vla_servo.modes (spec 3.2.1-3.2.3).
+
+Subscribes az/sensors, el/sensors (interlocks evaluated on every message), az/servo_status,
+el/servo_status; services set_mode, set_override, command_authority; publishes
+antenna_status (latched, on every change and at 1 Hz) and /diagnostics (1 Hz).
+"""
+
+import math
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus
+from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
+
+from vla_servo import qos
+from vla_servo.modes import (AXES, INTERLOCK_MOTOR_THERMAL, INTERLOCK_SENSOR_STALE,
+                             InterlockMonitor, MODE_NAMES, ModeMachine, ModeParams,
+                             interlock_text)
+
+_FLOATS = {
+    'startup_hold_s': ('pre-standby start-up hold [s], spec 3.2.1.3', 0.0, 600.0),
+    'override_creep_rad_s': ('rate into a limit that revokes the override [rad/s]',
+                             1e-7, 1e-2),
+    'overspeed_rad_s': ('drive interlock: overspeed threshold [rad/s]', 1e-4, 0.1),
+    'overload_current_a': ('drive interlock: overload current per motor [A]', 0.1, 1000.0),
+    'overload_time_s': ('drive interlock: time at overload current [s]', 0.01, 600.0),
+    'sensor_timeout_s': ('no sensor message for this long [s]: sensor-stale interlock',
+                         0.01, 10.0),
+}
+_SERVO_TIMEOUT = ('no servo_status for this long [s]: the axis may not operate', 0.05, 60.0)
+
+
+class SupervisorNode(Node):
+    """Modes, interlocks, overrides and command authority of both axes."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the core, then pubs/subs/services and one timer."""
+        super().__init__(kwargs.pop('node_name', 'supervisor'), **kwargs)
+        nominal = ModeParams()
+        for name, (desc, lo, hi) in _FLOATS.items():
+            self.declare_parameter(name, float(getattr(nominal, name)), ParameterDescriptor(
+                description=desc, read_only=True,
+                floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
+        self.declare_parameter('power_on_at_start', True, ParameterDescriptor(
+            description='power on (pre-standby, then standby) when the supervisor starts',
+            read_only=True))
+        self.declare_parameter('servo_timeout_s', 0.5, ParameterDescriptor(
+            description=_SERVO_TIMEOUT[0], read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=_SERVO_TIMEOUT[1],
+                                                     to_value=_SERVO_TIMEOUT[2])]))
+        self.declare_parameter('status_period_s', 1.0, ParameterDescriptor(
+            description='antenna_status and /diagnostics republish period [s]',
+            read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=60.0)]))
+        kw = {n: self.get_parameter(n).value for n in _FLOATS}
+        kw['power_on_at_start'] = self.get_parameter('power_on_at_start').value
+        self.mparams = ModeParams(**kw)
+        self.machine = ModeMachine(self.mparams, self._now())
+        self.monitors = {a: InterlockMonitor(self.mparams) for a in AXES}
+        self._last_sensor = {a: None for a in AXES}
+        self._sensor_bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
+        self._servo = {a: None for a in AXES}
+        self._servo_t = {a: None for a in AXES}
+        self._servo_timeout = self.get_parameter('servo_timeout_s').value
+        self._snap = None
+        self._last_pub = -math.inf
+        self._period = self.get_parameter('status_period_s').value
+
+        self.pub_status = self.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.STATUS)
+        for a in AXES:
+            self.create_subscription(AxisSensors, f'{a}/sensors',
+                                     lambda m, a=a: self._on_sensors(a, m), qos.SENSORS)
+            self.create_subscription(AxisStatus, f'{a}/servo_status',
+                                     lambda m, a=a: self._on_servo(a, m), qos.STATUS)
+        self.create_service(SetMode, 'set_mode', self._on_set_mode)
+        self.create_service(SetOverride, 'set_override', self._on_set_override)
+        self.create_service(CommandAuthority, 'command_authority', self._on_authority)
+        self.create_timer(0.05, self._on_timer)
+        self.get_logger().info(self.machine.message)
+        self._publish(force=True)
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # ---- inputs ---------------------------------------------------------------------
+    def _on_sensors(self, axis: str, m: AxisSensors) -> None:
+        t = self._now()
+        self._last_sensor[axis] = t
+        self._sensor_bits[axis] = self.monitors[axis].update(
+            t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
+            list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged)
+        self._apply(t, {axis: self._sensor_bits[axis]}, {axis: m.tach_rate_rad_s})
+
+    def _on_servo(self, axis: str, m: AxisStatus) -> None:
+        self._servo[axis] = m
+        self._servo_t[axis] = self._now()
+
+    def _servo_ok(self, t: float) -> dict:
+        return {a: self._servo_t[a] is not None and t - self._servo_t[a] <= self._servo_timeout
+                for a in AXES}
+
+    def _on_timer(self) -> None:
+        t = self._now()
+        bits = {}
+        for a in AXES:
+            last = self._last_sensor[a]
+            if last is None or t - last > self.mparams.sensor_timeout_s:
+                bits[a] = self._sensor_bits[a] | INTERLOCK_SENSOR_STALE
+        self._apply(t, bits, None)
+        if t - self._last_pub >= self._period:
+            self._publish(force=True)
+
+    def _apply(self, t, bits, rates) -> None:
+        self.machine.update(t, bits, rates, self._servo_ok(t))
+        if self.machine.notes:
+            self.get_logger().info('; '.join(self.machine.notes))
+        self._publish()
+
+    # ---- services -------------------------------------------------------------------
+    def _on_set_mode(self, req, resp):
+        d = self.machine.request_mode(req.axis, req.mode, req.requester, self._now())
+        resp.success, resp.message = d.success, d.message
+        resp.az_mode, resp.el_mode = self.machine.mode('az'), self.machine.mode('el')
+        self._log(d)
+        self._publish()
+        return resp
+
+    def _on_set_override(self, req, resp):
+        d = self.machine.request_override(req.axis, req.enable, req.requester, self._now())
+        resp.success, resp.message = d.success, d.message
+        self._log(d)
+        self._publish()
+        return resp
+
+    def _on_authority(self, req, resp):
+        d = self.machine.request_authority(req.requester, req.take, self._now())
+        resp.success, resp.message = d.success, d.message
+        resp.authority = self.machine.authority
+        self._log(d)
+        self._publish()
+        return resp
+
+    def _log(self, d) -> None:
+        if d.success:
+            self.get_logger().info(d.message)
+        else:
+            self.get_logger().warning(f'refused: {d.message}')
+
+    # ---- outputs --------------------------------------------------------------------
+    def _publish(self, force: bool = False) -> None:
+        snap = self.machine.snapshot()
+        if not force and snap == self._snap:
+            return
+        changed = snap != self._snap
+        self._snap = snap
+        mc = self.machine
+        s = AntennaStatus()
+        s.header.stamp = self.get_clock().now().to_msg()
+        s.az_mode, s.el_mode = mc.mode('az'), mc.mode('el')
+        s.az_interlocks, s.el_interlocks = mc.interlocks('az'), mc.interlocks('el')
+        s.az_brakes_set, s.el_brakes_set = mc.brakes_set('az'), mc.brakes_set('el')
+        s.az_override, s.el_override = mc.override('az'), mc.override('el')
+        s.power_on = mc.power_on
+        s.authority = mc.authority
+        s.message = mc.message
+        self.pub_status.publish(s)
+        self._last_pub = self._now()
+        if force or changed:
+            self._publish_diagnostics()
+
+    def _publish_diagnostics(self) -> None:
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        mc = self.machine
+        for a in AXES:
+            st = DiagnosticStatus()
+            st.name = f'{self.get_name()}: {a} axis'
+            st.hardware_id = f'{a}_drive'
+            bits = mc.interlocks(a)
+            servo = self._servo[a]
+            stale = bool(servo is not None and servo.command_stale)
+            thermal = bool(bits & INTERLOCK_MOTOR_THERMAL)
+            st.level = (DiagnosticStatus.ERROR if bits else
+                        DiagnosticStatus.WARN if stale else DiagnosticStatus.OK)
+            text = f'{MODE_NAMES[mc.mode(a)]}; interlocks: {interlock_text(bits)}'
+            if thermal:
+                text += '; MOTOR THERMAL OVERLOAD (spec 3.2.4.1.3)'
+            if stale:
+                text += '; remote command stale: holding position'
+            st.message = text
+            vals = {'mode': str(mc.mode(a)), 'interlocks': str(bits),
+                    'override': str(mc.override(a)), 'brakes_set': str(mc.brakes_set(a)),
+                    'thermal_overload': str(thermal), 'command_stale': str(stale)}
+            if servo is not None:
+                vals['error_rad'] = f'{servo.error_rad:.3e}'
+            st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
+            arr.status.append(st)
+        self.pub_diag.publish(arr)
+
+
+def main(args=None):
+    """Run the supervisor."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SupervisorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,81 @@
+"""The graph description, the runner's command lines and the launch file agree."""
+
+import ast
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from vla_bringup import graph
+from vla_bringup.runner import GraphProcesses, node_command
+
+TOP = Path(__file__).resolve().parents[1]
+
+
+def test_every_node_has_an_installed_entry_point():
+    setup_text = {p.parent.name: p.read_text() for p in (TOP / 'src').glob('*/setup.py')}
+    for spec in graph.NODES + (graph.RECORDER,):
+        entry = f"'{spec.executable} = {spec.entry_point}'"
+        assert entry in setup_text[spec.package], f'{spec.name}: {entry} not in setup.py'
+
+
+def test_ros_args_namespace_params_and_overrides():
+    spec = graph.select_nodes(['az_servo'])[0]
+    args = graph.ros_args(spec, 'ea01', [Path('/x/servo.yaml')], {'use_sim_time': True})
+    assert args[:3] == ['--ros-args', '-r', '__node:=az_servo']
+    assert '__ns:=/ea01' in args
+    assert args[args.index('--params-file') + 1] == '/x/servo.yaml'
+    assert 'axis:=az' in args and 'use_sim_time:=true' in args
+
+
+def test_no_namespace_for_root():
+    spec = graph.select_nodes(['plant'])[0]
+    assert not any(a.startswith('__ns:=') for a in graph.ros_args(spec, '/', []))
+
+
+def test_unknown_node_is_refused_with_the_valid_names():
+    with pytest.raises(ValueError, match='unknown node.*plant'):
+        graph.select_nodes(['plnat'])
+
+
+def test_param_files_exist_and_are_ros_params_files():
+    import yaml
+    files = graph.default_param_files()
+    assert files, 'no parameter YAML found'
+    for path in files:
+        doc = yaml.safe_load(path.read_text())
+        for key, section in doc.items():
+            assert key.startswith('/**/'), f'{path.name}: {key} does not match any namespace'
+            assert 'ros__parameters' in section, f'{path.name}: {key}'
+
+
+def test_node_command_runs_the_entry_point():
+    cmd = node_command(graph.select_nodes(['plant'])[0], '/ea01', [])
+    assert cmd[0] == sys.executable and 'vla_plant.plant_node' in cmd[2]
+    assert cmd[3] == '--ros-args'
+
+
+def test_launch_file_uses_the_graph_description():
+    tree = ast.parse((TOP / 'src/vla_bringup/launch/antenna.launch.py').read_text())
+    imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+                and node.module == 'vla_bringup.graph' for alias in node.names}
+    assert {'NODES', 'default_param_files'} <= imported
+    assert any(isinstance(n, ast.FunctionDef) and n.name == 'generate_launch_description'
+               for n in tree.body)
+
+
+def test_graph_processes_stop_leaves_no_process(tmp_path):
+    """SIGINT reaches a child that ignores it; SIGTERM/SIGKILL follow and nothing is left."""
+    spec = graph.NodeSpec('sleeper', 'none', 'none', 'time:sleep')
+    procs = GraphProcesses([spec], log_dir=tmp_path)
+    # node_command would run time.sleep(--ros-args ...); start a stubborn child instead.
+    procs.processes['sleeper'] = subprocess.Popen(
+        [sys.executable, '-c', 'import signal, time; signal.signal(signal.SIGINT, '
+         'signal.SIG_IGN); time.sleep(60)'], start_new_session=True)
+    time.sleep(0.3)
+    codes = procs.stop(timeout_s=0.5)
+    assert codes['sleeper'] == -signal.SIGTERM
+    assert procs.processes['sleeper'].poll() is not None

@@ -1,0 +1,116 @@
+"""ROS test of the ephemeris node: a source in, an accepted status and commands out; a bad
+source is rejected and the command stream goes on unchanged."""
+
+import math
+
+import pytest
+from conftest import spin_until
+
+rclpy = pytest.importorskip('rclpy')
+
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from vla_interfaces.msg import AxisSensors, PointingCommand, Source, SourceStatus  # noqa: E402
+from vla_interfaces.srv import SetSource  # noqa: E402
+
+from vla_ephemeris import qos  # noqa: E402
+from vla_ephemeris.ephemeris_node import EphemerisNode  # noqa: E402
+
+
+def test_node_accepts_rejects_and_streams(ros_context):
+    node = EphemerisNode(context=ros_context)
+    peer = rclpy.create_node('ephemeris_test_peer', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    statuses, commands = [], []
+    try:
+        peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+        peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
+                                 qos.COMMAND)
+        src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
+        az_pub = peer.create_publisher(AxisSensors, 'az/sensors', qos.SENSORS)
+        el_pub = peer.create_publisher(AxisSensors, 'el/sensors', qos.SENSORS)
+        client = peer.create_client(SetSource, 'set_source')
+        assert spin_until(ex, lambda: src_pub.get_subscription_count() > 0
+                          and az_pub.get_subscription_count() > 0
+                          and el_pub.get_subscription_count() > 0, 5.0)
+        az_pub.publish(AxisSensors(axis=AxisSensors.AXIS_AZ, encoder_angle_rad=0.1))
+        el_pub.publish(AxisSensors(axis=AxisSensors.AXIS_EL, encoder_angle_rad=0.7))
+        assert spin_until(ex, lambda: node._el_meas is not None
+                          and node._az_meas is not None, 5.0)
+
+        good = Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5, dec_rad=0.53)
+        src_pub.publish(good)
+        assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
+                          5.0)
+        assert spin_until(ex, lambda: len(commands) >= 3, 5.0)
+        last = commands[-1]
+        assert last.source_name == '3C286'
+        assert len(last.lookahead) == 5
+        stamps = [s.stamp.sec + 1e-9 * s.stamp.nanosec for s in last.lookahead]
+        assert stamps == sorted(stamps)
+        # Slewing from the encoder position (0.1, 0.7) rad, at most v_max away by now.
+        assert abs(last.current.el_rad - 0.7) < 0.1
+
+        n_before = len(commands)
+        bad = Source(name='bogus', frame=Source.FRAME_HADEC, dec_rad=2.0)
+        src_pub.publish(bad)
+        assert spin_until(ex, lambda: any(s.name == 'bogus' for s in statuses), 5.0)
+        rej = [s for s in statuses if s.name == 'bogus'][-1]
+        assert not rej.accepted and 'dec' in rej.reason
+        assert spin_until(ex, lambda: len(commands) >= n_before + 3, 5.0)
+        assert all(c.source_name == '3C286' for c in commands[n_before:])
+
+        # The service answers inline with the same status.
+        assert client.wait_for_service(timeout_sec=5.0)
+        fut = client.call_async(SetSource.Request(source=Source(
+            name='nan', frame=Source.FRAME_RADEC_J2000, ra_rad=math.nan, dec_rad=0.1)))
+        assert spin_until(ex, fut.done, 5.0)
+        res = fut.result()
+        assert not res.success and 'finite' in res.message
+        assert res.status.name == 'nan' and not res.status.accepted
+        fut = client.call_async(SetSource.Request(source=Source(
+            name='frame9', frame=9)))
+        assert spin_until(ex, fut.done, 5.0)
+        assert not fut.result().success and 'frame' in fut.result().message
+        assert node.tracker.source_name == '3C286'
+    finally:
+        ex.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
+
+
+def test_parameter_changes_are_validated(ros_context):
+    node = EphemerisNode(context=ros_context)
+    try:
+        from rclpy.parameter import Parameter
+        res = node.set_parameters([Parameter('keyhole_fraction', value=0.8)])
+        assert res[0].successful
+        assert node.tracker.params.keyhole_fraction == pytest.approx(0.8)
+        res = node.set_parameters([Parameter('site_lat_deg', value=10.0)])
+        assert not res[0].successful                       # read-only
+        # Travel narrower than 360 deg is refused by the core with the reason.
+        res = node.set_parameters([Parameter('az_max_rad', value=1.0)])
+        assert not res[0].successful and 'az' in res[0].reason
+    finally:
+        node.destroy_node()
+
+
+def test_params_file_matches_the_node_and_the_spec():
+    # Every key of the params file is a declared parameter, and its values give the
+    # spec's limits (spec 3.2.1.4, 3.2.1.6, 3.2.7.1, converted by hand here).
+    from pathlib import Path
+
+    import yaml
+
+    from vla_ephemeris.ephemeris_node import _FLOAT_PARAMS, tracker_params_from
+    path = Path(__file__).resolve().parents[1] / 'src/vla_bringup/config/ephemeris.yaml'
+    values = yaml.safe_load(path.read_text())['/**/ephemeris']['ros__parameters']
+    declared = set(_FLOAT_PARAMS) | {'lookahead_n', 'allow_over_the_top', 'allow_unwind'}
+    assert set(values) <= declared
+    p = tracker_params_from(values)
+    assert p.az_v_max_rad_s == pytest.approx(20.0 / 60.0 * math.pi / 180.0, rel=1e-12)
+    assert p.az_a_max_rad_s2 == pytest.approx(15.0 / 3600.0 * math.pi / 180.0, rel=1e-12)
+    assert (p.az_min_rad, p.az_max_rad) == pytest.approx((-1.5 * math.pi, 1.5 * math.pi))
+    assert (p.el_min_rad, p.el_max_rad) == pytest.approx((math.radians(5), math.radians(125)))
+    assert p.site_lat_rad == pytest.approx(math.radians(34.0784))

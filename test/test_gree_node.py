@@ -1,0 +1,60 @@
+"""Short ROS test of the ``gree`` node: truth in, NULLED readings out, FAULT when stale."""
+
+import math
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from vla_interfaces.msg import GreeReading, PlantTruth
+
+from conftest import spin_until
+from vla_gree.gree_node import GreeNode
+from vla_gree.qos import READING, TRUTH
+
+
+def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
+    """Publish truth at 100 Hz for a while: readings NULLED near the truth; stop: FAULT."""
+    import rclpy
+
+    node = GreeNode(context=ros_context, parameter_overrides=[
+        Parameter('publish_rate_hz', value=50.0),
+        Parameter('stale_timeout_s', value=0.3),
+        Parameter('model.accel.noise_rms_rad', value=0.0)])
+    peer = rclpy.create_node('gree_test_peer', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    got = []
+    pub = peer.create_publisher(PlantTruth, 'plant/truth', TRUTH)
+    peer.create_subscription(GreeReading, 'gree/reading', got.append, READING)
+    el = 0.7
+    state = {'t': 100.0}
+
+    def send():
+        state['t'] += 0.01
+        msg = PlantTruth()
+        sec = int(state['t'])
+        msg.header.stamp.sec = sec
+        msg.header.stamp.nanosec = int(round((state['t'] - sec) * 1e9))
+        msg.el_boresight_rad = el
+        pub.publish(msg)
+
+    timer = peer.create_timer(0.01, send)
+    try:
+        assert spin_until(ex, lambda: sum(r.status == GreeReading.STATUS_NULLED
+                                          for r in got) >= 5, 10.0)
+        ok = [r for r in got if r.status == GreeReading.STATUS_NULLED]
+        assert all(abs(r.elevation_rad - el) < math.radians(1e-3) for r in ok)
+        # a NaN sample is refused without crashing the executor
+        bad = PlantTruth()
+        bad.el_boresight_rad = math.nan
+        pub.publish(bad)
+        peer.destroy_timer(timer)
+        n = len(got)
+        assert spin_until(ex, lambda: any(r.status == GreeReading.STATUS_FAULT
+                                          for r in got[n:]), 5.0)
+        result = node.set_parameters([Parameter('stale_timeout_s', value=-1.0)])[0]
+        assert not result.successful and 'stale_timeout_s' in result.reason
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()

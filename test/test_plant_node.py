@@ -1,0 +1,115 @@
+"""Short ROS tests of the plant node: topics, watchdog -> brakes, parameters, sim time."""
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
+
+from conftest import spin_until
+from vla_plant.plant_node import PlantNode
+from vla_plant.qos import COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
+
+
+def make(ros_context, **params):
+    overrides = [Parameter(k, value=v) for k, v in params.items()]
+    return PlantNode(context=ros_context, parameter_overrides=overrides)
+
+
+def test_live_topics_watchdog_and_parameters(ros_context):
+    plant = make(ros_context, **{'wind.preset': 'calm', 'az0_rad': 1.0,
+                                 'watchdog_timeout_s': 0.2})
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    got = {'az': [], 'el': [], 'truth': [], 'joints': []}
+    try:
+        for a in ('az', 'el'):
+            probe.create_subscription(AxisSensors, f'{a}/sensors',
+                                      lambda m, a=a: got[a].append(m), SENSOR_QOS)
+        probe.create_subscription(PlantTruth, 'plant/truth',
+                                  lambda m: got['truth'].append(m), TELEMETRY_QOS)
+        probe.create_subscription(JointState, 'joint_states',
+                                  lambda m: got['joints'].append(m), TELEMETRY_QOS)
+        pub = probe.create_publisher(DriveCommand, 'az/drive_command', COMMAND_QOS)
+        ex.add_node(plant)
+        ex.add_node(probe)
+        assert spin_until(ex, lambda: all(len(v) >= 3 for v in got.values()), 10.0)
+        s = got['az'][-1]
+        assert s.axis == AxisSensors.AXIS_AZ and list(s.brake_set) == [True, True]
+        assert abs(s.encoder_angle_rad - 1.0) < 5e-5
+        assert list(got['joints'][-1].name) == ['azimuth', 'elevation']
+        assert got['el'][-1].axis == AxisSensors.AXIS_EL
+
+        def command():
+            m = DriveCommand()
+            m.header.stamp = probe.get_clock().now().to_msg()
+            m.axis = DriveCommand.AXIS_AZ
+            m.power_on = True
+            m.brakes_released = True
+            m.motor_current_a = [1.218, -1.218]
+            pub.publish(m)
+            return not got['az'][-1].brake_set[0]
+        assert spin_until(ex, command, 10.0)
+        # bad command (wrong axis field) is refused and does not crash the executor
+        bad = DriveCommand()
+        bad.axis = DriveCommand.AXIS_EL
+        pub.publish(bad)
+        ex.spin_once(timeout_sec=0.05)
+        # commands stop: the watchdog (0.2 s) sets the brakes again
+        assert spin_until(ex, lambda: got['az'][-1].brake_set[0], 10.0)
+        # stow pin refused away from the stow position, read-only model parameter refused
+        res = plant.set_parameters([Parameter('az.stow_pin_inserted', value=True)])
+        assert not res[0].successful and 'stow' in res[0].reason
+        res = plant.set_parameters([Parameter('az.inertia_kg_m2', value=1.0)])
+        assert not res[0].successful
+        res = plant.set_parameters([Parameter('switch_faults', value='az.upper.0:stuck_closed')])
+        assert res[0].successful
+        assert spin_until(ex, lambda: got['az'][-1].limit_upper[0], 5.0)
+        res = plant.set_parameters([Parameter('switch_faults', value='az.up.0:x')])
+        assert not res[0].successful
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        probe.destroy_node()
+
+
+def test_sim_time_clock_and_lockstep(ros_context):
+    start = 1.7e9
+    plant = make(ros_context, **{'sim_time': True, 'sim_start_unix_s': start,
+                                 'lockstep_timeout_s': 5.0, 'wind.preset': 'calm'})
+    servo = Node('fake_servo', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    clocks = []
+    brakes = []
+    pubs = {a: servo.create_publisher(DriveCommand, f'{a}/drive_command', COMMAND_QOS)
+            for a in ('az', 'el')}
+
+    def reply(axis, msg):
+        # a servo answers each sensor sample with a command stamped at the sample time
+        m = DriveCommand()
+        m.header.stamp = msg.header.stamp
+        m.axis = msg.axis
+        m.power_on = True
+        m.brakes_released = True
+        m.motor_current_a = [1.0, -1.0]
+        pubs[axis].publish(m)
+        brakes.append(msg.brake_set[0])
+    try:
+        servo.create_subscription(Clock, '/clock', lambda m: clocks.append(m), 10)
+        for a in ('az', 'el'):
+            servo.create_subscription(AxisSensors, f'{a}/sensors',
+                                      lambda m, a=a: reply(a, m), SENSOR_QOS)
+        ex.add_node(plant)
+        ex.add_node(servo)
+        # with a 5 s lockstep timeout, 40 ticks within 10 s only happen by the handshake
+        assert spin_until(ex, lambda: len(clocks) >= 40, 10.0)
+        t = [c.clock.sec + c.clock.nanosec * 1e-9 for c in clocks]
+        assert t[0] >= start
+        steps = [b - a for a, b in zip(t[-20:-1], t[-19:])]
+        assert all(abs(s - 0.005) < 1e-6 for s in steps)
+        assert brakes[0] and not brakes[-1]     # fail-safe at start, released by commands
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        servo.destroy_node()

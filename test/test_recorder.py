@@ -1,0 +1,319 @@
+"""Tests of the recorder core and node: round trip through an independent MCAP reader.
+
+Messages are serialized with rclpy (the ROS type support, not rosbags), written by the
+recorder, and read back with the ``mcap`` library's ``mcap_ros2`` decoder, which parses
+the message definitions stored in the bag: every field must come back intact.
+"""
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+from vla_bringup import recorder as core
+
+TOP = pathlib.Path(__file__).resolve().parents[1]
+
+
+def read_mcap(bag_dir):
+    """All messages of the bag's .mcap file: list of (topic, schema name, decoded)."""
+    files = sorted(pathlib.Path(bag_dir).glob('*.mcap'))
+    assert len(files) == 1, files
+    with open(files[0], 'rb') as fh:
+        reader = make_reader(fh, decoder_factories=[DecoderFactory()])
+        return [(ch.topic, sc.name, dec)
+                for sc, ch, _msg, dec in reader.iter_decoded_messages()]
+
+
+def mcap_schemas(bag_dir):
+    """{schema name: (encoding, text)} of the bag's .mcap file."""
+    path = sorted(pathlib.Path(bag_dir).glob('*.mcap'))[0]
+    with open(path, 'rb') as fh:
+        summary = make_reader(fh).get_summary()
+    return {s.name: (s.encoding, s.data.decode()) for s in summary.schemas.values()}
+
+
+# ------------------------------------------------------------------ pure core
+
+
+@pytest.mark.parametrize('include,expected', [
+    ([], {'/a', '/ns/b'}),
+    (['/ns/b'], {'/ns/b'}),
+    (['/rosout'], set()),
+], ids=['all', 'listed', 'excluded-even-if-listed'])
+def test_select_topics(include, expected):
+    discovered = [('/a', ['std_msgs/msg/String']), ('/ns/b', ['vla_interfaces/msg/AxisStatus']),
+                  ('/rosout', ['rcl_interfaces/msg/Log'])]
+    chosen, warnings = core.select_topics(discovered, include)
+    assert set(chosen) == expected
+    assert warnings == []
+
+
+def test_select_topics_warns_on_several_types():
+    chosen, warnings = core.select_topics([('/x', ['a/msg/A', 'b/msg/B'])], [])
+    assert chosen == {'/x': 'a/msg/A'}
+    assert len(warnings) == 1 and '/x' in warnings[0]
+
+
+@pytest.mark.parametrize('offered,expected', [
+    ([(1, 2), (1, 2)], (True, False)),
+    ([(1, 1)], (True, True)),
+    ([(1, 1), (1, 2)], (True, False)),
+    ([(2, 2), (1, 2)], (False, False)),
+    ([], (True, False)),
+], ids=['reliable-volatile', 'latched', 'mixed-durability', 'one-best-effort', 'none'])
+def test_subscription_qos(offered, expected):
+    assert core.subscription_qos(offered) == expected
+
+
+def test_refuses_to_overwrite(tmp_path):
+    store = core.make_typestore()
+    existing_dir = tmp_path / 'bag'
+    existing_dir.mkdir()
+    (existing_dir / 'keep.txt').write_text('precious')
+    with pytest.raises(core.BagExistsError, match='refusing to overwrite'):
+        core.BagRecorder(existing_dir, store)
+    assert (existing_dir / 'keep.txt').read_text() == 'precious'
+    existing_file = tmp_path / 'file'
+    existing_file.write_text('x')
+    with pytest.raises(core.BagExistsError):
+        core.BagRecorder(existing_file, store)
+    with pytest.raises(ValueError, match='storage'):
+        core.BagRecorder(tmp_path / 'new', store, storage='rosbag1')
+
+
+def test_unknown_type_is_refused_with_reason(tmp_path):
+    bag = core.BagRecorder(tmp_path / 'bag', core.make_typestore())
+    assert 'no message definition' in bag.add_topic('/x', 'nosuch_msgs/msg/Thing')
+    assert 'not a ROS 2 message type' in bag.add_topic('/y', 'garbage')
+    bag.close()
+
+
+def test_type_hash_matches_the_ros_build():
+    """rosbags' RIHS01 of our .msg text equals the hash rosidl generated at build time."""
+    store = core.make_typestore()
+    share = TOP / 'install' / 'vla_interfaces' / 'share' / 'vla_interfaces' / 'msg'
+    if not share.is_dir():
+        pytest.fail('vla_interfaces is not built (install/ missing)')
+    for name in ('AxisStatus', 'PointingCommand', 'PlantTruth'):
+        desc = json.loads((share / f'{name}.json').read_text())
+        want = [h['hash_string'] for h in desc['type_hashes']
+                if h['type_name'] == f'vla_interfaces/msg/{name}'][0]
+        assert store.hash_rihs01(f'vla_interfaces/msg/{name}') == want
+
+
+def _sample_messages():
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import JointState
+    from vla_interfaces.msg import AxisStatus, PointingCommand, PointingSample
+
+    st = AxisStatus(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION, interlocks=5,
+                    command_rad=0.5, position_rad=0.4999, error_rad=1e-4,
+                    motor_current_a=[1.5, -2.25], current_limited=True,
+                    gree_minus_encoder_rad=float('nan'))
+    st.header.stamp = Time(sec=12, nanosec=345)
+    st.header.frame_id = 'el'
+    pc = PointingCommand(source_name='3C 286')
+    pc.current = PointingSample(stamp=Time(sec=7, nanosec=8), az_rad=-4.0, el_rad=1.0,
+                                az_rate_rad_s=1e-4, el_rate_rad_s=-2e-5)
+    pc.lookahead = [PointingSample(az_rad=float(i), el_rad=0.1 * i) for i in range(3)]
+    # effort non-empty: rclpy/Fast-CDR pads an empty trailing float64[] with 4 bytes,
+    # which rosbags' deserializer rejects (it tolerates at most 3)
+    js = JointState(name=['az', 'el'], position=[0.1, 0.2], velocity=[0.0, 1.0],
+                    effort=[0.5, 0.25])
+    return [('/ea01/el/servo_status', 'vla_interfaces/msg/AxisStatus', st),
+            ('/ea01/pointing_command', 'vla_interfaces/msg/PointingCommand', pc),
+            ('/ea01/joint_states', 'sensor_msgs/msg/JointState', js)]
+
+
+@pytest.mark.parametrize('storage', ['mcap', 'sqlite3'])
+def test_round_trip_every_field(tmp_path, storage):
+    from rclpy.serialization import serialize_message
+    from rosbags.highlevel import AnyReader
+
+    msgs = _sample_messages()
+    bag = core.BagRecorder(tmp_path / 'bag', core.make_typestore(), storage=storage)
+    for topic, typ, _ in msgs:
+        assert bag.add_topic(topic, typ) is None
+    for k in range(5):
+        for topic, _, m in msgs:
+            bag.write(topic, 1_000_000_000 + k, serialize_message(m))
+    bag.close()
+    with AnyReader([tmp_path / 'bag'], default_typestore=core.make_typestore()) as reader:
+        got = [(c.topic, reader.deserialize(raw, c.msgtype))
+               for c, _, raw in reader.messages()]
+    assert len(got) == 15
+    if storage == 'mcap':
+        decoded = read_mcap(tmp_path / 'bag')
+        assert len(decoded) == 15
+        schemas = mcap_schemas(tmp_path / 'bag')
+        assert schemas['vla_interfaces/msg/AxisStatus'][0] == 'ros2msg'
+        assert 'MODE_REMOTE_POSITION' in schemas['vla_interfaces/msg/AxisStatus'][1]
+        by_topic = {}
+        for topic, _, d in decoded:
+            by_topic.setdefault(topic, []).append(d)
+        st = by_topic['/ea01/el/servo_status'][0]
+        assert (st.axis, st.mode, st.interlocks) == (1, 6, 5)
+        assert (st.header.stamp.sec, st.header.stamp.nanosec, st.header.frame_id) == (
+            12, 345, 'el')
+        assert list(st.motor_current_a) == [1.5, -2.25]
+        assert st.current_limited is True and st.error_rad == 1e-4
+        assert st.gree_minus_encoder_rad != st.gree_minus_encoder_rad   # NaN survives
+        pc = by_topic['/ea01/pointing_command'][0]
+        assert pc.source_name == '3C 286'
+        assert (pc.current.stamp.sec, pc.current.az_rad, pc.current.el_rate_rad_s) == (
+            7, -4.0, -2e-5)
+        assert [s.az_rad for s in pc.lookahead] == [0.0, 1.0, 2.0]
+        js = by_topic['/ea01/joint_states'][0]
+        assert list(js.name) == ['az', 'el'] and list(js.velocity) == [0.0, 1.0]
+    # rosbags' own reader agrees on the custom type as well
+    st2 = [m for t, m in got if t == '/ea01/el/servo_status'][0]
+    assert st2.mode == 6 and list(st2.motor_current_a) == [1.5, -2.25]
+
+
+# ------------------------------------------------------------------ ROS node
+
+
+def test_node_records_across_a_publisher_restart(ros_context, tmp_path):
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from vla_interfaces.msg import AntennaStatus, AxisStatus
+
+    from vla_bringup.recorder_node import RecorderNode
+
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    executor = SingleThreadedExecutor(context=ros_context)
+    nodes = []
+    try:
+        early = Node('supervisor', namespace='ea01', context=ros_context)
+        nodes.append(early)
+        early.create_publisher(AntennaStatus, 'antenna_status', latched).publish(
+            AntennaStatus(message='latched before the recorder started'))
+        rec = RecorderNode(context=ros_context, namespace='ea01', parameter_overrides=[
+            Parameter('bag_path', value=str(tmp_path / 'bag')),
+            Parameter('discovery_period_s', value=0.1)])
+        nodes.append(rec)
+        executor.add_node(early)
+        executor.add_node(rec)
+        sent = 0
+        for life in range(2):        # the publishing node is destroyed and created again
+            pub_node = Node('az_servo', namespace='ea01', context=ros_context)
+            executor.add_node(pub_node)
+            pub = pub_node.create_publisher(AxisStatus, 'az/servo_status', 100)
+            assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 10.0)
+            for _ in range(20):
+                pub.publish(AxisStatus(error_rad=float(sent)))
+                sent += 1
+                executor.spin_once(timeout_sec=0.005)
+            topic = '/ea01/az/servo_status'
+            assert spin_until(executor, lambda: rec.bag.topics[topic].count == sent, 10.0)
+            executor.remove_node(pub_node)
+            pub_node.destroy_node()
+        assert spin_until(executor, lambda: '/ea01/antenna_status' in rec.bag.topics
+                          and rec.bag.topics['/ea01/antenna_status'].count == 1, 10.0)
+    finally:
+        for n in nodes:
+            n.destroy_node()       # RecorderNode.destroy_node closes the bag
+    decoded = read_mcap(tmp_path / 'bag')
+    errs = [d.error_rad for t, _, d in decoded if t == '/ea01/az/servo_status']
+    assert errs == [float(i) for i in range(40)]
+    latched_msgs = [d.message for t, _, d in decoded if t == '/ea01/antenna_status']
+    assert latched_msgs == ['latched before the recorder started']
+
+
+def test_sigterm_flushes_every_message_sent(ros_context, tmp_path):
+    """SIGTERM a recorder subprocess mid-stream: every message sent before is in the bag."""
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.qos import HistoryPolicy, QoSProfile
+    from vla_interfaces.msg import AxisStatus
+
+    bag_dir = tmp_path / 'bag'
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'vla_bringup.recorder_node', '--ros-args',
+         '-p', f'bag_path:={bag_dir}', '-p', 'discovery_period_s:=0.1'],
+        env=dict(os.environ), stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    executor = SingleThreadedExecutor(context=ros_context)
+    node = Node('az_servo', context=ros_context)
+    executor.add_node(node)
+    try:
+        pub = node.create_publisher(AxisStatus, 'az/servo_status',
+                                    QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1))
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 20.0), \
+            'the recorder subprocess never subscribed'
+        sent_before_term = None
+        for seq in range(400):
+            if seq == 300:
+                proc.send_signal(signal.SIGTERM)
+                sent_before_term = seq
+            pub.publish(AxisStatus(interlocks=seq))
+            time.sleep(0.002)
+        out, _ = proc.communicate(timeout=30)
+        assert proc.returncode == 0, out.decode()
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        node.destroy_node()
+    seqs = [d.interlocks for t, _, d in read_mcap(bag_dir) if t == '/az/servo_status']
+    assert set(range(sent_before_term)) <= set(seqs), (
+        f'missing: {sorted(set(range(sent_before_term)) - set(seqs))[:10]}')
+    assert seqs == sorted(seqs)
+    assert (bag_dir / 'metadata.yaml').exists()
+
+
+def test_cli_refuses_existing_bag(tmp_path):
+    (tmp_path / 'bag').mkdir()
+    res = subprocess.run([sys.executable, '-m', 'vla_bringup.recorder_node', '--ros-args',
+                          '-p', f'bag_path:={tmp_path / "bag"}'], env=dict(os.environ),
+                         capture_output=True, text=True, timeout=30)
+    assert res.returncode == 2
+    assert 'refusing to overwrite' in res.stderr
+    assert list((tmp_path / 'bag').iterdir()) == []
+
+
+def test_node_records_only_the_listed_topics(ros_context, tmp_path):
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from vla_interfaces.msg import AxisStatus
+
+    from vla_bringup.recorder_node import RecorderNode
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    pub_node = Node('az_servo', namespace='ea02', context=ros_context)
+    rec = None
+    try:
+        wanted = pub_node.create_publisher(AxisStatus, 'az/servo_status', 10)
+        other = pub_node.create_publisher(AxisStatus, 'el/servo_status', 10)
+        rec = RecorderNode(context=ros_context, namespace='ea02', parameter_overrides=[
+            Parameter('bag_path', value=str(tmp_path / 'bag')),
+            Parameter('topics', value=['az/servo_status']),      # relative: resolves in ns
+            Parameter('discovery_period_s', value=0.1)])
+        executor.add_node(pub_node)
+        executor.add_node(rec)
+        assert spin_until(executor, lambda: wanted.get_subscription_count() > 0, 10.0)
+        for i in range(5):
+            wanted.publish(AxisStatus(error_rad=float(i)))
+            other.publish(AxisStatus(error_rad=-1.0))
+        assert spin_until(executor, lambda: rec.bag.message_count == 5, 10.0)
+        spin_until(executor, lambda: False, 0.3)       # give a stray message time to arrive
+        assert other.get_subscription_count() == 0
+    finally:
+        pub_node.destroy_node()
+        if rec is not None:
+            rec.destroy_node()
+    decoded = read_mcap(tmp_path / 'bag')
+    assert {t for t, _, _ in decoded} == {'/ea02/az/servo_status'}
+    assert [d.error_rad for _, _, d in decoded] == [0.0, 1.0, 2.0, 3.0, 4.0]

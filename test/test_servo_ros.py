@@ -1,0 +1,94 @@
+"""Short ROS test: supervisor + the el servo in one executor (refusals, reasons, drive)."""
+
+import math
+
+from conftest import spin_until
+
+
+def _call(executor, client, req, timeout_s=5.0):
+    fut = client.call_async(req)
+    assert spin_until(executor, fut.done, timeout_s), 'service did not answer'
+    return fut.result()
+
+
+def test_supervisor_and_servo(ros_context):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus, DriveCommand
+    from vla_interfaces.srv import CommandAuthority, SetMode
+
+    from vla_servo import qos
+    from vla_servo.servo_node import ServoNode
+    from vla_servo.supervisor_node import SupervisorNode
+
+    sup = SupervisorNode(context=ros_context, parameter_overrides=[
+        Parameter('startup_hold_s', value=0.3), Parameter('sensor_timeout_s', value=0.5)])
+    servo = ServoNode(axis='el', context=ros_context)
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (sup, servo, probe):
+        ex.add_node(n)
+    try:
+        status, drives = [], []
+        probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
+        probe.create_subscription(DriveCommand, 'el/drive_command', drives.append,
+                                  qos.COMMAND)
+        pubs = {a: probe.create_publisher(AxisSensors, f'{a}/sensors', qos.SENSORS)
+                for a in ('az', 'el')}
+        sending = [False]
+
+        def tick():
+            if not sending[0]:
+                return
+            for a, pub in pubs.items():
+                m = AxisSensors()
+                m.header.stamp = probe.get_clock().now().to_msg()
+                m.axis = 0 if a == 'az' else 1
+                m.encoder_angle_rad = 0.0 if a == 'az' else math.radians(45.0)
+                pub.publish(m)
+        probe.create_timer(0.02, tick)
+        set_mode = probe.create_client(SetMode, 'set_mode')
+        authority = probe.create_client(CommandAuthority, 'command_authority')
+        assert spin_until(ex, lambda: set_mode.service_is_ready() and status, 5.0)
+        assert status[-1].el_mode == AxisStatus.MODE_PRE_STANDBY
+
+        r = _call(ex, set_mode, SetMode.Request(axis=2, mode=99, requester=0))
+        assert not r.success and 'unknown mode' in r.message
+        r = _call(ex, set_mode, SetMode.Request(axis=2, mode=AxisStatus.MODE_REMOTE_POSITION,
+                                                requester=0))
+        assert not r.success and 'pre-standby' in r.message and 'stale' in r.message
+        assert r.el_mode == AxisStatus.MODE_PRE_STANDBY
+
+        sending[0] = True                 # sensors arrive: interlock clears -> standby
+        assert spin_until(ex, lambda: status[-1].el_mode == AxisStatus.MODE_STANDBY, 5.0)
+        # only the el servo runs: az stays in pre-standby, and says why
+        r = _call(ex, set_mode, SetMode.Request(axis=2, mode=AxisStatus.MODE_REMOTE_POSITION,
+                                                requester=0))
+        assert not r.success and 'az servo is not reporting' in r.message
+        assert status[-1].az_mode == AxisStatus.MODE_PRE_STANDBY
+        r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,
+                                                requester=0))
+        assert r.success, r.message
+        assert spin_until(ex, lambda: drives and drives[-1].brakes_released, 5.0)
+        # no pointing stream: the servo holds position and says so
+        assert spin_until(ex, lambda: servo.reference.at(
+            servo.get_clock().now().nanoseconds * 1e-9, 0.0).stale, 1.0)
+
+        # run-time parameter change: an unstable compensation is refused with the reason
+        res = servo.set_parameters([Parameter('lead_ratio', value=1.01)])[0]
+        assert not res.successful and 'unstable' in res.reason
+        assert servo.params.lead_ratio == 2.5
+        res = servo.set_parameters([Parameter('ff_accel_gain', value=0.5)])[0]
+        assert res.successful and servo.params.ff_accel_gain == 0.5
+
+        r = _call(ex, authority, CommandAuthority.Request(requester=1, take=True))
+        assert r.success and r.authority == AntennaStatus.AUTHORITY_LOCAL
+        r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,
+                                                requester=0))
+        assert not r.success and 'local control unit' in r.message
+        assert spin_until(ex, lambda: drives and not drives[-1].brakes_released, 5.0)
+    finally:
+        ex.shutdown()
+        for n in (sup, servo, probe):
+            n.destroy_node()

@@ -1,0 +1,194 @@
+"""Tests of the wind-error analysis: I5 closed form, Lyapunov, independent derivations, MC.
+
+References used here, each independent of the code under test:
+* the memo's printed Eq. 1.24 transfer function (rigid model);
+* transfer functions solved by polynomial algebra (Cramer's rule) from the physical
+  equations Eq. 1.37-1.38 and Eq. 1.45-1.48, not from the state space;
+* a Lyapunov solution of python-control's own realisation (tf2ss) of random c/d;
+* numerical frequency-domain integration of |H|^2 S_T;
+* hand asymptotes of the servo stiffness.
+"""
+
+import math
+
+import control
+import numpy as np
+import pytest
+from scipy import linalg
+
+from vla_bringup import studies
+from vla_bringup import wind_analysis as wa
+
+NOMINAL = wa.WindModelParams()
+
+
+def test_compensator_matches_memo_numbers():
+    tau1, tau2, ka = wa.compensator(1.7)
+    # memo Eq. 1.29: tau1 = 1.47 s, tau2 = 0.235 s, Ka = 1.15
+    assert tau1 == pytest.approx(1.47, abs=0.005)
+    assert tau2 == pytest.approx(0.235, abs=0.001)
+    assert ka == pytest.approx(1.15, abs=0.01)
+    # Eq. 1.28: wc = 1/sqrt(tau1 tau2)
+    assert 1.0 / math.sqrt(tau1 * tau2) == pytest.approx(1.7)
+
+
+@pytest.mark.parametrize('field,value', [('wc_rad_s', float('nan')), ('tau_m_s', -1.0),
+                                         ('model', 'soil'), ('k_tach', float('inf'))],
+                         ids=['nan-wc', 'negative-tau', 'unknown-model', 'inf-tach'])
+def test_params_refuse_bad_values(field, value):
+    with pytest.raises(ValueError, match=field):
+        NOMINAL.replace(**{field: value})
+
+
+def _lyap_of_cd(c_asc, d_asc):
+    """(1/2pi) int |c/d|^2 dw via python-control's realisation + scipy Lyapunov."""
+    sys = control.tf2ss(control.tf(c_asc[::-1], d_asc[::-1]))
+    p = linalg.solve_continuous_lyapunov(sys.A, -sys.B @ sys.B.T)
+    return float((sys.C @ p @ sys.C.T)[0, 0])
+
+
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_i5_formula_on_random_systems(seed):
+    rng = np.random.default_rng(seed)
+    poles = -rng.uniform(0.2, 5.0, 5)
+    d = np.real(np.poly(poles))[::-1]           # ascending
+    c = rng.normal(size=5)
+    assert wa.i5_closed_form(list(c), list(d)) == pytest.approx(_lyap_of_cd(c, d), rel=1e-9)
+
+
+@pytest.mark.parametrize('wc', [0.5, 1.7, 3.0], ids=['wc0.5', 'wc1.7', 'wc3'])
+@pytest.mark.parametrize('tau_m', [0.005, 0.05], ids=['tm5ms', 'tm50ms'])
+def test_rigid_i5_equals_lyapunov_and_frequency_integral(wc, tau_m):
+    p = NOMINAL.replace(wc_rad_s=wc, tau_m_s=tau_m)
+    lyap = wa.wind_variance_lyapunov(p)
+    assert wa.rigid_wind_variance_i5(p) == pytest.approx(lyap, rel=1e-8)
+    assert wa.wind_variance_frequency(p, n_points=40001) == pytest.approx(lyap, rel=1e-4)
+
+
+def test_rigid_state_space_equals_eq_1_24():
+    w = np.logspace(-3, 4, 50)
+    for wc in (0.8, 1.7, 2.6):
+        p = NOMINAL.replace(wc_rad_s=wc)
+        h_ss = np.asarray(wa.closed_loop_ss(p)(1j * w)).ravel()
+        h_tf = np.asarray(wa.rigid_tf(p)(1j * w)).ravel()
+        np.testing.assert_allclose(h_ss, h_tf, rtol=1e-8)
+
+
+def _pdet(m):
+    """Determinant of a square matrix of numpy poly1d entries (cofactor expansion)."""
+    if len(m) == 1:
+        return m[0][0]
+    total = np.poly1d([0.0])
+    for j in range(len(m)):
+        minor = [row[:j] + row[j + 1:] for row in m[1:]]
+        total = total + (-1) ** j * m[0][j] * _pdet(minor)
+    return total
+
+
+def _cramer_tf(p):
+    """theta/T_w from the physical equations by Cramer's rule (times the controller den).
+
+    Unknowns [theta1, (theta2), theta]; controller T_m = -b s theta1 - b n Ka C theta
+    (- b n k_tach s theta2), C = Nc/Dc; every row is multiplied by Dc.
+    """
+    P = np.poly1d
+    tau1, tau2, ka = wa.compensator(p.wc_rad_s)
+    nc = P(ka * np.polymul([tau1, 1.0], [p.tau_m_s, 1.0]))
+    dc = P([tau2, 1.0, 0.0])
+    n, b, jm, ja = p.gear_ratio, p.backemf_damping, p.j_m_kg_m2, p.j_a_kg_m2
+    z = P([p.f_n_m_s_rad, p.k_s_n_m_rad])           # K_s + s f
+    if p.model == 'flexible':
+        # Eq. 1.37: (J_m s^2 + b s + Z/n^2) th1 + (b n Ka C - Z/n) th = 0
+        # Eq. 1.38: -(Z/n) th1 + (J_a s^2 + Z) th = T_w
+        m = [[(P([jm, b, 0.0]) + z / n ** 2) * dc, b * n * nc - (z / n) * dc],
+             [-(z / n) * dc, (P([ja, 0.0, 0.0]) + z) * dc]]
+        rhs_col = 1
+    else:
+        kg = p.k_g_n_m_rad
+        # Eq. 1.46 motor, Eq. 1.48 node, Eq. 1.47 antenna
+        m = [[(P([jm, b, 0.0]) + kg / n ** 2) * dc,
+              (P([b * n * p.k_tach, 0.0]) - kg / n) * dc, b * n * nc],
+             [P([-kg / n]) * dc, (z + kg) * dc, -z * dc],
+             [P([0.0]), -z * dc, (P([ja, 0.0, 0.0]) + z) * dc]]
+        rhs_col = 2
+    det = _pdet(m)
+    # Cramer: replace the theta column by the right-hand side [0, .., Dc] (T_w row x Dc)
+    rhs = [P([0.0])] * (len(m) - 1) + [dc]
+    m_th = [row[:rhs_col] + [rhs[i]] + row[rhs_col + 1:] for i, row in enumerate(m)]
+    return _pdet(m_th), det
+
+
+@pytest.mark.parametrize('model,changes', [
+    ('flexible', {}), ('flexible', {'wc_rad_s': 1.0, 'tau_m_s': 0.02}),
+    ('gear', {}), ('gear', {'k_tach': 1.0, 'zeta': 0.05}),
+], ids=['flexible-nominal', 'flexible-wc1', 'gear-nominal', 'gear-tach'])
+def test_physical_models_equal_cramer_derivation(model, changes):
+    p = NOMINAL.replace(model=model, **changes)
+    num, den = _cramer_tf(p)
+    w = np.logspace(-2, 3, 60)
+    h_ref = num(1j * w) / den(1j * w)
+    h_ss = np.asarray(wa.closed_loop_ss(p)(1j * w)).ravel()
+    np.testing.assert_allclose(h_ss, h_ref, rtol=1e-6)
+
+
+def test_stiff_structure_reduces_to_rigid():
+    rigid = wa.wind_variance_lyapunov(NOMINAL)
+    flex = wa.wind_variance_lyapunov(NOMINAL.replace(model='flexible', k_s_n_m_rad=1e13))
+    gear = wa.wind_variance_lyapunov(NOMINAL.replace(model='gear', k_s_n_m_rad=1e13,
+                                                     k_g_n_m_rad=1e14))
+    assert flex == pytest.approx(rigid, rel=2e-3)
+    assert gear == pytest.approx(rigid, rel=2e-3)
+
+
+def test_stiffness_asymptotes():
+    """Eq. 1.24: low w -> J Ka/(tau_m w); high w -> J w^2 (hand derivation)."""
+    p = NOMINAL
+    _, _, ka = wa.compensator(p.wc_rad_s)
+    j = p.j_total_kg_m2
+    lo, hi = wa.servo_stiffness(p, np.array([1e-5, 1e5]))
+    assert lo == pytest.approx(j * ka / (p.tau_m_s * 1e-5), rel=1e-3)
+    assert hi == pytest.approx(j * 1e10, rel=1e-2)
+
+
+@pytest.mark.parametrize('wc', [1.0, 1.7, 3.0], ids=['wc1', 'wc1.7', 'wc3'])
+def test_monte_carlo_agrees_within_derived_tolerance(wc):
+    p = NOMINAL.replace(wc_rad_s=wc)
+    r = wa.monte_carlo(p, duration_s=300.0, n_runs=16, dt_s=0.02, seed=11)
+    # 4 predicted standard deviations of the pooled variance estimate
+    assert abs(r.variance_rad2 / r.analytic_variance_rad2 - 1.0) < 4.0 * r.rel_std
+    assert 0.0 < r.rel_std < 0.1
+
+
+def test_derived_tolerance_matches_the_observed_spread():
+    """The predicted std of one run's variance matches the spread over many runs."""
+    p = NOMINAL
+    dt, n_steps, n_runs = 0.05, 2000, 64
+    theta = wa.simulate_batch(p, dt, n_steps, n_runs, np.random.default_rng(5))
+    per_run = np.mean(theta ** 2, axis=0)
+    observed = np.std(per_run, ddof=1) / wa.wind_variance_lyapunov(p)
+    predicted = wa.variance_relative_std(p, dt, n_steps, 1)
+    assert 0.65 * predicted < observed < 1.5 * predicted
+
+
+def test_studies_write_tables_and_plots(tmp_path):
+    md = studies.write_outputs(tmp_path, NOMINAL, mc_runs=0, mc_duration_s=1.0,
+                               progress=lambda s: None)
+    text = md.read_text()
+    for fig in ('4_1', '4_2', '4_3', '4_4', '4_5', '4_6', '4_7'):
+        assert (tmp_path / f'fig_{fig}.png').stat().st_size > 0
+    assert '600%' in text and '0.7e8' in text and '5.1' in text
+    rows = (tmp_path / 'studies.csv').read_text().splitlines()
+    assert len(rows) == 1 + len(studies.WC_GRID) * sum(len(s.values) for s in studies.STUDIES)
+
+
+def test_monte_carlo_through_plant_and_servo_cores():
+    """The vla_plant + vla_servo batch loop agrees with the analytic rigid curve.
+
+    Tolerance: 4 predicted standard deviations of the variance estimate for this run
+    length (the cores' digital 200 Hz / 50 Hz loops are approximated by the continuous
+    design; the Monte Carlo spread at this length dominates that difference).
+    """
+    r = studies.cores_monte_carlo(wc_rad_s=1.7, duration_s=220.0, settle_s=20.0, seed=4)
+    assert r is not None, 'vla_plant / vla_servo cores are not importable'
+    assert abs(r['var_ratio'] - 1.0) < 4.0 * r['rel_std']
+    assert r['rel_std'] < 0.2
