@@ -4,16 +4,14 @@ source is rejected and the command stream goes on unchanged."""
 import math
 
 import pytest
+import rclpy
 from conftest import spin_until
+from rclpy.executors import SingleThreadedExecutor
+from vla_interfaces.msg import AxisSensors, PointingCommand, Source, SourceStatus
+from vla_interfaces.srv import SetSource
 
-rclpy = pytest.importorskip('rclpy')
-
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from vla_interfaces.msg import AxisSensors, PointingCommand, Source, SourceStatus  # noqa: E402
-from vla_interfaces.srv import SetSource  # noqa: E402
-
-from vla_ephemeris import qos  # noqa: E402
-from vla_ephemeris.ephemeris_node import EphemerisNode  # noqa: E402
+from vla_ephemeris import qos
+from vla_ephemeris.ephemeris_node import EphemerisNode
 
 
 def test_node_accepts_rejects_and_streams(ros_context):

@@ -240,8 +240,7 @@ def test_authority_take_release():
 
 
 def test_mode_numbers_match_the_interface():
-    msg = pytest.importorskip('vla_interfaces.msg')
-    s = msg.AxisStatus
+    from vla_interfaces.msg import AxisStatus as s
     assert (s.MODE_EMERGENCY_OFF, s.MODE_POWER_OFF, s.MODE_PRE_STANDBY, s.MODE_STANDBY,
             s.MODE_LOCAL_RATE, s.MODE_LOCAL_POSITION, s.MODE_REMOTE_POSITION) == \
         tuple(range(7)) == al.ALL_MODES
@@ -249,15 +248,18 @@ def test_mode_numbers_match_the_interface():
         assert name in (s.INTERLOCK_LIMIT_UPPER, s.INTERLOCK_LIMIT_LOWER, s.INTERLOCK_OVERSPEED,
                         s.INTERLOCK_OVERLOAD, s.INTERLOCK_MOTOR_THERMAL, s.INTERLOCK_STOW,
                         s.INTERLOCK_LIMIT_SWITCH_FAULT, s.INTERLOCK_EMERGENCY_OFF,
-                        s.INTERLOCK_SENSOR_STALE)
-    assert md.INTERLOCK_LIMIT_UPPER == s.INTERLOCK_LIMIT_UPPER
-    assert md.INTERLOCK_SENSOR_STALE == s.INTERLOCK_SENSOR_STALE
+                        s.INTERLOCK_SENSOR_STALE, s.INTERLOCK_SERVO_STALE)
+    for name in ('LIMIT_UPPER', 'LIMIT_LOWER', 'OVERSPEED', 'OVERLOAD', 'MOTOR_THERMAL', 'STOW',
+                 'LIMIT_SWITCH_FAULT', 'EMERGENCY_OFF', 'SENSOR_STALE', 'SERVO_STALE'):
+        assert getattr(md, 'INTERLOCK_' + name) == getattr(s, 'INTERLOCK_' + name), name
 
 
 def test_silent_servo_holds_prestandby_and_drops_operating_axis():
     m = md.ModeMachine(M(startup_hold_s=0.0), 0.0)
     m.update(0.0, {'az': 0, 'el': 0}, servo_ok={'az': False, 'el': True})
     assert m.modes == {'az': 2, 'el': 3}
+    assert m.interlocks('az') & md.INTERLOCK_SERVO_STALE
+    assert not m.interlocks('el') & md.INTERLOCK_SERVO_STALE
     d = m.request_mode(md.AXIS_BOTH, 6, md.REQUESTER_REMOTE, 0.1)
     assert not d.success and 'az servo is not reporting' in d.message
     m.update(0.2, {}, servo_ok={'az': True})

@@ -14,9 +14,10 @@
     sim_time: false               # true: publish /clock and step in lockstep with the servos
     sim_start_unix_s: 1700000000.0  # [s] UTC epoch of simulated time 0 (2023-11-14T22:13:20Z)
     publish_rate_hz: 200.0        # [Hz] AxisSensors rate (brief: 200 Hz)
-    truth_divider: 1              # plant/truth and joint_states every Nth sensor sample
+    truth_divider: 4              # plant/truth and joint_states every Nth sensor sample (50 Hz)
     watchdog_timeout_s: 0.1       # [s] drive-command age that sets the brakes (fail-safe)
     lockstep_timeout_s: 0.05      # [s] wall time to wait for both drive commands (sim time)
+    max_real_time_factor: 0.0     # sim time: cap on simulated s per wall s (0: no cap)
     switch_faults: ''             # e.g. 'az.upper.0:stuck_open,el.lower.1:stuck_closed'
     az:
       stow_pin_inserted: false    # spec 3.2.7.5 (insertion refused unless within stow_tolerance)

@@ -22,6 +22,7 @@ import numpy as np
 from vla_bringup.graph import NODES, RECORDER, default_param_files
 from vla_bringup.runner import GraphProcesses
 
+SETTLE_S = 10.0  # [s] after the ephemeris reports TRACKING, before errors count
 RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
 VLA_LATITUDE_RAD = math.radians(34.0784)
 
@@ -66,6 +67,8 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     parser.add_argument('--no-record', action='store_true', help='do not record a bag')
     parser.add_argument('--timeout-s', type=float, default=240.0,
                         help='give up acquiring after this long [s]')
+    parser.add_argument('--live', action='store_true',
+                        help='run on the wall clock instead of the plant\'s simulated clock')
     return parser.parse_args(argv)
 
 
@@ -94,14 +97,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                   'el0_rad': el0_rad - math.radians(0.5)},
         'recorder': {'bag_path': str(bag)},
     }
-    graph = GraphProcesses(specs, args.ns, default_param_files(), log_dir=run_dir / 'logs')
+    overrides = {} if args.live else {'use_sim_time': True}
+    if not args.live:
+        # Lockstep: the plant steps when both servos have answered, so the loops see the
+        # same samples however loaded the machine is (node-graph.md, Time).
+        per_node['plant'].update(sim_time=True, sim_start_unix_s=time.time(),
+                                 lockstep_timeout_s=2.0, max_real_time_factor=1.0)
+    graph = GraphProcesses(specs, args.ns, default_param_files(), overrides,
+                           log_dir=run_dir / 'logs')
     print(f'demo: starting {len(specs)} nodes in {args.ns}; logs in {run_dir / "logs"}',
           flush=True)
     graph.start(per_node)
     status = 1
     try:
         from vla_bringup.demo_node import run_client
-        result = run_client(graph, args.ns, ha_rad, dec_rad, args.track_s, args.timeout_s)
+        result = run_client(graph, args.ns, ha_rad, dec_rad, args.track_s, args.timeout_s,
+                            sim_time=not args.live)
         status = 0 if result.ok else 1
         print(result.text, flush=True)
     finally:
@@ -115,11 +126,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 
 
 def _write_report(bag: Path, out: Path) -> int:
-    from vla_bringup import report
-    code = report.main([str(bag), '-o', str(out)])
-    if code == 0:
-        print(f'demo: bag {bag}\ndemo: report {out / "report.md"}', flush=True)
-    return code
+    """Write the bag report and print its error table (encoder and true pointing)."""
+    import csv
+    from vla_bringup.report import write_report
+    markdown = write_report(bag, out, None, SETTLE_S, None)
+    print('\nPointing error from the bag (arcsec; true = command minus true boresight):')
+    print(f'  {"axis":<5}{"error":<9}{"n":>7}{"rms":>9}{"3-sigma":>9}{"max":>9}')
+    with open(out / 'stats.csv', newline='') as f:
+        for row in csv.DictReader(f):
+            print(f'  {row["axis"]:<5}{row["kind"]:<9}{int(row["n"]):>7}'
+                  f'{float(row["rms_arcsec"]):>9.2f}{float(row["three_sigma_arcsec"]):>9.2f}'
+                  f'{float(row["max_abs_arcsec"]):>9.2f}')
+    print(f'demo: bag {bag}\ndemo: report {markdown}', flush=True)
+    return 0
 
 
 if __name__ == '__main__':

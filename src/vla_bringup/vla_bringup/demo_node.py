@@ -1,9 +1,9 @@
 """The demo's operator: a client node that commands the graph and measures the tracking.
 
 It does what an astronomer would do by hand: wait for standby, publish a source, switch
-both axes to remote position, and watch. Tracking error is measured two ways: the servo's
-own error (command minus encoder, AxisStatus.error_rad) and the true pointing error
-(pointing command extrapolated with its rate, minus the plant's true boresight).
+both axes to remote position, and watch the servos' own error (command minus encoder,
+AxisStatus.error_rad) while tracking. The true pointing error (command minus the plant's
+true boresight) is the bag report's business (vla_bringup.bag_report).
 """
 
 import math
@@ -14,18 +14,12 @@ from typing import Callable, Dict, List
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 
-from vla_bringup.demo import summarise
+from vla_bringup.demo import SETTLE_S, summarise
 from vla_bringup.qos import COMMAND, LATCHED, TELEMETRY
-from vla_interfaces.msg import (AntennaStatus, AxisStatus, PlantTruth, PointingCommand,
-                                Source, SourceStatus)
+from vla_interfaces.msg import AntennaStatus, AxisStatus, Source, SourceStatus
 from vla_interfaces.srv import SetMode
-
-SETTLE_S = 10.0  # after the ephemeris reports TRACKING, before errors count
-
-
-def _stamp_s(stamp) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec
 
 
 @dataclass
@@ -44,20 +38,16 @@ class DemoOperator(Node):
         super().__init__('demo_operator', **kwargs)
         self.antenna = None
         self.source_status = None
-        self.command = None
         self.collecting = False
-        self.errors = {'az_servo_error': [], 'el_servo_error': [],
-                       'az_true_error': [], 'el_true_error': []}
+        self.errors = {'az_servo_error': [], 'el_servo_error': []}
         self.source_pub = self.create_publisher(Source, 'source', COMMAND)
         self.mode_client = self.create_client(SetMode, 'set_mode')
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna, LATCHED)
         self.create_subscription(SourceStatus, 'source_status', self._on_source, LATCHED)
-        self.create_subscription(PointingCommand, 'pointing_command', self._on_command, COMMAND)
         self.create_subscription(AxisStatus, 'az/servo_status',
                                  lambda m: self._on_axis('az', m), TELEMETRY)
         self.create_subscription(AxisStatus, 'el/servo_status',
                                  lambda m: self._on_axis('el', m), TELEMETRY)
-        self.create_subscription(PlantTruth, 'plant/truth', self._on_truth, TELEMETRY)
 
     def _on_antenna(self, msg):
         self.antenna = msg
@@ -65,24 +55,9 @@ class DemoOperator(Node):
     def _on_source(self, msg):
         self.source_status = msg
 
-    def _on_command(self, msg):
-        self.command = msg
-
     def _on_axis(self, axis, msg):
         if self.collecting and msg.mode == AxisStatus.MODE_REMOTE_POSITION:
             self.errors[f'{axis}_servo_error'].append(msg.error_rad)
-
-    def _on_truth(self, msg):
-        if not self.collecting or self.command is None:
-            return
-        cur = self.command.current
-        dt_s = _stamp_s(msg.header.stamp) - _stamp_s(cur.stamp)
-        if abs(dt_s) > 0.5:
-            return
-        az_cmd = cur.az_rad + cur.az_rate_rad_s * dt_s + 0.5 * cur.az_accel_rad_s2 * dt_s ** 2
-        el_cmd = cur.el_rad + cur.el_rate_rad_s * dt_s + 0.5 * cur.el_accel_rad_s2 * dt_s ** 2
-        self.errors['az_true_error'].append(az_cmd - msg.az_boresight_rad)
-        self.errors['el_true_error'].append(el_cmd - msg.el_boresight_rad)
 
 
 def _wait(executor, predicate: Callable[[], bool], timeout_s: float) -> bool:
@@ -94,11 +69,25 @@ def _wait(executor, predicate: Callable[[], bool], timeout_s: float) -> bool:
     return predicate()
 
 
+def _wait_clock(executor, node: Node, duration_s: float, graph) -> None:
+    """Spin until ``duration_s`` passed on the node's clock, or a node exits."""
+    start_ns = node.get_clock().now().nanoseconds
+    end_ns = start_ns + int(duration_s * 1e9)
+    # A stalled clock must not hang the demo: give up after 20x the duration of wall time.
+    _wait(executor, lambda: node.get_clock().now().nanoseconds >= end_ns or bool(graph.dead()),
+          20.0 * duration_s + 10.0)
+
+
 def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: float,
-               timeout_s: float) -> DemoResult:
-    """Command the source, track it for ``track_s`` seconds and measure the errors."""
+               timeout_s: float, sim_time: bool = False) -> DemoResult:
+    """Command the source, track it for ``track_s`` seconds and measure the errors.
+
+    Durations (settling, tracking) are on the node's clock: simulated time when
+    ``sim_time``; the time-outs that guard against a stuck graph are wall time.
+    """
     rclpy.init()
-    node = DemoOperator(namespace=namespace)
+    node = DemoOperator(namespace=namespace, parameter_overrides=[
+        Parameter('use_sim_time', Parameter.Type.BOOL, sim_time)])
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     log: List[str] = []
@@ -143,10 +132,13 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
                         f'{node.source_status.state}: {node.source_status.reason})')
         log.append(f'demo: on source after {time.monotonic() - t0:.1f} s; settling '
                    f'{SETTLE_S:.0f} s, then tracking {track_s:.0f} s')
-        _wait(executor, lambda: False, SETTLE_S)
+        _wait_clock(executor, node, SETTLE_S, graph)
         node.collecting = True
-        _wait(executor, lambda: bool(graph.dead()), track_s)
+        wall0 = time.monotonic()
+        _wait_clock(executor, node, track_s, graph)
         node.collecting = False
+        log.append(f'demo: tracked {track_s:.0f} s of graph time in '
+                   f'{time.monotonic() - wall0:.0f} s of wall time')
         if graph.dead():
             return fail('a node exited while tracking')
         table = summarise(node.errors)
@@ -155,8 +147,7 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
         for key, row in table.items():
             lines.append(f'  {key:<16}{row["n"]:>7}{row["rms_arcsec"]:>10.2f}'
                          f'{row["max_arcsec"]:>10.2f}')
-        lines.append('  servo_error: command minus encoder (17-bit, 9.9 arcsec quantum);'
-                     ' true_error: command minus true boresight')
+        lines.append('  servo_error: command minus encoder (17-bit encoder, 9.9 arcsec quantum)')
         ok = all(row['n'] > 0 for row in table.values())
         return DemoResult(ok, '\n'.join(lines), node.errors)
     finally:

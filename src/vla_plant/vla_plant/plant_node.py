@@ -92,6 +92,9 @@ class PlantNode(Node):
         self._declare('lockstep_timeout_s', 0.05,
                       '[s] wall time to wait for drive commands in sim time', (0.0, 10.0),
                       read_only=False)
+        self._declare('max_real_time_factor', 0.0,
+                      '[1] sim time: at most this many simulated seconds per wall second '
+                      '(0: as fast as the servos answer)', (0.0, 1000.0), read_only=False)
         self._declare('az.stow_pin_inserted', False, 'azimuth stow pin (spec 3.2.7.5)', None,
                       read_only=False)
         self._declare('el.stow_pin_inserted', False, 'elevation stow pin (spec 3.2.7.5)',
@@ -116,6 +119,7 @@ class PlantNode(Node):
         self._divider = gp('truth_divider').value
         self._watchdog_s = gp('watchdog_timeout_s').value
         self._lockstep_s = gp('lockstep_timeout_s').value
+        self._max_rtf = gp('max_real_time_factor').value
         self._last_cmd_t = {a: -math.inf for a in AXES}     # arrival, plant time base [s]
         self._last_stamp = {a: -math.inf for a in AXES}     # command stamp [s]
         self._ticks = 0
@@ -134,7 +138,7 @@ class PlantNode(Node):
             if self.get_parameter('use_sim_time').value:
                 self.get_logger().warning('sim_time: the plant is the clock; it ignores '
                                           'use_sim_time and runs its loop on wall time')
-            self._wait_since = time.monotonic()
+            self._wait_since = self._wall_t0 = time.monotonic()
             self._publish()
             # the plant publishes /clock, so its own loop must run on a steady clock
             self.create_timer(min(0.001, self._period), self._on_sim_tick,
@@ -181,6 +185,8 @@ class PlantNode(Node):
                     self._watchdog_s = float(prm.value)
                 elif prm.name == 'lockstep_timeout_s':
                     self._lockstep_s = float(prm.value)
+                elif prm.name == 'max_real_time_factor':
+                    self._max_rtf = float(prm.value)
             except (ValueError, TypeError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
@@ -231,6 +237,11 @@ class PlantNode(Node):
 
     def _on_sim_tick(self) -> None:
         t = self._t0 + self._plant.time_s
+        if self._max_rtf > 0.0 and (
+                self._plant.time_s >= (time.monotonic() - self._wall_t0) * self._max_rtf):
+            # Paced: the nodes outside the lockstep (supervisor, ephemeris, GREE, recorder)
+            # run on the same machine and must keep up with simulated time.
+            return
         ready = all(self._last_stamp[a] >= t - 1e-9 for a in AXES)
         if not ready and time.monotonic() - self._wait_since < self._lockstep_s:
             return

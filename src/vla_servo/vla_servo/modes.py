@@ -44,6 +44,7 @@ INTERLOCK_STOW = 32
 INTERLOCK_LIMIT_SWITCH_FAULT = 64
 INTERLOCK_EMERGENCY_OFF = 128
 INTERLOCK_SENSOR_STALE = 256
+INTERLOCK_SERVO_STALE = 512
 LIMIT_BITS = INTERLOCK_LIMIT_UPPER | INTERLOCK_LIMIT_LOWER
 INTERLOCK_NAMES = {
     INTERLOCK_LIMIT_UPPER: 'upper limit', INTERLOCK_LIMIT_LOWER: 'lower limit',
@@ -51,6 +52,7 @@ INTERLOCK_NAMES = {
     INTERLOCK_MOTOR_THERMAL: 'motor thermal overload', INTERLOCK_STOW: 'stow pin engaged',
     INTERLOCK_LIMIT_SWITCH_FAULT: 'redundant limit switches disagree',
     INTERLOCK_EMERGENCY_OFF: 'emergency off', INTERLOCK_SENSOR_STALE: 'sensor data stale',
+    INTERLOCK_SERVO_STALE: 'servo not reporting',
 }
 
 REQUESTER_REMOTE = 0
@@ -206,6 +208,8 @@ class ModeMachine:
         bits = self._raw[axis]
         if self._mode[axis] == MODE_EMERGENCY_OFF:
             bits |= INTERLOCK_EMERGENCY_OFF
+        if not self._servo_ok[axis]:
+            bits |= INTERLOCK_SERVO_STALE
         return bits
 
     def interlocks(self, axis: str) -> int:
@@ -231,7 +235,7 @@ class ModeMachine:
 
     def _blocked(self, axis: str) -> str:
         """Return why the axis may not operate ('' if it may): interlocks, servo silent."""
-        eff = self.interlocks(axis)
+        eff = self.interlocks(axis) & ~INTERLOCK_SERVO_STALE
         if eff:
             return f'interlock {interlock_text(eff)}'
         if not self._servo_ok[axis]:

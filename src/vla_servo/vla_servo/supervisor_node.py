@@ -33,6 +33,10 @@ _FLOATS = {
 _SERVO_TIMEOUT = ('no servo_status for this long [s]: the axis may not operate', 0.05, 60.0)
 
 
+def _stamp_s(stamp) -> float:
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
 class SupervisorNode(Node):
     """Modes, interlocks, overrides and command authority of both axes."""
 
@@ -63,7 +67,9 @@ class SupervisorNode(Node):
         self._last_sensor = {a: None for a in AXES}
         self._sensor_bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
         self._servo = {a: None for a in AXES}
-        self._servo_t = {a: None for a in AXES}
+        self._servo_t = {a: None for a in AXES}      # stamp of the last servo_status [s]
+        self._sensor_stamp = {a: None for a in AXES}  # stamp of the last AxisSensors [s]
+        self._quiet_ticks = {a: 0 for a in AXES}
         self._servo_timeout = self.get_parameter('servo_timeout_s').value
         self._snap = None
         self._last_pub = -math.inf
@@ -90,6 +96,8 @@ class SupervisorNode(Node):
     def _on_sensors(self, axis: str, m: AxisSensors) -> None:
         t = self._now()
         self._last_sensor[axis] = t
+        self._sensor_stamp[axis] = _stamp_s(m.header.stamp)
+        self._quiet_ticks[axis] = 0
         self._sensor_bits[axis] = self.monitors[axis].update(
             t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
             list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged)
@@ -97,11 +105,18 @@ class SupervisorNode(Node):
 
     def _on_servo(self, axis: str, m: AxisStatus) -> None:
         self._servo[axis] = m
-        self._servo_t[axis] = self._now()
+        self._servo_t[axis] = _stamp_s(m.header.stamp)
 
     def _servo_ok(self, t: float) -> dict:
-        return {a: self._servo_t[a] is not None and t - self._servo_t[a] <= self._servo_timeout
-                for a in AXES}
+        # Judged on the producers' stamps (servo status against the sensor samples it
+        # answers), not on this node's receipt time: when this node is descheduled and
+        # then drains its queues, sensors taken first must not make a live servo look
+        # silent. A dead servo stops stamping while the plant's stamps go on.
+        ok = {}
+        for a in AXES:
+            ref = self._sensor_stamp[a] if self._sensor_stamp[a] is not None else t
+            ok[a] = self._servo_t[a] is not None and ref - self._servo_t[a] <= self._servo_timeout
+        return ok
 
     def _on_timer(self) -> None:
         t = self._now()
@@ -109,7 +124,11 @@ class SupervisorNode(Node):
         for a in AXES:
             last = self._last_sensor[a]
             if last is None or t - last > self.mparams.sensor_timeout_s:
-                bits[a] = self._sensor_bits[a] | INTERLOCK_SENSOR_STALE
+                # Stale only if no sample arrived for two ticks in a row: after this node
+                # was descheduled, its timer can run before the queued samples are taken.
+                self._quiet_ticks[a] += 1
+                if last is None or self._quiet_ticks[a] >= 2:
+                    bits[a] = self._sensor_bits[a] | INTERLOCK_SENSOR_STALE
         self._apply(t, bits, None)
         if t - self._last_pub >= self._period:
             self._publish(force=True)
