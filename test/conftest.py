@@ -19,6 +19,9 @@ def _domain_id_for_process() -> int:
 os.environ.setdefault('ROS_DOMAIN_ID', str(_domain_id_for_process()))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
+# Re-exported for the ROS tests (``from conftest import spin_until``).
+from vla_bringup.demo_node import spin_until  # noqa: E402,F401
+
 
 @pytest.fixture
 def ros_context():
@@ -32,15 +35,3 @@ def ros_context():
         yield context
     finally:
         context.try_shutdown()
-
-
-def spin_until(executor, predicate, timeout_s: float) -> bool:
-    """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` passes."""
-    import time
-
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        executor.spin_once(timeout_sec=0.02)
-    return predicate()

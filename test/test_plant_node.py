@@ -39,6 +39,12 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         assert s.axis == AxisSensors.AXIS_AZ and list(s.brake_set) == [True, True]
         assert abs(s.encoder_angle_rad - 1.0) < 5e-5
         assert list(got['joints'][-1].name) == ['azimuth', 'elevation']
+        # Every array filled (an empty trailing float64[] breaks rosbags' CDR reader), and
+        # with the brakes set and no current the drive torque is zero within sensor noise.
+        js = got['joints'][-1]
+        assert len(js.position) == len(js.velocity) == len(js.effort) == 2
+        n_kt = 31500.0 * 0.5
+        assert abs(js.effort[0]) < n_kt * 0.1
         assert got['el'][-1].axis == AxisSensors.AXIS_EL
 
         def command():

@@ -60,12 +60,16 @@ class DemoOperator(Node):
             self.errors[f'{axis}_servo_error'].append(msg.error_rad)
 
 
-def _wait(executor, predicate: Callable[[], bool], timeout_s: float) -> bool:
+def spin_until(executor, predicate: Callable[[], bool], timeout_s: float) -> bool:
+    """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` [s] of wall time pass.
+
+    Returns the last value of the predicate. Shared with the ROS tests (test/conftest.py).
+    """
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if predicate():
             return True
-        executor.spin_once(timeout_sec=0.05)
+        executor.spin_once(timeout_sec=0.02)
     return predicate()
 
 
@@ -74,8 +78,9 @@ def _wait_clock(executor, node: Node, duration_s: float, graph) -> None:
     start_ns = node.get_clock().now().nanoseconds
     end_ns = start_ns + int(duration_s * 1e9)
     # A stalled clock must not hang the demo: give up after 20x the duration of wall time.
-    _wait(executor, lambda: node.get_clock().now().nanoseconds >= end_ns or bool(graph.dead()),
-          20.0 * duration_s + 10.0)
+    spin_until(executor,
+               lambda: node.get_clock().now().nanoseconds >= end_ns or bool(graph.dead()),
+               20.0 * duration_s + 10.0)
 
 
 def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: float,
@@ -98,8 +103,9 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
 
     try:
         standby = AxisStatus.MODE_STANDBY
-        if not _wait(executor, lambda: node.antenna is not None and node.antenna.az_mode
-                     == standby and node.antenna.el_mode == standby or graph.dead(), 60.0):
+        both_standby = (lambda: node.antenna is not None and node.antenna.az_mode == standby
+                        and node.antenna.el_mode == standby)
+        if not spin_until(executor, lambda: both_standby() or graph.dead(), 60.0):
             return fail('both axes did not reach standby within 60 s')
         if graph.dead():
             return fail('a node exited during start-up')
@@ -108,8 +114,8 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
                         ha_rad=ha_rad, dec_rad=dec_rad)
         source.header.stamp = node.get_clock().now().to_msg()
         node.source_pub.publish(source)
-        if not _wait(executor, lambda: node.source_status is not None
-                     and node.source_status.name == source.name, 15.0):
+        if not spin_until(executor, lambda: node.source_status is not None
+                          and node.source_status.name == source.name, 15.0):
             return fail('no source_status for the commanded source')
         if not node.source_status.accepted:
             return fail(f'source rejected: {node.source_status.reason}')
@@ -121,13 +127,13 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
                                   mode=AxisStatus.MODE_REMOTE_POSITION,
                                   requester=SetMode.Request.REQUESTER_REMOTE)
         future = node.mode_client.call_async(request)
-        if not _wait(executor, future.done, 10.0) or not future.result().success:
+        if not spin_until(executor, future.done, 10.0) or not future.result().success:
             why = future.result().message if future.done() else 'no answer'
             return fail(f'set_mode remote position refused: {why}')
         log.append('demo: both axes in remote position')
         t0 = time.monotonic()
-        if not _wait(executor, lambda: node.source_status.state == SourceStatus.STATE_TRACKING,
-                     timeout_s):
+        tracking = SourceStatus.STATE_TRACKING
+        if not spin_until(executor, lambda: node.source_status.state == tracking, timeout_s):
             return fail(f'not tracking after {timeout_s:.0f} s (state '
                         f'{node.source_status.state}: {node.source_status.reason})')
         log.append(f'demo: on source after {time.monotonic() - t0:.1f} s; settling '

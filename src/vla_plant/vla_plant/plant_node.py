@@ -256,8 +256,11 @@ class PlantNode(Node):
         stamp = to_time_msg(t)
         if self._pub_clock is not None:
             self._pub_clock.publish(Clock(clock=stamp))
+        drive_torque = {}
         for axis in AXES:
             r = self._plant.sensors(axis)
+            drive_torque[axis] = (self._params.axis(axis).torque_per_amp_n_m_a
+                                  * sum(r.motor_current_a))
             m = AxisSensors()
             m.header.stamp = stamp
             m.header.frame_id = axis
@@ -291,6 +294,9 @@ class PlantNode(Node):
         js.name = ['azimuth', 'elevation']
         js.position = [tr.az_axis_rad, tr.el_axis_rad]
         js.velocity = [self._plant.shaft_rate_rad_s('az'), self._plant.shaft_rate_rad_s('el')]
+        # Drive torque at the axis [N m] from the measured motor currents. Never left empty:
+        # rclpy pads an empty trailing float64[] so that rosbags' CDR size check fails.
+        js.effort = [drive_torque['az'], drive_torque['el']]
         self._pub_joints.publish(js)
 
 
