@@ -102,7 +102,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         # Lockstep: the plant steps when both servos have answered, so the loops see the
         # same samples however loaded the machine is (node-graph.md, Time).
         per_node['plant'].update(sim_time=True, sim_start_unix_s=time.time(),
-                                 lockstep_timeout_s=2.0, max_real_time_factor=1.0)
+                                 lockstep_timeout_s=5.0, max_real_time_factor=1.0)
     graph = GraphProcesses(specs, args.ns, default_param_files(), overrides,
                            log_dir=run_dir / 'logs')
     print(f'demo: starting {len(specs)} nodes in {args.ns}; logs in {run_dir / "logs"}',

@@ -183,6 +183,11 @@ def main(args=None):
             node.drain(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
+        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
+        if rclpy.ok():
+            raise
     except core.BagExistsError as exc:
         print(f'recorder: {exc}', file=sys.stderr)
         return 2

@@ -143,6 +143,11 @@ def main(args=None):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
+        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
