@@ -52,6 +52,17 @@ def test_param_files_exist_and_are_ros_params_files():
             assert 'ros__parameters' in section, f'{path.name}: {key}'
 
 
+def test_sim_time_parameters_put_every_node_on_the_plant_clock():
+    everyone, plant = graph.sim_time_parameters(0.5, 1.8e9)
+    assert everyone == {'use_sim_time': True}
+    assert plant['sim_time'] is True and plant['max_real_time_factor'] == 0.5
+    assert plant['sim_start_unix_s'] == 1.8e9 and plant['lockstep_timeout_s'] > 0.05
+    # Every plant parameter set here is one the plant node declares.
+    import yaml
+    declared = yaml.safe_load((graph.config_dir() / 'plant.yaml').read_text())
+    assert set(plant) <= set(declared['/**/plant']['ros__parameters'])
+
+
 def test_node_command_runs_the_entry_point():
     cmd = node_command(graph.select_nodes(['plant'])[0], '/ea01', [])
     assert cmd[0] == sys.executable and 'vla_plant.plant_node' in cmd[2]
@@ -62,7 +73,7 @@ def test_launch_file_uses_the_graph_description():
     tree = ast.parse((TOP / 'src/vla_bringup/launch/antenna.launch.py').read_text())
     imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
                 and node.module == 'vla_bringup.graph' for alias in node.names}
-    assert {'NODES', 'default_param_files'} <= imported
+    assert {'NODES', 'default_param_files', 'sim_time_parameters'} <= imported
     assert any(isinstance(n, ast.FunctionDef) and n.name == 'generate_launch_description'
                for n in tree.body)
 
@@ -79,3 +90,14 @@ def test_graph_processes_stop_leaves_no_process(tmp_path):
     codes = procs.stop(timeout_s=0.5)
     assert codes['sleeper'] == -signal.SIGTERM
     assert procs.processes['sleeper'].poll() is not None
+
+
+def test_runner_refuses_an_existing_bag_and_unknown_nodes(tmp_path, capsys):
+    from vla_bringup import runner
+    existing = tmp_path / 'bag1'
+    existing.mkdir()
+    assert runner.main(['--record', str(existing)]) == 2
+    assert 'refusing to overwrite' in capsys.readouterr().err
+    assert list(existing.iterdir()) == []
+    assert runner.main(['--nodes', 'plant,nosuchnode']) == 2
+    assert 'nosuchnode' in capsys.readouterr().err

@@ -88,6 +88,18 @@ def test_supervisor_and_servo(ros_context):
                                                 requester=0))
         assert not r.success and 'local control unit' in r.message
         assert spin_until(ex, lambda: drives and not drives[-1].brakes_released, 5.0)
+
+        # The el servo goes silent while the sensors go on: the supervisor finds it by the
+        # stamps (servo_timeout_s 0.5 s) and holds el in pre-standby with the interlock bit.
+        r = _call(ex, authority, CommandAuthority.Request(requester=1, take=False))
+        assert r.success
+        r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,
+                                                requester=0))
+        assert r.success, r.message
+        ex.remove_node(servo)
+        assert spin_until(ex, lambda: status[-1].el_mode == AxisStatus.MODE_PRE_STANDBY, 5.0)
+        assert status[-1].el_interlocks & AxisStatus.INTERLOCK_SERVO_STALE
+        assert 'el servo is not reporting' in status[-1].message
     finally:
         ex.shutdown()
         for n in (sup, servo, probe):

@@ -11,7 +11,7 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from vla_bringup.graph import NODES, RECORDER, default_param_files
+from vla_bringup.graph import NODES, RECORDER, default_param_files, sim_time_parameters
 
 
 def _nodes(context):
@@ -21,10 +21,11 @@ def _nodes(context):
     param_files = [str(p) for p in default_param_files()]
     specs = list(NODES) + ([RECORDER] if record else [])
     actions = []
+    everyone, plant = sim_time_parameters() if sim_time else ({}, {})
     for spec in specs:
-        params = dict(spec.parameters, use_sim_time=sim_time)
+        params = dict(spec.parameters, **everyone)
         if spec.name == 'plant':
-            params['sim_time'] = sim_time
+            params.update(plant)
         if spec.name == RECORDER.name:
             params['bag_path'] = record
         actions.append(Node(

@@ -19,7 +19,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from vla_bringup.graph import NODES, RECORDER, default_param_files
+from vla_bringup.graph import NODES, RECORDER, default_param_files, sim_time_parameters
 from vla_bringup.runner import GraphProcesses
 
 SETTLE_S = 10.0  # [s] after the ephemeris reports TRACKING, before errors count
@@ -97,12 +97,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                   'el0_rad': el0_rad - math.radians(0.5)},
         'recorder': {'bag_path': str(bag)},
     }
-    overrides = {} if args.live else {'use_sim_time': True}
+    overrides = {}
     if not args.live:
         # Lockstep: the plant steps when both servos have answered, so the loops see the
         # same samples however loaded the machine is (node-graph.md, Time).
-        per_node['plant'].update(sim_time=True, sim_start_unix_s=time.time(),
-                                 lockstep_timeout_s=5.0, max_real_time_factor=1.0)
+        overrides, plant = sim_time_parameters(1.0, time.time())
+        per_node['plant'].update(plant)
     graph = GraphProcesses(specs, args.ns, default_param_files(), overrides,
                            log_dir=run_dir / 'logs')
     print(f'demo: starting {len(specs)} nodes in {args.ns}; logs in {run_dir / "logs"}',

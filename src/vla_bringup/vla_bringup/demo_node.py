@@ -39,6 +39,7 @@ class DemoOperator(Node):
         self.antenna = None
         self.source_status = None
         self.collecting = False
+        self.dropped = ''            # why an axis left remote position while tracking
         self.errors = {'az_servo_error': [], 'el_servo_error': []}
         self.source_pub = self.create_publisher(Source, 'source', COMMAND)
         self.mode_client = self.create_client(SetMode, 'set_mode')
@@ -51,6 +52,9 @@ class DemoOperator(Node):
 
     def _on_antenna(self, msg):
         self.antenna = msg
+        remote = AxisStatus.MODE_REMOTE_POSITION
+        if self.collecting and (msg.az_mode != remote or msg.el_mode != remote):
+            self.dropped = self.dropped or msg.message or 'mode changed'
 
     def _on_source(self, msg):
         self.source_status = msg
@@ -147,6 +151,8 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
                    f'{time.monotonic() - wall0:.0f} s of wall time')
         if graph.dead():
             return fail('a node exited while tracking')
+        if node.dropped:
+            return fail(f'an axis left remote position while tracking: {node.dropped}')
         table = summarise(node.errors)
         lines = log + ['', 'Tracking error over the run (arcsec):',
                        f'  {"series":<16}{"n":>7}{"rms":>10}{"max":>10}']

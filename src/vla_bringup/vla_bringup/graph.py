@@ -88,6 +88,21 @@ def select_nodes(names: Sequence[str] = ()) -> List[NodeSpec]:
     return [by_name[n] for n in names]
 
 
+def sim_time_parameters(real_time_factor: float = 1.0, start_unix_s: float = 0.0):
+    """Return (parameters for every node, parameters for the plant) of simulated time.
+
+    The plant publishes /clock and steps in lockstep with both servos (waiting up to 5 s of
+    wall time for a late one), paced at ``real_time_factor`` simulated seconds per wall
+    second (0: as fast as the servos answer) so that the nodes outside the lockstep keep up.
+    ``start_unix_s`` (> 0) sets the UTC epoch of simulated time 0.
+    """
+    plant = {'sim_time': True, 'lockstep_timeout_s': 5.0,
+             'max_real_time_factor': float(real_time_factor)}
+    if start_unix_s > 0.0:
+        plant['sim_start_unix_s'] = float(start_unix_s)
+    return {'use_sim_time': True}, plant
+
+
 def ros_args(spec: NodeSpec, namespace: str, param_files: Sequence[Path],
              overrides: Dict[str, object] = None) -> List[str]:
     """Build the ``--ros-args`` part of a node's command line.

@@ -21,7 +21,8 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
-from vla_bringup.graph import RECORDER, NodeSpec, default_param_files, ros_args, select_nodes
+from vla_bringup.graph import (RECORDER, NodeSpec, default_param_files, ros_args,
+                               select_nodes, sim_time_parameters)
 
 
 def node_command(spec: NodeSpec, namespace: str, param_files: Sequence[Path],
@@ -125,6 +126,9 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
                         help='extra parameter YAML applied after the defaults (repeatable)')
     parser.add_argument('--sim-time', action='store_true',
                         help='simulated time: the plant publishes /clock, nodes use it')
+    parser.add_argument('--real-time-factor', type=float, default=1.0,
+                        help='with --sim-time: simulated s per wall s (0: as fast as the '
+                        'servos answer)')
     parser.add_argument('--record', type=Path, default=None,
                         help='also run the recorder into this (new) bag directory')
     parser.add_argument('--log-dir', type=Path, default=None,
@@ -149,8 +153,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return 2
         specs.append(RECORDER)
     param_files = default_param_files() + list(args.params)
-    overrides = {'use_sim_time': True} if args.sim_time else {}
-    per_node = {'plant': {'sim_time': True}} if args.sim_time else {}
+    overrides, per_node = {}, {}
+    if args.sim_time:
+        overrides, per_node['plant'] = sim_time_parameters(args.real_time_factor, time.time())
     if args.record is not None:
         per_node['recorder'] = {'bag_path': str(args.record)}
     graph = GraphProcesses(specs, args.ns, param_files, overrides, args.log_dir)

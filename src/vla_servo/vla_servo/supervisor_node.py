@@ -70,6 +70,8 @@ class SupervisorNode(Node):
         self._servo_t = {a: None for a in AXES}      # stamp of the last servo_status [s]
         self._sensor_stamp = {a: None for a in AXES}  # stamp of the last AxisSensors [s]
         self._quiet_ticks = {a: 0 for a in AXES}
+        self._servo_quiet_ticks = {a: 0 for a in AXES}
+        self._servo_alive = {a: False for a in AXES}
         self._servo_timeout = self.get_parameter('servo_timeout_s').value
         self._snap = None
         self._last_pub = -math.inf
@@ -106,20 +108,28 @@ class SupervisorNode(Node):
     def _on_servo(self, axis: str, m: AxisStatus) -> None:
         self._servo[axis] = m
         self._servo_t[axis] = _stamp_s(m.header.stamp)
+        self._servo_quiet_ticks[axis] = 0
+        self._servo_alive[axis] = True
 
-    def _servo_ok(self, t: float) -> dict:
+    def _judge_servos(self) -> None:
         # Judged on the producers' stamps (servo status against the sensor samples it
-        # answers), not on this node's receipt time: when this node is descheduled and
-        # then drains its queues, sensors taken first must not make a live servo look
-        # silent. A dead servo stops stamping while the plant's stamps go on.
-        ok = {}
+        # answers), not on this node's receipt time, and only when the gap persists over two
+        # timer ticks with no servo_status taken: a descheduled supervisor that drains its
+        # sensor queue before its servo_status queue must not find a live servo silent.
+        # A dead servo stops stamping while the plant's stamps go on.
         for a in AXES:
-            ref = self._sensor_stamp[a] if self._sensor_stamp[a] is not None else t
-            ok[a] = self._servo_t[a] is not None and ref - self._servo_t[a] <= self._servo_timeout
-        return ok
+            if self._servo_t[a] is None:
+                self._servo_alive[a] = False
+                continue
+            ref = self._sensor_stamp[a] if self._sensor_stamp[a] is not None else self._now()
+            if ref - self._servo_t[a] > self._servo_timeout:
+                self._servo_quiet_ticks[a] += 1
+                if self._servo_quiet_ticks[a] >= 2:
+                    self._servo_alive[a] = False
 
     def _on_timer(self) -> None:
         t = self._now()
+        self._judge_servos()
         bits = {}
         for a in AXES:
             last = self._last_sensor[a]
@@ -134,7 +144,7 @@ class SupervisorNode(Node):
             self._publish(force=True)
 
     def _apply(self, t, bits, rates) -> None:
-        self.machine.update(t, bits, rates, self._servo_ok(t))
+        self.machine.update(t, bits, rates, dict(self._servo_alive))
         if self.machine.notes:
             self.get_logger().info('; '.join(self.machine.notes))
         self._publish()
