@@ -77,7 +77,7 @@ class GraphProcesses:
             # then stops the children in order.
             self.processes[spec.name] = subprocess.Popen(
                 cmd, stdout=out, stderr=subprocess.STDOUT if out else None,
-                start_new_session=True, env=os.environ.copy())
+                start_new_session=True)
 
     def dead(self) -> Dict[str, int]:
         """Return ``{node: exit code}`` of the children that have exited."""
