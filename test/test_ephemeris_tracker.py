@@ -348,3 +348,21 @@ def test_status_fields_name_travels():
     assert math.isfinite(st0.time_to_set_s) and st0.acquisition_time_s > 0.0
     assert tr.status(T0 + 5000.0).name == 'good'
     assert STATE_UNREACHABLE != STATE_KEYHOLE     # enumerations stay distinct
+
+
+@pytest.mark.parametrize('field,value', [('ha_rad', 100.0), ('ra_rad', 1e300),
+                                         ('az_rad', -7.0), ('epoch_unix_s', 1e15)],
+                         ids=['ha-degrees', 'ra-huge', 'az-beyond-turn', 'epoch-far'])
+def test_absurd_source_values_are_rejected_with_a_reason(field, value):
+    frame = {'ha_rad': FRAME_HADEC, 'ra_rad': FRAME_RADEC_J2000, 'az_rad': FRAME_AZEL,
+             'epoch_unix_s': FRAME_HADEC}[field]
+    tr = Tracker(TrackerParams())
+    t0 = 1.8e9
+    ok = tr.set_source(SourceSpec(name='ok', frame=FRAME_AZEL, az_rad=1.0, el_rad=0.8),
+                       t0, 1.0, 0.8)
+    assert ok.accepted
+    before = tr.command(t0 + 1.0)
+    kwargs = {'name': 'bad', 'frame': frame, 'dec_rad': 0.5, 'el_rad': 0.8, field: value}
+    st = tr.set_source(SourceSpec(**kwargs), t0, 1.0, 0.8)
+    assert not st.accepted and field in st.reason
+    assert tr.source_name == 'ok' and tr.command(t0 + 1.0) == before

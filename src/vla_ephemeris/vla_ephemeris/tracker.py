@@ -305,6 +305,14 @@ class Tracker:
             return f'time {t_unix_s!r} is not finite'
         if spec.duration_s < 0.0:
             return f'duration_s={spec.duration_s} is negative (0 = until the source sets)'
+        # Angles beyond a turn are typing or unit errors (degrees for radians), not sources.
+        for f in ('ha_rad', 'ra_rad', 'az_rad'):
+            v = getattr(spec, f)
+            if abs(v) > 2.0 * math.pi:
+                return f'{f}={v!r} outside [-2 pi, 2 pi] rad (degrees given for radians?)'
+        if spec.epoch_unix_s != 0.0 and abs(spec.epoch_unix_s - t_unix_s) > 86400.0:
+            return (f'epoch_unix_s={spec.epoch_unix_s!r} is more than a day from now '
+                    f'({t_unix_s:.0f}); 0 means now')
         if spec.frame == FRAME_AZEL:
             lo, hi = self._lim.el_lo, self._lim.el_hi
             if not lo <= spec.el_rad <= hi:

@@ -269,6 +269,15 @@ class ModeMachine:
         Decision
             success and the reason in words; on refusal nothing changes.
         """
+        if mode == MODE_EMERGENCY_OFF:
+            # Antenna-wide and from anyone: never refused for a malformed axis or requester.
+            who = REQUESTER_NAMES.get(requester, 'requester %r' % (requester,))
+            for a in AXES:
+                self._mode[a] = MODE_EMERGENCY_OFF
+                self._override[a] = False
+            self.power_on = False
+            self.message = f'emergency off by the {who}: power removed, brakes set'
+            return Decision(True, self.message)
         if axis not in (AXIS_AZ, AXIS_EL, AXIS_BOTH):
             return self._refuse(f'unknown axis {axis!r}: use 0 (az), 1 (el) or 2 (both)')
         if mode not in ALL_MODES:
@@ -278,13 +287,6 @@ class ModeMachine:
             return self._refuse(f'unknown requester {requester!r}: 0 remote, 1 local')
         who = REQUESTER_NAMES[requester]
         name = MODE_NAMES[mode]
-        if mode == MODE_EMERGENCY_OFF:
-            for a in AXES:
-                self._mode[a] = MODE_EMERGENCY_OFF
-                self._override[a] = False
-            self.power_on = False
-            self.message = f'emergency off by the {who}: power removed, brakes set'
-            return Decision(True, self.message)
         if requester == REQUESTER_REMOTE and self.authority == AUTHORITY_LOCAL:
             return self._refuse(f'{name} refused: the local control unit holds command '
                                 'authority (only emergency off is accepted remotely)')

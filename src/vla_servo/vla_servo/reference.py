@@ -53,18 +53,22 @@ class CommandReference:
     def at(self, t_s: float, measured_rad: float) -> ReferenceSample:
         """Return the reference at loop time ``t_s`` [s].
 
-        When stale, the axis holds the measured position of the first stale sample.
+        A command is fresh while ``|t_s - stamp| <= timeout_s``: one stamped further in the
+        future (a clock mismatch between nodes) is as stale as an old one, since
+        extrapolating it back in time would command anywhere. When stale, the axis holds
+        the measured position of the first stale sample with a finite measurement.
         """
         if self._cmd is not None:
             t0, x0, v0, a0 = self._cmd
             dt = t_s - t0
-            if dt <= self.timeout_s:
+            if abs(dt) <= self.timeout_s:
                 self._hold = None
                 return ReferenceSample(x0 + v0 * dt + 0.5 * a0 * dt * dt, v0 + a0 * dt,
                                        a0, False)
-        if self._hold is None:
+        if self._hold is None and math.isfinite(measured_rad):
             self._hold = measured_rad
-        return ReferenceSample(self._hold, 0.0, 0.0, True)
+        hold = self._hold if self._hold is not None else math.nan
+        return ReferenceSample(hold, 0.0, 0.0, True)
 
 
 class PositionBlender:

@@ -21,7 +21,8 @@ from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCom
 
 from vla_servo import qos
 from vla_servo.axis_loop import (AxisLoop, AxisLoopParams, MODE_LOCAL_POSITION,
-                                 MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_REMOTE_POSITION)
+                                 MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
+                                 MODE_REMOTE_POSITION, OPERATING_MODES)
 from vla_servo.design import check_design
 from vla_servo.reference import CommandReference, PositionBlender
 
@@ -50,6 +51,22 @@ _FLOAT_PARAMS = {
     'upper_limit_rad': ('upper travel limit [rad]', -10.0, 10.0),
 }
 _RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s')
+
+
+def _command_out_of_range(p: AxisLoopParams, pos: float, rate: float, acc: float) -> str:
+    """Return why a pointing sample is refused ('' if acceptable)."""
+    if not all(map(math.isfinite, (pos, rate, acc))):
+        return ''    # CommandReference.set refuses non-finite values with its own reason
+    if not p.lower_limit_rad <= pos <= p.upper_limit_rad:
+        return (f'position {pos:.6f} rad outside the travel {p.lower_limit_rad:.4f}..'
+                f'{p.upper_limit_rad:.4f} rad')
+    if abs(rate) > 1.05 * p.rate_limit_rad_s:
+        return f'rate {rate:.4e} rad/s above the drive limit {p.rate_limit_rad_s:.4e} rad/s'
+    # The ephemeris plans within 15 deg/min^2; ten times that is no trajectory of its.
+    if abs(acc) > 10.0 * p.local_rate_accel_rad_s2:
+        return (f'acceleration {acc:.3e} rad/s^2 above 10 x the planning limit '
+                f'{p.local_rate_accel_rad_s2:.3e} rad/s^2')
+    return ''
 
 
 class ServoNode(Node):
@@ -88,6 +105,10 @@ class ServoNode(Node):
         self.declare_parameter('local_command_timeout_s', 1.0, ParameterDescriptor(
             description='local rate command older than this [s] counts as zero',
             floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
+        self.declare_parameter('antenna_status_timeout_s', 3.0, ParameterDescriptor(
+            description='no antenna_status (1 Hz + on change) for this long [s]: the '
+            'supervisor is gone, brakes set', read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=1.5, to_value=60.0)]))
 
         self.params = self._params_from_ros()
         self._check(self.params)
@@ -96,6 +117,8 @@ class ServoNode(Node):
         self.blender = PositionBlender(self.get_parameter('position_source').value,
                                        self.get_parameter('blend_tau_s').value)
         self.mode = MODE_POWER_OFF
+        self._antenna_t = -math.inf   # receipt time of the last antenna_status [s]
+        self._antenna_timeout_s = self.get_parameter('antenna_status_timeout_s').value
         self.override = False
         self._local = None            # (t_s, rate, position)
         self._local_hold = None
@@ -156,7 +179,9 @@ class ServoNode(Node):
         if mode != self.mode:
             self.reference.clear_hold()
             self._local_hold = None
+            self._local = None       # a local command from before the switch is not a command
         self.mode = mode
+        self._antenna_t = self.get_clock().now().nanoseconds * 1e-9
         self.override = msg.az_override if self.axis == 'az' else msg.el_override
 
     def _on_pointing(self, msg: PointingCommand) -> None:
@@ -166,6 +191,11 @@ class ServoNode(Node):
             t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         pos, rate, acc = ((c.az_rad, c.az_rate_rad_s, c.az_accel_rad_s2) if self.axis == 'az'
                           else (c.el_rad, c.el_rate_rad_s, c.el_accel_rad_s2))
+        why = _command_out_of_range(self.params, pos, rate, acc)
+        if why:
+            self.get_logger().warning(f'{self.axis} pointing command refused: {why}',
+                                      throttle_duration_sec=5.0)
+            return
         try:
             self.reference.set(t, pos, rate, acc)
         except ValueError as exc:
@@ -180,6 +210,11 @@ class ServoNode(Node):
                                       f'{p.rate_limit_rad_s:.4e} rad/s (20 deg/min)')
             return
         if not (math.isfinite(pos) and p.lower_limit_rad <= pos <= p.upper_limit_rad):
+            if self.mode == MODE_LOCAL_POSITION:
+                self.get_logger().warning(
+                    f'local position {pos!r} rad refused: outside the travel '
+                    f'{p.lower_limit_rad:.4f}..{p.upper_limit_rad:.4f} rad; holding',
+                    throttle_duration_sec=5.0)
             pos = math.nan     # position outside travel is refused; the rate still counts
         t = self.get_clock().now().nanoseconds * 1e-9
         self._local = (t, rate, pos)
@@ -199,6 +234,14 @@ class ServoNode(Node):
         enc = msg.encoder_angle_rad
         pos = self.blender.position(t, enc, dt) if math.isfinite(enc) else math.nan
         mode = self.mode
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if mode in OPERATING_MODES and now - self._antenna_t > self._antenna_timeout_s:
+            # No word from the supervisor: nobody enforces the interlocks, so do not drive.
+            self.get_logger().error(
+                f'{self.axis}: no antenna_status for {now - self._antenna_t:.1f} s '
+                f'(> {self._antenna_timeout_s:.1f} s): brakes set until the supervisor is back',
+                throttle_duration_sec=5.0)
+            mode = MODE_PRE_STANDBY
         ref, rate, acc, stale = math.nan, 0.0, 0.0, False
         if mode == MODE_REMOTE_POSITION:
             r = self.reference.at(t, pos)
@@ -211,11 +254,11 @@ class ServoNode(Node):
             if mode == MODE_LOCAL_RATE:
                 rate = self._local[1] if fresh else 0.0
             else:
-                if self._local_hold is None:
+                if self._local_hold is None and math.isfinite(pos):
                     self._local_hold = pos
                 if self._local is not None and math.isfinite(self._local[2]):
                     self._local_hold = self._local[2]
-                ref = self._local_hold
+                ref = self._local_hold if self._local_hold is not None else math.nan
         try:
             out = self.loop.step(mode, ref, rate, acc, pos, msg.tach_rate_rad_s, dt,
                                  limit_upper=any(msg.limit_upper),

@@ -1,0 +1,93 @@
+"""Bad input that must change nothing, or put the axis in a safe state (review findings)."""
+
+import math
+
+import pytest
+from conftest import spin_until
+
+from vla_servo import modes as md
+from vla_servo.axis_loop import AxisLoopParams
+from vla_servo.reference import CommandReference
+
+
+def test_future_stamped_command_is_stale_not_extrapolated_back():
+    ref = CommandReference(timeout_s=0.5)
+    # Stamped 1e8 s ahead (a node on another clock): extrapolating it back would command
+    # -7000 rad; it must count as stale and hold the measured position.
+    ref.set(1e8 + 10.0, 1.0, 7e-5, 0.0)
+    r = ref.at(10.0, 0.25)
+    assert r.stale and r.position_rad == 0.25 and r.rate_rad_s == 0.0
+    ref.set(10.2, 1.0, 7e-5, 0.0)             # slightly ahead is fine
+    r = ref.at(10.0, 0.25)
+    assert not r.stale and r.position_rad == pytest.approx(1.0 - 0.2 * 7e-5)
+
+
+def test_nan_measurement_does_not_latch_the_hold():
+    ref = CommandReference(timeout_s=0.5)
+    assert math.isnan(ref.at(0.0, math.nan).position_rad)
+    assert ref.at(0.005, 0.3).position_rad == 0.3     # the next good sample is held
+    assert ref.at(0.010, 0.4).position_rad == 0.3
+
+
+@pytest.mark.parametrize('axis,requester', [(9, 0), (0, 9), (255, 255)],
+                         ids=['bad-axis', 'bad-requester', 'both-bad'])
+def test_emergency_off_is_never_refused(axis, requester):
+    m = md.ModeMachine(md.ModeParams(startup_hold_s=0.0), 0.0)
+    m.update(0.0, {'az': 0, 'el': 0}, servo_ok={'az': True, 'el': True})
+    assert m.request_mode(md.AXIS_BOTH, 6, md.REQUESTER_REMOTE, 0.1).success
+    d = m.request_mode(axis, md.MODE_EMERGENCY_OFF, requester, 0.2)
+    assert d.success and m.modes == {'az': 0, 'el': 0} and not m.power_on
+    assert m.brakes_set('az') and m.brakes_set('el')
+
+
+@pytest.mark.parametrize('pos,rate,acc,word', [
+    (math.radians(271.0), 0.0, 0.0, 'travel'),
+    (0.0, 0.01, 0.0, 'rate'),
+    (0.0, 0.0, 1.0, 'acceleration'),
+], ids=['past-limit', 'too-fast', 'wild-accel'])
+def test_pointing_command_outside_the_drive_is_refused(pos, rate, acc, word):
+    from vla_servo.servo_node import _command_out_of_range
+    p = AxisLoopParams.for_axis('az')
+    assert word in _command_out_of_range(p, pos, rate, acc)
+    # a real trajectory sample (20 deg/min, 15 deg/min^2, inside travel) passes
+    assert _command_out_of_range(p, math.radians(269.0), p.rate_limit_rad_s,
+                                 p.local_rate_accel_rad_s2) == ''
+
+
+def test_servo_sets_brakes_when_the_supervisor_goes_silent(ros_context):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus, DriveCommand
+
+    from vla_servo import qos
+    from vla_servo.servo_node import ServoNode
+
+    servo = ServoNode(axis='az', context=ros_context, parameter_overrides=[
+        Parameter('antenna_status_timeout_s', value=1.5)])
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (servo, probe):
+        ex.add_node(n)
+    try:
+        drives = []
+        probe.create_subscription(DriveCommand, 'az/drive_command', drives.append,
+                                  qos.COMMAND)
+        status = probe.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+        sensors = probe.create_publisher(AxisSensors, 'az/sensors', qos.SENSORS)
+
+        def tick():
+            m = AxisSensors()
+            m.header.stamp = probe.get_clock().now().to_msg()
+            sensors.publish(m)
+        probe.create_timer(0.02, tick)
+        # One antenna_status says local rate (an operating mode), then the supervisor dies.
+        status.publish(AntennaStatus(az_mode=AxisStatus.MODE_LOCAL_RATE,
+                                     el_mode=AxisStatus.MODE_LOCAL_RATE))
+        assert spin_until(ex, lambda: drives and drives[-1].brakes_released, 5.0)
+        assert spin_until(ex, lambda: not drives[-1].brakes_released
+                          and not drives[-1].power_on, 5.0)
+    finally:
+        ex.shutdown()
+        for n in (servo, probe):
+            n.destroy_node()
