@@ -7,6 +7,7 @@
   <maintainer email="vla-pointing@example.org">VLA pointing developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>vla_common</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>vla_interfaces</exec_depend>

@@ -14,12 +14,11 @@ Time is the node clock (wall or /clock with use_sim_time), in Unix seconds.
 import math
 from dataclasses import replace
 
-import rclpy
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from vla_common.spin import run_node
 from vla_interfaces.msg import AxisSensors, PointingCommand, PointingSample, Source, SourceStatus
 from vla_interfaces.srv import SetSource
 
@@ -252,22 +251,7 @@ class EphemerisNode(Node):
 
 def main(args=None):
     """Run the ephemeris node (Jazzy idiom)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = EphemerisNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
-        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(EphemerisNode, args)
 
 
 if __name__ == '__main__':

@@ -12,10 +12,9 @@ import math
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.time import Time
+from vla_common.spin import run_node
 from vla_interfaces.msg import GreeReading, PlantTruth
 
 from vla_gree.emulator import GreeEmulator, GreeStatus
@@ -136,19 +135,4 @@ class GreeNode(Node):
 
 def main(args=None):
     """Run the ``gree`` node (Jazzy idiom)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = GreeNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
-        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(GreeNode, args)

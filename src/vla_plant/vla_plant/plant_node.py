@@ -18,12 +18,11 @@ import time
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
-import rclpy
 from rclpy.clock import Clock as RclClock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from vla_common.spin import run_node
 from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
 
 from vla_plant.params import PlantParams
@@ -302,22 +301,7 @@ class PlantNode(Node):
 
 def main(args=None):
     """Run the plant node (Jazzy idiom)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlantNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
-        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(PlantNode, args)
 
 
 if __name__ == '__main__':

@@ -14,8 +14,8 @@ import warnings
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from vla_common.spin import run_node
 from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCommand,
                                 GreeReading, LocalCommand, PointingCommand)
 
@@ -307,26 +307,14 @@ class ServoNode(Node):
         self.pub_status.publish(s)
 
 
+def _servo_for_axis() -> 'ServoNode':
+    # The node name depends on the axis: read it from the overrides with a probe node.
+    probe = rclpy.create_node('_axis_probe', automatically_declare_parameters_from_overrides=True)
+    axis = probe.get_parameter('axis').value if probe.has_parameter('axis') else 'az'
+    probe.destroy_node()
+    return ServoNode(axis=axis)
+
+
 def main(args=None):
     """Run one axis servo (``--ros-args -p axis:=el`` for elevation)."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        # The node name depends on the axis: read it from the overrides with a probe node.
-        probe = rclpy.create_node('_axis_probe',
-                                  automatically_declare_parameters_from_overrides=True)
-        axis = probe.get_parameter('axis').value if probe.has_parameter('axis') else 'az'
-        probe.destroy_node()
-        node = ServoNode(axis=axis)
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
-        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(_servo_for_axis, args)

@@ -9,9 +9,8 @@ import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from vla_common.spin import run_node
 from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus
 from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
 
@@ -233,19 +232,4 @@ class SupervisorNode(Node):
 
 def main(args=None):
     """Run the supervisor."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SupervisorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RuntimeError:
-        # A SIGINT/SIGTERM that shuts the context down while the executor takes a message
-        # surfaces as RuntimeError from rclpy (seen in Jazzy): clean if the context is down.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(SupervisorNode, args)
