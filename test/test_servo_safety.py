@@ -91,3 +91,34 @@ def test_servo_sets_brakes_when_the_supervisor_goes_silent(ros_context):
         ex.shutdown()
         for n in (servo, probe):
             n.destroy_node()
+
+
+UP, LOW = md.INTERLOCK_LIMIT_UPPER, md.INTERLOCK_LIMIT_LOWER
+FAULT = md.INTERLOCK_LIMIT_SWITCH_FAULT
+
+
+@pytest.mark.parametrize('axis,angle_deg,upper,lower,expect', [
+    ('az', 270.5, [False, False], [False, False], UP | FAULT),
+    ('az', -270.5, [False, False], [False, False], LOW | FAULT),
+    ('el', 125.5, [False, False], [False, False], UP | FAULT),
+    ('el', 4.5, [False, False], [False, False], LOW | FAULT),
+    ('az', 270.01, [False, False], [False, False], 0),     # inside the margin: switches' job
+    ('az', 270.5, [True, True], [False, False], UP),        # healthy switches: no fault
+    ('el', 60.0, [False, False], [False, False], 0),
+], ids=['az-up-both-failed', 'az-low-both-failed', 'el-up-both-failed',
+        'el-low-both-failed', 'az-within-margin', 'az-healthy', 'el-mid-travel'])
+def test_encoder_travel_check_backs_up_failed_switches(axis, angle_deg, upper, lower, expect):
+    mon = md.InterlockMonitor(md.ModeParams(), axis)
+    bits = mon.update(0.0, 0.0, [0.0, 0.0], [False, False], upper, lower, False,
+                      math.radians(angle_deg))
+    assert bits == expect
+
+
+def test_encoder_travel_check_is_off_without_an_axis_or_a_position():
+    no_axis = md.InterlockMonitor(md.ModeParams())
+    assert no_axis.update(0.0, 0.0, [0.0, 0.0], [False] * 2, [False] * 2, [False] * 2, False,
+                          math.radians(300.0)) == 0
+    az = md.InterlockMonitor(md.ModeParams(), 'az')
+    assert az.update(0.0, 0.0, [0.0, 0.0], [False] * 2, [False] * 2, [False] * 2, False) == 0
+    with pytest.raises(ValueError, match='axis'):
+        md.InterlockMonitor(md.ModeParams(), 'x')

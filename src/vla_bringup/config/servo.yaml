@@ -78,3 +78,8 @@
     sensor_timeout_s: 0.1             # 20 missed samples at 200 Hz: sensor-stale interlock
     servo_timeout_s: 0.5              # no servo_status (50 Hz) for 0.5 s: axis held in pre-standby
     status_period_s: 1.0              # antenna_status + /diagnostics at 1 Hz
+    az_lower_limit_rad: -4.71238898038469   # -270 deg (spec 3.2.1.4): encoder travel check
+    az_upper_limit_rad: 4.71238898038469    # +270 deg
+    el_lower_limit_rad: 0.0872664625997165  # +5 deg (spec 3.2.1.6)
+    el_upper_limit_rad: 2.18166156499291    # +125 deg
+    travel_check_margin_rad: 3.4906585e-4   # 0.02 deg (~7 counts) beyond: both switches failed

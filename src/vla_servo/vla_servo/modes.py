@@ -90,6 +90,14 @@ class ModeParams:
     overload_current_a: float = 24.0   # [A] per motor: at the 200 % current limit
     overload_time_s: float = 0.5       # [s] 200 % allowed 0.5 s, spec 3.2.7.1.1
     sensor_timeout_s: float = 0.1      # [s] no sensor message -> INTERLOCK_SENSOR_STALE
+    # Travel of the encoder check, a second line behind the limit switches (spec 3.2.1.4,
+    # 3.2.1.6): an encoder beyond a limit by more than the margin trips that limit even when
+    # both switches of the pair have failed, and says the switches are faulty.
+    az_lower_limit_rad: float = -270.0 * math.pi / 180.0   # [rad]
+    az_upper_limit_rad: float = 270.0 * math.pi / 180.0    # [rad]
+    el_lower_limit_rad: float = 5.0 * math.pi / 180.0      # [rad]
+    el_upper_limit_rad: float = 125.0 * math.pi / 180.0    # [rad]
+    travel_check_margin_rad: float = 0.02 * math.pi / 180.0  # [rad] ~7 encoder counts
 
     def __post_init__(self):
         """Validate; raise ValueError naming the value and its valid range."""
@@ -115,16 +123,21 @@ class InterlockMonitor:
     limit tripped, and a disagreement between the two is itself an interlock (3.2.3.1).
     """
 
-    def __init__(self, params: ModeParams):
-        """Build with no history."""
+    def __init__(self, params: ModeParams, axis: Optional[str] = None):
+        """Build with no history; ``axis`` ('az'/'el') enables the encoder travel check."""
+        if axis not in (None, 'az', 'el'):
+            raise ValueError(f'axis={axis!r} must be az, el or None')
         self.params = params
+        self._travel = None if axis is None else (
+            getattr(params, f'{axis}_lower_limit_rad'), getattr(params, f'{axis}_upper_limit_rad'))
         self._overload_since: Optional[float] = None
         self._last_t: Optional[float] = None
         self.thermal_reported = False
 
     def update(self, t_s: float, tach_rate_rad_s: float, motor_current_a: Sequence[float],
                motor_overload: Sequence[bool], limit_upper: Sequence[bool],
-               limit_lower: Sequence[bool], stow_pin_engaged: bool) -> int:
+               limit_lower: Sequence[bool], stow_pin_engaged: bool,
+               position_rad: float = math.nan) -> int:
         """Return the raw interlock bits for one sensor sample at ``t_s`` [s].
 
         Parameters
@@ -136,10 +149,18 @@ class InterlockMonitor:
         motor_overload, limit_upper, limit_lower : sequences of 2 bool
             Thermal switches and redundant limit switches (True = tripped).
         stow_pin_engaged : bool
+        position_rad : float
+            [rad] encoder angle, for the travel check (NaN: no check this sample).
         """
         p = self.params
         bits = 0
         up, low = list(limit_upper), list(limit_lower)
+        if self._travel is not None and math.isfinite(position_rad):
+            lo, hi = self._travel
+            if position_rad > hi + p.travel_check_margin_rad and not all(up):
+                bits |= INTERLOCK_LIMIT_UPPER | INTERLOCK_LIMIT_SWITCH_FAULT
+            if position_rad < lo - p.travel_check_margin_rad and not all(low):
+                bits |= INTERLOCK_LIMIT_LOWER | INTERLOCK_LIMIT_SWITCH_FAULT
         if any(up):
             bits |= INTERLOCK_LIMIT_UPPER
         if any(low):

@@ -28,6 +28,12 @@ _FLOATS = {
     'overload_time_s': ('drive interlock: time at overload current [s]', 0.01, 600.0),
     'sensor_timeout_s': ('no sensor message for this long [s]: sensor-stale interlock',
                          0.01, 10.0),
+    'az_lower_limit_rad': ('encoder travel check: azimuth lower limit [rad]', -7.0, 0.0),
+    'az_upper_limit_rad': ('encoder travel check: azimuth upper limit [rad]', 0.0, 7.0),
+    'el_lower_limit_rad': ('encoder travel check: elevation lower limit [rad]', -0.5, 1.6),
+    'el_upper_limit_rad': ('encoder travel check: elevation upper limit [rad]', 1.5, 3.2),
+    'travel_check_margin_rad': ('encoder beyond a limit by more than this [rad]: limit '
+                                'interlock and switch fault', 1e-5, 0.1),
 }
 _SERVO_TIMEOUT = ('no servo_status for this long [s]: the axis may not operate', 0.05, 60.0)
 
@@ -62,7 +68,7 @@ class SupervisorNode(Node):
         kw['power_on_at_start'] = self.get_parameter('power_on_at_start').value
         self.mparams = ModeParams(**kw)
         self.machine = ModeMachine(self.mparams, self._now())
-        self.monitors = {a: InterlockMonitor(self.mparams) for a in AXES}
+        self.monitors = {a: InterlockMonitor(self.mparams, a) for a in AXES}
         self._last_sensor = {a: None for a in AXES}
         self._sensor_bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
         self._servo = {a: None for a in AXES}
@@ -101,7 +107,7 @@ class SupervisorNode(Node):
         self._quiet_ticks[axis] = 0
         self._sensor_bits[axis] = self.monitors[axis].update(
             t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
-            list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged)
+            list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged, m.encoder_angle_rad)
         self._apply(t, {axis: self._sensor_bits[axis]}, {axis: m.tach_rate_rad_s})
 
     def _on_servo(self, axis: str, m: AxisStatus) -> None:
