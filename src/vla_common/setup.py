@@ -1,6 +1,4 @@
-"""Install vla_common as an ament_python package (executables in lib/<package>)."""
-
-from glob import glob
+"""Install vla_common as an ament_python package (a library: no executables)."""
 
 from setuptools import find_packages, setup
 
@@ -13,8 +11,6 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/launch', glob('launch/*.py')),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -22,7 +18,4 @@ setup(
     maintainer_email='vla-pointing@example.org',
     description=open('package.xml').read().split('<description>')[1].split('</description>')[0],
     license='Apache-2.0',
-    entry_points={
-        'console_scripts': [],
-    },
 )
