@@ -1,19 +1,23 @@
-"""Benchmark the GREE emulator: emulated seconds per wall second vs scipy solve_ivp.
+"""Benchmark the GREE emulator: accuracy against a tight DOP853 reference, and speed.
 
-Same model both ways (Eq. 4 two-DOF dynamics, PID of Eq. 12, Dahl friction, jitter
-0.01 rad @ 20 Hz plus the vibration stand-in, noise off, drive unclipped): the emulator's
-fixed RK4 with exact Dahl splitting, and ``solve_ivp`` on the same right-hand side with the
-Dahl friction as an ODE state (Eq. 8 in differential form).  A DOP853 run at rtol 1e-11 is
-the reference; the emulator's error against it sets "the same accuracy", and each
-solve_ivp method is run at the loosest rtol (from a ladder) that reaches that error.
+Accuracy (same model every way: Eq. 4 two-DOF dynamics, PID of Eq. 12, Dahl friction,
+jitter 0.01 rad @ 20 Hz plus the vibration stand-in, noise off, drive unclipped): the
+emulator's exponential integrator (the default) and its former fixed-step RK4, against
+``solve_ivp`` DOP853 at rtol 1e-11 on the same right-hand side with the Dahl friction as an
+ODE state (Eq. 8 in differential form).  Each further solve_ivp method is run at the
+loosest rtol (from a ladder) that reaches the RK4 (100 us) error.
 
-Speeds are CPU seconds of this process (time.process_time: one core, insensitive to other
-load on the shared machine); "wall" in the output means that CPU time.
+Speed: emulated seconds per CPU second (time.process_time: this process only, so other
+load on the shared machine changes it less than wall time would) in the bench scenario and
+in the emulator's DEFAULT configuration (noise on, 28 V drive: it clips on the noise most
+of the time), stepped at the node's 20 ms, for both integrators in the same run.
 
-Run: tools/vla-env python bench/bench_gree.py     (single core, < 60 s)
+Run: tools/vla-env python bench/bench_gree.py     (single core, about a minute;
+     --quick skips the solve_ivp ladder)
 """
 
 import dataclasses
+import sys
 import time
 
 import numpy as np
@@ -27,31 +31,32 @@ from vla_gree.params import (AccelerometerParams, DisturbanceParams, GreeParams,
 EL = 0.785
 T_END = 0.3
 DT_OUT = 1e-3
+RK4 = dict(integrator='rk4', dt_internal_s=100e-6)
 
 
-def params(h):
-    """Report scenario (Sec. IV) without noise, drive unclipped, RK4 step ``h`` [s]."""
+def params(**kw):
+    """Report scenario (Sec. IV) without noise, drive unclipped; integrator fields ``kw``."""
     return dataclasses.replace(
-        GreeParams(), dt_internal_s=h, motor=MotorParams(v_max_v=300.0),
+        GreeParams(), motor=MotorParams(v_max_v=300.0),
         accel=AccelerometerParams(noise_rms_rad=0.0, drift_3sigma_rad=0.0),
-        disturbance=DisturbanceParams(jitter_amplitude_rad=0.01))
+        disturbance=DisturbanceParams(jitter_amplitude_rad=0.01), **kw)
 
 
-def run_emulator(h):
-    """Return (times, theta1, wall seconds)."""
-    emu = GreeEmulator(params(h), seed=3)
+def run_emulator(p, dt_out=DT_OUT, t_end=T_END):
+    """Return (times, theta1, CPU seconds) stepping ``p`` at ``dt_out`` [s] to ``t_end``."""
+    emu = GreeEmulator(p, seed=3)
     emu.reset(EL)
-    n = int(round(T_END / DT_OUT))
+    n = int(round(t_end / dt_out))
     th = np.empty(n)
     t0 = time.process_time()
     for k in range(n):
-        th[k] = emu.step(DT_OUT, EL, 0.0, 0.0).rotor_angle_rad
-    return DT_OUT * np.arange(1, n + 1), th, time.process_time() - t0
+        th[k] = emu.step(dt_out, EL, 0.0, 0.0).rotor_angle_rad
+    return dt_out * np.arange(1, n + 1), th, time.process_time() - t0
 
 
 def make_rhs():
     """solve_ivp right-hand side over [theta1, w1, theta2, w2, z, i, T_friction]."""
-    emu = GreeEmulator(params(1e-4), seed=3)      # same seed: same vibration phases
+    emu = GreeEmulator(params(**RK4), seed=3)      # same seed: same vibration phases
     fp = emu.p.friction
     fast = emu._fast_rhs          # the emulator's own compiled-constant right-hand side
 
@@ -63,51 +68,90 @@ def make_rhs():
     return rhs
 
 
-def run_ivp(method, rtol):
-    """Return (theta1 at the output times, wall seconds, nfev)."""
+def run_ivp(method, rtol, t_end=T_END, dt_out=DT_OUT):
+    """Return (theta1 at the output times, CPU seconds, nfev)."""
     rhs = make_rhs()
-    t_eval = DT_OUT * np.arange(1, int(round(T_END / DT_OUT)) + 1)
+    t_eval = dt_out * np.arange(1, int(round(t_end / dt_out)) + 1)
     t0 = time.process_time()
-    sol = solve_ivp(rhs, (0.0, T_END), np.zeros(7), method=method, rtol=rtol,
+    sol = solve_ivp(rhs, (0.0, t_end), np.zeros(7), method=method, rtol=rtol,
                     atol=rtol * 1e-5, t_eval=t_eval)
-    wall = time.process_time() - t0
+    cpu = time.process_time() - t0
     if not sol.success:
         raise RuntimeError(sol.message)
-    return sol.y[0], wall, sol.nfev
+    return sol.y[0], cpu, sol.nfev
+
+
+def default_speed(integrator_kw, t_end=2.0, seed=1):
+    """Emulated s per CPU s in the default configuration (noise on), 20 ms steps."""
+    p = dataclasses.replace(GreeParams(), **integrator_kw)
+    emu = GreeEmulator(p, seed=seed)
+    emu.reset(EL)
+    for _ in range(5):                      # warm-up (caches, BLAS threads settle)
+        emu.step(0.02, EL, 0.0, 0.0)
+    n = int(round(t_end / 0.02))
+    sat = 0.0
+    t0 = time.process_time()
+    for _ in range(n):
+        sat += emu.step(0.02, EL, 0.0, 0.0).saturated_fraction
+    return t_end / (time.process_time() - t0), sat / n
 
 
 def main():
     """Print accuracies, speeds and ratios."""
-    ref, wall_ref, nfev_ref = run_ivp('DOP853', 1e-11)
+    quick = '--quick' in sys.argv
+    ref, cpu_ref, nfev_ref = run_ivp('DOP853', 1e-11)
     scale = np.max(np.abs(ref))
-    print(f'reference DOP853 rtol 1e-11: {wall_ref:.2f} s wall, nfev {nfev_ref}, '
+    print(f'reference DOP853 rtol 1e-11: {cpu_ref:.2f} CPU s, nfev {nfev_ref}, '
           f'max |theta1| {scale / MDEG_RAD:.4f} mdeg')
-    results = {}
-    for h in (100e-6, 50e-6):
-        _, th, wall = run_emulator(h)
+    cases = [('rk4', RK4), ('rk4', dict(integrator='rk4', dt_internal_s=50e-6))]
+    for h in (1e-3, 5e-3, 20e-3):
+        for ds in (100e-6, 200e-6):
+            cases.append(('exponential', dict(dt_internal_s=h, dt_sample_s=ds)))
+    errors = {}
+    for name, kw in cases:
+        _, th, cpu = run_emulator(params(**kw))
         err = np.max(np.abs(th - ref))
-        results[h] = (err, T_END / wall)
-        print(f'emulator RK4 h = {h * 1e6:.0f} us: max err {err / MDEG_RAD:.2e} mdeg '
-              f'({err / scale:.2e} rel), {T_END / wall:.3f} emulated s per wall s')
-    err_emu, speed_emu = results[100e-6]
+        errors[tuple(kw.items())] = err
+        print(f'{name:11s} ' + ', '.join(f'{k} {v:g}' for k, v in kw.items() if k != 'integrator')
+              + f': max err {err / MDEG_RAD:.2e} mdeg ({err / scale:.2e} rel), '
+              f'{T_END / cpu:.2f} emulated s per CPU s (1 ms steps)')
+    err_rk4 = errors[tuple(RK4.items())]
+    default = GreeParams()
+    new_kw = dict(dt_internal_s=default.dt_internal_s, dt_sample_s=default.dt_sample_s)
+    _, th, _ = run_emulator(params(**new_kw))
+    err_new = np.max(np.abs(th - ref))
+    print(f'default exponential ({default.dt_internal_s:g} s, samples {default.dt_sample_s:g} s)'
+          f': max err {err_new / MDEG_RAD:.2e} mdeg vs RK4 100 us {err_rk4 / MDEG_RAD:.2e} mdeg '
+          f'({"meets" if err_new <= err_rk4 else "MISSES"} the RK4 accuracy)')
+    # speed at the node's 20 ms step: bench scenario (unclipped) and default configuration
+    t_long = 2.0
+    sp = {}
+    for name, kw in (('rk4', RK4), ('exponential', new_kw)):
+        _, _, cpu = run_emulator(params(**kw), dt_out=0.02, t_end=t_long)
+        sp[name, 'bench'] = t_long / cpu
+        sp[name, 'default'], sat = default_speed(kw)
+        print(f'{name:11s} 20 ms steps: {sp[name, "bench"]:.1f} emulated s per CPU s '
+              f'(bench scenario, unclipped), {sp[name, "default"]:.1f} (default config, noise '
+              f'on, drive clipped {100 * sat:.0f} % of the time)')
+    for case in ('bench', 'default'):
+        print(f'speed ratio exponential / rk4 ({case}): '
+              f'{sp["exponential", case] / sp["rk4", case]:.1f}')
+    if quick:
+        return
     for method in ('RK45', 'LSODA', 'Radau'):
         for rtol in (3e-2, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
             try:
-                th, wall, nfev = run_ivp(method, rtol)
+                th, cpu, nfev = run_ivp(method, rtol)
             except RuntimeError as exc:
                 print(f'{method} rtol {rtol:g}: failed ({exc})')
                 continue
             err = np.max(np.abs(th - ref))
-            if err <= err_emu or wall > 40.0:
-                speed = T_END / wall
+            if err <= err_rk4 or cpu > 40.0:
                 print(f'{method} rtol {rtol:g}: max err {err / MDEG_RAD:.2e} mdeg, '
-                      f'{speed:.3f} emulated s per wall s, nfev {nfev}; '
-                      f'emulator(100 us) / {method} speed ratio = {speed_emu / speed:.2f}')
+                      f'{T_END / cpu:.3f} emulated s per CPU s, nfev {nfev}')
                 break
         else:
-            print(f'{method}: never reached the emulator accuracy in the rtol ladder')
-    print(f'real-time factor of the emulator at 100 us: {speed_emu:.2f} '
-          f'(>= 1 needed for the live node)')
+            print(f'{method}: never reached the RK4 accuracy in the rtol ladder')
 
 
 if __name__ == '__main__':

@@ -17,7 +17,7 @@ TOP = Path(__file__).resolve().parents[1]
 
 def test_every_node_has_an_installed_entry_point():
     setup_text = {p.parent.name: p.read_text() for p in (TOP / 'src').glob('*/setup.py')}
-    for spec in graph.NODES + (graph.RECORDER,):
+    for spec in graph.NODES + (graph.RECORDER, graph.SIM_CLOCK, graph.CONTAINER):
         entry = f"'{spec.executable} = {spec.entry_point}'"
         assert entry in setup_text[spec.package], f'{spec.name}: {entry} not in setup.py'
 
@@ -53,9 +53,10 @@ def test_param_files_exist_and_are_ros_params_files():
 
 
 def test_sim_time_parameters_put_every_node_on_the_plant_clock():
-    everyone, plant = graph.sim_time_parameters(0.5, 1.8e9)
-    assert everyone == {'use_sim_time': True}
+    everyone, plant, clock = graph.sim_time_parameters(0.5, 1.8e9)
+    assert everyone == {'use_sim_time': True} and clock is None
     assert plant['sim_time'] is True and plant['max_real_time_factor'] == 0.5
+    assert plant['clock_source'] == 'self'
     assert plant['sim_start_unix_s'] == 1.8e9 and plant['lockstep_timeout_s'] > 0.05
     # Every plant parameter set here is one the plant node declares.
     import yaml
@@ -63,10 +64,42 @@ def test_sim_time_parameters_put_every_node_on_the_plant_clock():
     assert set(plant) <= set(declared['/**/plant']['ros__parameters'])
 
 
+def test_several_antennas_share_one_sim_clock():
+    namespaces = graph.antenna_namespaces(3)
+    assert namespaces == ['/ea01', '/ea02', '/ea03']
+    everyone, plant, clock = graph.sim_time_parameters(0.0, 1.8e9, namespaces)
+    assert plant['clock_source'] == 'sim_clock' and 'max_real_time_factor' not in plant
+    assert clock['plants'] == ['/ea01/plant', '/ea02/plant', '/ea03/plant']
+    assert clock['sim_start_unix_s'] == 1.8e9 and clock['max_real_time_factor'] == 0.0
+    entries = graph.plan(graph.NODES, namespaces, [], everyone, {'plant': plant}, clock,
+                         {'bag_path': '/tmp/b'})
+    labels = [e.label for e in entries]
+    assert len(labels) == len(set(labels)) == 3 * len(graph.NODES) + 2
+    assert '/ea02/el_servo' in labels and 'sim_clock' in labels and 'recorder' in labels
+    clock_args = next(e for e in entries if e.spec is graph.SIM_CLOCK).args
+    assert "plants:=['/ea01/plant', '/ea02/plant', '/ea03/plant']" in clock_args
+    assert '__ns:=/ea03' in next(e for e in entries if e.label == '/ea03/plant').args
+
+
+def test_antenna_namespaces_refuse_a_bad_count():
+    assert graph.antenna_namespaces(1, 'ea07') == ['/ea07']
+    for bad in (0, 100):
+        with pytest.raises(ValueError, match='antennas'):
+            graph.antenna_namespaces(bad)
+
+
 def test_node_command_runs_the_entry_point():
-    cmd = node_command(graph.select_nodes(['plant'])[0], '/ea01', [])
+    entry = graph.plan(graph.select_nodes(['plant']), ['/ea01'])[0]
+    cmd = node_command(entry)
     assert cmd[0] == sys.executable and 'vla_plant.plant_node' in cmd[2]
     assert cmd[3] == '--ros-args'
+
+
+def test_one_process_layout_composes_all_but_the_recorder():
+    entries = graph.plan(graph.NODES, ['/ea01', '/ea02'], recorder={'bag_path': '/tmp/b'})
+    commands = GraphProcesses(entries, one_process=True).commands()
+    assert set(commands) == {'antenna_container', 'recorder'}
+    assert 'vla_bringup.container' in commands['antenna_container'][2]
 
 
 def test_launch_file_uses_the_graph_description():
@@ -80,8 +113,8 @@ def test_launch_file_uses_the_graph_description():
 
 def test_graph_processes_stop_leaves_no_process(tmp_path):
     """SIGINT reaches a child that ignores it; SIGTERM/SIGKILL follow and nothing is left."""
-    spec = graph.NodeSpec('sleeper', 'none', 'none', 'time:sleep')
-    procs = GraphProcesses([spec], log_dir=tmp_path)
+    spec = graph.NodeSpec('sleeper', 'none', 'none', 'time:sleep', '')
+    procs = GraphProcesses(graph.plan([spec]), log_dir=tmp_path)
     # node_command would run time.sleep(--ros-args ...); start a stubborn child instead.
     procs.processes['sleeper'] = subprocess.Popen(
         [sys.executable, '-c', 'import signal, time; signal.signal(signal.SIGINT, '

@@ -7,7 +7,7 @@ import pytest
 import rclpy
 from conftest import spin_until
 from rclpy.executors import SingleThreadedExecutor
-from vla_interfaces.msg import AxisSensors, PointingCommand, Source, SourceStatus
+from vla_interfaces.msg import AntennaStatus, PointingCommand, Source, SourceStatus
 from vla_interfaces.srv import SetSource
 
 from vla_ephemeris import qos
@@ -26,16 +26,15 @@ def test_node_accepts_rejects_and_streams(ros_context):
         peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
                                  qos.COMMAND)
         src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
-        az_pub = peer.create_publisher(AxisSensors, 'az/sensors', qos.SENSORS)
-        el_pub = peer.create_publisher(AxisSensors, 'el/sensors', qos.SENSORS)
+        status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
         client = peer.create_client(SetSource, 'set_source')
         assert spin_until(ex, lambda: src_pub.get_subscription_count() > 0
-                          and az_pub.get_subscription_count() > 0
-                          and el_pub.get_subscription_count() > 0, 5.0)
-        az_pub.publish(AxisSensors(axis=AxisSensors.AXIS_AZ, encoder_angle_rad=0.1))
-        el_pub.publish(AxisSensors(axis=AxisSensors.AXIS_EL, encoder_angle_rad=0.7))
-        assert spin_until(ex, lambda: node._el_meas is not None
-                          and node._az_meas is not None, 5.0)
+                          and status_pub.get_subscription_count() > 0, 5.0)
+        # The supervisor's read-back: at rest at (0.1, 0.7) rad, sensed now.
+        status_pub.publish(AntennaStatus(
+            position_stamp=node.get_clock().now().to_msg(), az_position_rad=0.1,
+            el_position_rad=0.7, az_rate_rad_s=0.0, el_rate_rad_s=0.0))
+        assert spin_until(ex, lambda: node._sensed is not None, 5.0)
 
         good = Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5, dec_rad=0.53)
         src_pub.publish(good)

@@ -167,10 +167,12 @@ def test_report_10ms_rk4_is_unstable_and_emulator_refuses_it():
     # the real-axis stability limit of RK4 is about 2.785
     assert rk4_amplification(-2.78) < 1.0 < rk4_amplification(-2.80)
     with pytest.raises(ValueError, match='RK4 unstable'):
-        GreeEmulator(GreeParams(dt_internal_s=1e-3), seed=0)
+        GreeEmulator(GreeParams(integrator='rk4', dt_internal_s=1e-3), seed=0)
     with pytest.raises(ValueError, match='dt_internal_s'):
-        GreeParams(dt_internal_s=0.01)
-    emu = GreeEmulator(GreeParams(), seed=0)
+        GreeParams(dt_internal_s=0.5)
+    with pytest.raises(ValueError, match='integrator'):
+        GreeParams(integrator='euler')
+    emu = GreeEmulator(GreeParams(integrator='rk4', dt_internal_s=1e-4), seed=0)
     assert emu.max_rk4_amplification <= 1.0
 
 

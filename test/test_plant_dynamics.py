@@ -294,3 +294,59 @@ def test_encoder_shaft_and_tachometer_match_transfer_function(fidelity):
     # s x shaft is proper (relative degree >= 2 here): its sampled response is the tach
     assert_close(tach, zoh_response(control.minreal(S * g_shaft, verbose=False), t_d),
                  'tach')
+
+
+# ---- the drive's analog rate loop (spec 3.2.4.1) ----------------------------------------
+
+def test_rate_loop_is_first_order_with_tau_r_on_the_rigid_plant():
+    # J w' = n K_T i, i = 2 K_r (w_cmd - w), K_r = J/(2 n K_T tau_r): w = w_cmd (1 - e^-t/tau)
+    # in continuous time; the drive evaluates i at the start of each 1 ms step (ZOH), so
+    # per step w_{k+1} = w_k + (h/tau)(w_cmd - w_k): the closed form of that recursion.
+    # no backlash: a net positive demand would move motor 2 (biased negative) across its
+    # gap first, and it transmits nothing until it re-engages
+    pp = frictionless('rigid', **{'az.backlash_rad': 0.0})
+    plant = AntennaPlant(pp, az0_rad=0.0)
+    tau, w_cmd = 0.0075, 1e-4            # demand 2 K_r w_cmd = 10.5 A: below the limit
+    drive = DriveInput(True, True, rate_command_rad_s=w_cmd)
+    for k in range(1, 41):
+        plant.step(H, az=drive)
+        expected = w_cmd * (1.0 - (1.0 - H / tau) ** k)
+        assert plant.shaft_rate_rad_s('az') == pytest.approx(expected, rel=1e-9, abs=1e-15)
+    assert plant.shaft_rate_rad_s('az') == pytest.approx(
+        w_cmd * (1.0 - math.exp(-0.04 / tau)), rel=0.08)
+
+
+def test_rate_loop_torque_bias_and_current_limit():
+    pp = frictionless('rigid')
+    plant = AntennaPlant(pp, az0_rad=0.0)
+    bias = 3.654                           # 30 % of 12.18 A (plant.yaml)
+    plant.step(H, az=DriveInput(True, True, rate_command_rad_s=0.0))
+    s = plant.sensors('az')
+    assert not s.current_limited
+    # at rest with zero command: the two motors oppose each other by the bias
+    np.testing.assert_allclose(s.motor_current_a, (bias, -bias), atol=0.05)
+    plant.step(H, az=DriveInput(True, True, rate_command_rad_s=5e-3))   # big rate error
+    s = plant.sensors('az')
+    assert s.current_limited
+    assert max(s.motor_current_a) == pytest.approx(24.36, abs=0.05)
+
+
+def test_rate_loop_feedforward_accelerates_by_j_a():
+    # i_ff = J a / (n K_T) with the rate command following the ramp: no rate error
+    pp = frictionless('rigid', **{'az.backlash_rad': 0.0})
+    plant = AntennaPlant(pp, az0_rad=0.0)
+    v = axis_numbers('az')
+    j = v['ja'] + v['jM']
+    accel = 1e-4
+    i_ff = j * accel / (v['n'] * v['kt'])
+    for k in range(200):
+        plant.step(H, az=DriveInput(True, True, rate_command_rad_s=accel * k * H,
+                                    current_feedforward_a=i_ff))
+    assert plant.shaft_rate_rad_s('az') == pytest.approx(accel * 200 * H, rel=1e-6)
+
+
+def test_rate_mode_without_power_gives_no_current():
+    plant = AntennaPlant(frictionless('rigid'), az0_rad=0.0)
+    plant.step(0.1, az=DriveInput(False, True, rate_command_rad_s=5e-3))
+    assert plant.sensors('az').motor_current_a == pytest.approx((0.0, 0.0), abs=0.05)
+    assert plant.shaft_rate_rad_s('az') == 0.0

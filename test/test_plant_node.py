@@ -10,6 +10,7 @@ from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
 from conftest import spin_until
 from vla_plant.plant_node import PlantNode
 from vla_plant.qos import COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
+from vla_plant.sim_clock_node import SimClockNode
 
 
 def make(ros_context, **params):
@@ -53,7 +54,7 @@ def test_live_topics_watchdog_and_parameters(ros_context):
             m.axis = DriveCommand.AXIS_AZ
             m.power_on = True
             m.brakes_released = True
-            m.motor_current_a = [1.218, -1.218]
+            m.rate_command_rad_s = 0.0
             pub.publish(m)
             return not got['az'][-1].brake_set[0]
         assert spin_until(ex, command, 10.0)
@@ -98,7 +99,7 @@ def test_sim_time_clock_and_lockstep(ros_context):
         m.axis = msg.axis
         m.power_on = True
         m.brakes_released = True
-        m.motor_current_a = [1.0, -1.0]
+        m.rate_command_rad_s = 1e-4
         pubs[axis].publish(m)
         brakes.append(msg.brake_set[0])
     try:
@@ -113,9 +114,53 @@ def test_sim_time_clock_and_lockstep(ros_context):
         t = [c.clock.sec + c.clock.nanosec * 1e-9 for c in clocks]
         assert t[0] >= start
         steps = [b - a for a, b in zip(t[-20:-1], t[-19:])]
-        assert all(abs(s - 0.005) < 1e-6 for s in steps)
+        assert all(abs(s - 0.02) < 1e-6 for s in steps)      # 50 Hz: publish_rate_hz
         assert brakes[0] and not brakes[-1]     # fail-safe at start, released by commands
     finally:
         ex.shutdown()
         plant.destroy_node()
         servo.destroy_node()
+
+
+def test_two_plants_follow_one_sim_clock(ros_context):
+    """Two antennas in one domain step on the sim_clock's /clock, each in lockstep with its
+    own (fake) servos, and see the same ticks."""
+    start = 1.8e9
+    plants = [PlantNode(context=ros_context, namespace=ns, parameter_overrides=[
+        Parameter('sim_time', value=True), Parameter('clock_source', value='sim_clock'),
+        Parameter('lockstep_timeout_s', value=5.0), Parameter('wind.preset', value='calm')])
+        for ns in ('/ea01', '/ea02')]
+    clock = SimClockNode(context=ros_context, parameter_overrides=[
+        Parameter('plants', value=['/ea01/plant', '/ea02/plant']),
+        Parameter('sim_start_unix_s', value=start), Parameter('lockstep_timeout_s', value=5.0)])
+    servo = Node('fake_servos', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    clocks, stamps = [], {'/ea01': [], '/ea02': []}
+    pubs = {(ns, a): servo.create_publisher(DriveCommand, f'{ns}/{a}/drive_command',
+                                            COMMAND_QOS)
+            for ns in stamps for a in ('az', 'el')}
+
+    def reply(ns, axis, msg):
+        m = DriveCommand(axis=msg.axis, power_on=True, brakes_released=True)
+        m.header.stamp = msg.header.stamp
+        pubs[(ns, axis)].publish(m)
+        if axis == 'az':
+            stamps[ns].append(msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec)
+    try:
+        servo.create_subscription(Clock, '/clock', lambda m: clocks.append(m), 10)
+        for ns in stamps:
+            for a in ('az', 'el'):
+                servo.create_subscription(AxisSensors, f'{ns}/{a}/sensors',
+                                          lambda m, ns=ns, a=a: reply(ns, a, m), SENSOR_QOS)
+        for node in plants + [clock, servo]:
+            ex.add_node(node)
+        # 5 s lockstep timeout: 50 ticks within 15 s only happen by the handshake
+        assert spin_until(ex, lambda: min(len(v) for v in stamps.values()) >= 50, 15.0)
+        a, b = stamps['/ea01'][:50], stamps['/ea02'][:50]
+        assert a == b                                  # both on the one clock, same ticks
+        assert a[0] == start
+        assert all(abs((y - x) - 0.02) < 1e-6 for x, y in zip(a, a[1:]))
+    finally:
+        ex.shutdown()
+        for node in plants + [clock, servo]:
+            node.destroy_node()

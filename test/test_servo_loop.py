@@ -1,7 +1,9 @@
 """Axis loop, compensation design and reference handling against independent numbers.
 
 The plant in these tests is the memo's rigid model written here (memo Eq. 1.16-1.20):
-J theta'' = n K_T (i1 + i2) + T_w, J = J_a + 2 n^2 J_m, stepped exactly for a held input.
+J theta'' = n K_T i + T_w, J = J_a + 2 n^2 J_m, with the drive's rate loop as a continuous
+proportional loop i = (J / (n K_T tau_r)) (w_cmd - omega) + i_ff (spec 3.2.4.1), solved in
+closed form over each held position-loop sample.
 """
 
 import math
@@ -20,24 +22,33 @@ from vla_servo.reference import CommandReference, PositionBlender
 
 FT_LB = 1.3558179483
 ARCSEC = math.pi / 180.0 / 3600.0
+DT = 0.02          # position-loop period (50 Hz)
 
 
 class RigidPlant:
-    """memo Eq. 1.16-1.20, integrated exactly over a step with the current held."""
+    """memo Eq. 1.16-1.20 with a continuous rate loop, exact for held inputs."""
 
     def __init__(self, p: AxisLoopParams, theta=0.0, omega=0.0):
         self.j = 1.8e6 * FT_LB if p.axis == 'az' else 1.2e6 * FT_LB
         self.j += 2 * 31500.0 ** 2 * 0.005            # memo Eq. 1.17 with the brief's motor
         self.nkt = 31500.0 * 0.5                      # memo Eq. 1.16
+        self.tau = p.rate_loop_tau_s
         self.theta, self.omega = theta, omega
+        self.current_a = 0.0
 
-    def step(self, currents, torque_w, dt):
-        acc = (self.nkt * (currents[0] + currents[1]) + torque_w) / self.j
-        self.theta += self.omega * dt + 0.5 * acc * dt * dt
-        self.omega += acc * dt
+    def step(self, out, torque_w, dt):
+        """Advance by ``dt`` holding the loop output's rate command and feedforward."""
+        w, i_ff = out.rate_command_rad_s, out.current_feedforward_a
+        if not out.power_on:
+            w, i_ff = self.omega, 0.0
+        self.current_a = self.j / (self.nkt * self.tau) * (w - self.omega) + i_ff
+        u = w + self.tau * (self.nkt * i_ff + torque_w) / self.j   # rate it settles to
+        decay = math.exp(-dt / self.tau)
+        self.theta += u * dt + (self.omega - u) * self.tau * (1.0 - decay)
+        self.omega = u + (self.omega - u) * decay
 
 
-def run_parabola(p, accel, t_end, v0=1e-4, dt=0.005):
+def run_parabola(p, accel, t_end, v0=1e-4, dt=DT):
     loop = AxisLoop(p)
     plant = RigidPlant(p, 0.1, v0)
     errs = []
@@ -47,7 +58,7 @@ def run_parabola(p, accel, t_end, v0=1e-4, dt=0.005):
         out = loop.step(MODE_REMOTE_POSITION, ref, v0 + accel * t, accel, plant.theta,
                         plant.omega, dt)
         errs.append((t, out.error_rad))
-        plant.step(out.motor_current_a, 0.0, dt)
+        plant.step(out, 0.0, dt)
     return np.array(errs)
 
 
@@ -100,7 +111,7 @@ def test_wind_three_sigma_matches_lyapunov():
     wg, beta = 0.36, 26400.0 * FT_LB                  # Section V 3.2.8 worst case
     sigma, int_rho2 = _lyapunov_sigma(p, wg, beta)
     rng = np.random.default_rng(20240605)
-    dt, t_run, t_skip = 0.005, 600.0, 20.0
+    dt, t_run, t_skip = DT, 600.0, 20.0
     n = int((t_run + t_skip) / dt)
     phi = math.exp(-wg * dt)
     noise = rng.standard_normal(n) * beta * math.sqrt(1.0 - phi * phi)
@@ -110,7 +121,7 @@ def test_wind_three_sigma_matches_lyapunov():
     sq, cnt = 0.0, 0
     for k in range(n):
         out = loop.step(MODE_REMOTE_POSITION, 0.0, 0.0, 0.0, plant.theta, plant.omega, dt)
-        plant.step(out.motor_current_a, tw, dt)
+        plant.step(out, tw, dt)
         tw = phi * tw + noise[k]
         if k * dt >= t_skip:
             sq += plant.theta ** 2
@@ -203,9 +214,9 @@ def test_margins_on_each_fidelity(axis, fidelity):
 
 
 def test_check_design_refuses_unstable_and_warns_on_m():
-    fast = AxisLoopParams.for_axis('az', rate_loop_tau_s=0.005)
-    # tau_r = T with one sample of computation delay: the sampled rate loop itself is
-    # unstable (K T / tau_r = 1 with a z^-1 in the loop; |pole| > 1).
+    fast = AxisLoopParams.for_axis('az', rate_loop_tau_s=0.005, drive_step_s=0.005)
+    # tau_r = T with one step of delay: the sampled rate loop itself is unstable
+    # (K T / tau_r = 1 with a z^-1 in the loop; |pole| > 1).
     with pytest.raises(ValueError, match='unstable on the rigid plant'):
         with warnings.catch_warnings():
             warnings.simplefilter('ignore')
@@ -218,39 +229,60 @@ def test_check_design_refuses_unstable_and_warns_on_m():
         design.check_design(AxisLoopParams.for_axis('az'), fidelities=('rigid',))
 
 
-def test_torque_bias_and_current_limit():
-    p = AxisLoopParams.for_axis('az')
-    loop = AxisLoop(p)
-    out = loop.step(MODE_REMOTE_POSITION, 0.0, 0.0, 0.0, 0.0, 0.0, 0.005)
-    assert out.motor_current_a == pytest.approx((p.torque_bias_a, -p.torque_bias_a))
-    out = loop.step(MODE_REMOTE_POSITION, 0.0, 0.0, 0.0, 0.0, -5e-3, 0.005)  # big rate error
-    assert out.current_limited and max(out.motor_current_a) == pytest.approx(24.36)
+def test_drive_saturation_freezes_the_integrator():
+    # Conditional integration on the drive's current-limit indicator (spec 3.2.7.1.1):
+    # an error pushing into the saturation does not integrate; one pulling out of it does.
+    p = AxisLoopParams.for_axis('az', ff_rate_gain=0.0)
+    free, held = AxisLoop(p), AxisLoop(p)
+    for loop in (free, held):
+        loop.step(MODE_REMOTE_POSITION, 0.0, 0.0, 0.0, 0.0, 0.0, DT)
+    gi = free.coef.gi
+    a = free.step(MODE_REMOTE_POSITION, 1e-4, 0.0, 0.0, 0.0, 0.0, DT)
+    b = held.step(MODE_REMOTE_POSITION, 1e-4, 0.0, 0.0, 0.0, 0.0, DT, drive_saturation=1)
+    # the integrator section alone differs, by gi (e + e_prev) = gi * 1e-4
+    assert a.rate_command_rad_s - b.rate_command_rad_s == pytest.approx(gi * 1e-4, rel=1e-9)
+    assert b.current_limited and not a.current_limited
+    c = AxisLoop(p)
+    c.step(MODE_REMOTE_POSITION, 0.0, 0.0, 0.0, 0.0, 0.0, DT)
+    d = c.step(MODE_REMOTE_POSITION, -1e-4, 0.0, 0.0, 0.0, 0.0, DT, drive_saturation=1)
+    e = AxisLoop(p)
+    e.step(MODE_REMOTE_POSITION, 0.0, 0.0, 0.0, 0.0, 0.0, DT)
+    f = e.step(MODE_REMOTE_POSITION, -1e-4, 0.0, 0.0, 0.0, 0.0, DT)
+    assert d.rate_command_rad_s == pytest.approx(f.rate_command_rad_s, rel=1e-12)
+
+
+def test_acceleration_feedforward_current():
+    # i_ff = J a / (n K_T) (memo Eq. 1.17), J = J_a + 2 n^2 J_m
+    p = AxisLoopParams.for_axis('el')
+    j = 1.2e6 * FT_LB + 2 * 31500.0 ** 2 * 0.005
+    out = AxisLoop(p).step(MODE_REMOTE_POSITION, 1.0, 0.0, 2e-5, 1.0, 0.0, DT)
+    assert out.current_feedforward_a == pytest.approx(j * 2e-5 / (31500.0 * 0.5), rel=1e-12)
 
 
 def test_non_operating_modes_brake_and_zero_current():
     loop = AxisLoop(AxisLoopParams.for_axis('el'))
     for mode in range(4):
-        out = loop.step(mode, 1.0, 0.0, 0.0, 0.5, 0.0, 0.005)
+        out = loop.step(mode, 1.0, 0.0, 0.0, 0.5, 0.0, DT)
         assert not out.brakes_released and not out.power_on
-        assert out.motor_current_a == (0.0, 0.0)
+        assert out.rate_command_rad_s == 0.0 and out.current_feedforward_a == 0.0
 
 
 def test_bad_input_refused_without_state_change():
     p = AxisLoopParams.for_axis('az')
     a, b = AxisLoop(p), AxisLoop(p)
     for loop in (a, b):
-        loop.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, 0.0, 0.0, 0.005)
+        loop.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, 0.0, 0.0, DT)
     with pytest.raises(ValueError, match='position_rad'):
-        a.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, math.nan, 0.0, 0.005)
+        a.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, math.nan, 0.0, DT)
     with pytest.raises(ValueError, match='mode'):
-        a.step(42, 0.01, 0.0, 0.0, 0.0, 0.0, 0.005)
-    oa = a.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, 0.0, 0.0, 0.005)
-    ob = b.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, 0.0, 0.0, 0.005)
+        a.step(42, 0.01, 0.0, 0.0, 0.0, 0.0, DT)
+    oa = a.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, 0.0, 0.0, DT)
+    ob = b.step(MODE_REMOTE_POSITION, 0.01, 0.0, 0.0, 0.0, 0.0, DT)
     assert oa == ob
 
 
 @pytest.mark.parametrize('bad', [dict(crossover_rad_s=-1.0), dict(torque_bias_a=30.0),
-                                 dict(axis='x'), dict(rate_loop_tau_s=0.001)],
+                                 dict(axis='x'), dict(rate_loop_tau_s=0.0005)],
                          ids=['negative-wc', 'bias-above-limit', 'axis', 'tau-below-T'])
 def test_params_validation(bad):
     with pytest.raises(ValueError):
@@ -262,14 +294,14 @@ def test_params_validation(bad):
 def test_limit_defence_in_depth():
     p = AxisLoopParams.for_axis('el')
     loop = AxisLoop(p)
-    up = loop.step(MODE_REMOTE_POSITION, 2.2, 0.0, 0.0, 2.0, 0.0, 0.005, limit_upper=True)
+    up = loop.step(MODE_REMOTE_POSITION, 2.2, 0.0, 0.0, 2.0, 0.0, DT, limit_upper=True)
     assert up.rate_command_rad_s <= 0.0 and up.limit_clamped
     for _ in range(8):      # two position-loop samples
-        down = loop.step(MODE_REMOTE_POSITION, 1.8, 0.0, 0.0, 2.0, 0.0, 0.005,
+        down = loop.step(MODE_REMOTE_POSITION, 1.8, 0.0, 0.0, 2.0, 0.0, DT,
                          limit_upper=True)
     assert down.rate_command_rad_s < 0.0     # away from the limit: allowed
     soft = AxisLoop(p).step(MODE_LOCAL_RATE, math.nan, -1e-3, 0.0, p.lower_limit_rad - 1e-3,
-                            -1e-4, 0.005)
+                            -1e-4, DT)
     assert soft.rate_command_rad_s >= 0.0
 
 
@@ -280,11 +312,11 @@ def test_local_rate_needs_no_encoder_and_is_smooth():
     target = p.rate_limit_rad_s
     prev = 0.0
     for _ in range(2000):
-        out = loop.step(MODE_LOCAL_RATE, math.nan, target, 0.0, math.nan, plant.omega, 0.005)
-        assert abs(out.rate_command_rad_s - prev) <= p.local_rate_accel_rad_s2 * 0.005 + 1e-15
+        out = loop.step(MODE_LOCAL_RATE, math.nan, target, 0.0, math.nan, plant.omega, DT)
+        assert abs(out.rate_command_rad_s - prev) <= p.local_rate_accel_rad_s2 * DT + 1e-15
         prev = out.rate_command_rad_s
-        plant.step(out.motor_current_a, 0.0, 0.005)
-    assert prev == pytest.approx(p.local_rate_accel_rad_s2 * 10.0, rel=1e-3)
+        plant.step(out, 0.0, DT)
+    assert prev == pytest.approx(p.local_rate_accel_rad_s2 * 2000 * DT, rel=1e-3)
 
 
 def test_bumpless_switch_local_rate_to_remote_position():
@@ -293,21 +325,22 @@ def test_bumpless_switch_local_rate_to_remote_position():
     plant = RigidPlant(p)
     w = 2e-3
     for _ in range(2000):
-        out = loop.step(MODE_LOCAL_RATE, math.nan, w, 0.0, plant.theta, plant.omega, 0.005)
-        plant.step(out.motor_current_a, 0.0, 0.005)
-    before = out
+        out = loop.step(MODE_LOCAL_RATE, math.nan, w, 0.0, plant.theta, plant.omega, DT)
+        plant.step(out, 0.0, DT)
+    before, current_before = out, plant.current_a
     # the remote command takes over at the present position and rate
     x0, t0 = plant.theta, 0.0
     jumps = []
     for k in range(400):
-        t = t0 + k * 0.005
+        t = t0 + k * DT
         out = loop.step(MODE_REMOTE_POSITION, x0 + w * t, w, 0.0, plant.theta, plant.omega,
-                        0.005)
+                        DT)
         jumps.append(out.rate_command_rad_s)
-        plant.step(out.motor_current_a, 0.0, 0.005)
+        plant.step(out, 0.0, DT)
+        if k == 0:
+            current_after = plant.current_a
     assert abs(jumps[0] - before.rate_command_rad_s) < 1e-3 * w
-    assert abs(np.sum(np.abs(out.motor_current_a)) - np.sum(
-        np.abs(before.motor_current_a))) < 0.5
+    assert abs(current_after - current_before) < 0.5
     assert np.max(np.abs(np.array(jumps) - w)) < 0.01 * w
 
 
@@ -318,11 +351,11 @@ def test_anti_windup_on_a_large_step():
     step = math.radians(1.0)
     peak = 0.0
     limited = False
-    for _ in range(int(20.0 / 0.005)):
+    for _ in range(int(20.0 / DT)):
         out = loop.step(MODE_LOCAL_POSITION, 1.0 + step, 0.0, 0.0, plant.theta, plant.omega,
-                        0.005)
+                        DT)
         limited |= out.rate_limited
-        plant.step(out.motor_current_a, 0.0, 0.005)
+        plant.step(out, 0.0, DT)
         peak = max(peak, plant.theta - 1.0 - step)
     assert limited
     # 1 deg at 20 deg/min takes 3 s: a wound-up integrator (Ka * 3 s * ~0.5 deg) would
@@ -334,9 +367,9 @@ def test_anti_windup_on_a_large_step():
 def test_standby_then_reengage_starts_from_measurement():
     p = AxisLoopParams.for_axis('az')
     loop = AxisLoop(p)
-    loop.step(MODE_REMOTE_POSITION, 0.2, 0.0, 0.0, 0.0, 0.0, 0.005)
-    loop.step(MODE_STANDBY, 0.0, 0.0, 0.0, 0.0, 0.0, 0.005)
-    out = loop.step(MODE_LOCAL_POSITION, 0.5, 0.0, 0.0, 0.5, 0.0, 0.005)
+    loop.step(MODE_REMOTE_POSITION, 0.2, 0.0, 0.0, 0.0, 0.0, DT)
+    loop.step(MODE_STANDBY, 0.0, 0.0, 0.0, 0.0, 0.0, DT)
+    out = loop.step(MODE_LOCAL_POSITION, 0.5, 0.0, 0.0, 0.5, 0.0, DT)
     assert out.rate_command_rad_s == pytest.approx(0.0, abs=1e-12)
 
 
@@ -363,16 +396,16 @@ def test_stale_stream_holds_position_in_closed_loop():
     p = AxisLoopParams.for_axis('el')
     loop, plant, ref = AxisLoop(p), RigidPlant(p, 1.0, 1e-3), CommandReference(0.5)
     held = None
-    for k in range(int(30.0 / 0.005)):
-        t = k * 0.005
+    for k in range(int(30.0 / DT)):
+        t = k * DT
         if t < 5.0 and k % 10 == 0:                   # 20 Hz stream for 5 s, then silence
             ref.set(t, 1.0 + 1e-3 * t, 1e-3, 0.0)
         r = ref.at(t, plant.theta)
         if r.stale and held is None:
             held = r.position_rad
         out = loop.step(MODE_REMOTE_POSITION, r.position_rad, r.rate_rad_s, r.accel_rad_s2,
-                        plant.theta, plant.omega, 0.005)
-        plant.step(out.motor_current_a, 0.0, 0.005)
+                        plant.theta, plant.omega, DT)
+        plant.step(out, 0.0, DT)
     assert held is not None and r.stale
     assert plant.theta == pytest.approx(held, abs=1e-6)
 
@@ -380,7 +413,7 @@ def test_stale_stream_holds_position_in_closed_loop():
 def test_blend_takes_low_frequency_from_gree():
     b = PositionBlender('blend', tau_s=1.0)
     for k in range(2000):
-        t = k * 0.005
+        t = k * DT
         b.set_gree(t, 1.0 + 1e-4, True)
         pos = b.position(t, 1.0, 0.005)
     assert pos == pytest.approx(1.0 + 1e-4, abs=1e-9)

@@ -29,6 +29,7 @@ setup(
             'report = vla_bringup.report:main',
             'studies = vla_bringup.studies:main',
             'demo = vla_bringup.demo:main',
+            'antenna_container = vla_bringup.container:main',
         ],
     },
 )

@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'plant = vla_plant.plant_node:main',
+            'sim_clock = vla_plant.sim_clock_node:main',
         ],
     },
 )

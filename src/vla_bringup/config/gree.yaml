@@ -7,8 +7,15 @@
     stale_timeout_s: 0.5           # [s] plant/truth older than this -> STATUS_FAULT
     seed: 0                        # noise / drift / vibration phases
     model:
-      dt_internal_s: 1.0e-4        # [s] fixed RK4 step: |lambda h| <= 1.4 (< 2.78 limit);
-                                   # the report's 10 ms RK4 is unstable (emulator.py)
+      integrator: exponential      # exact linear part + exponential quadrature of the rest
+                                   # (stable at any step); 'rk4' = the former fixed-step RK4
+                                   # (needs dt_internal_s <= ~0.2 ms: use 1.0e-4)
+      dt_internal_s: 0.02          # [s] exponential step (= the node's 20 ms): the error vs
+                                   # a DOP853 reference does not depend on it from 1 to 20 ms
+                                   # (bench_gree.py); the report's 10 ms RK4 is unstable
+      dt_sample_s: 1.0e-4          # [s] input samples inside a step, and the sub-step while the
+                                   # drive clips: 3.9e-6 mdeg vs DOP853 (RK4 at 100 us: 1.6e-5;
+                                   # 200 us: 1.9e-5, too coarse)
       mass:
         i1_kg_m2: 1.28e-2          # [kg m^2] Table 1 I_1
         i2_kg_m2: 5.65e-4          # [kg m^2] Table 1 I_2

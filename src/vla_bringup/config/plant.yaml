@@ -11,10 +11,12 @@
     seed: 0                       # wind and sensor-noise seed (reproducible runs)
     az0_rad: 0.0                  # [rad] initial azimuth (north)
     el0_rad: 1.5707963267948966   # [rad] initial elevation (zenith, the stow position)
-    sim_time: false               # true: publish /clock and step in lockstep with the servos
+    sim_time: false               # true: step in lockstep with the servos on simulated time
+    clock_source: self            # sim time: self (this plant publishes /clock; one antenna) | sim_clock (follow the sim_clock node)
     sim_start_unix_s: 1700000000.0  # [s] UTC epoch of simulated time 0 (2023-11-14T22:13:20Z)
-    publish_rate_hz: 200.0        # [Hz] AxisSensors rate (brief: 200 Hz)
-    truth_divider: 4              # plant/truth and joint_states every Nth sensor sample (50 Hz)
+    publish_rate_hz: 50.0         # [Hz] AxisSensors = drive-command exchange rate: the servos'
+    #                               position loop (spec 3.2.4.2); the rate loop runs at step_s
+    truth_divider: 1              # plant/truth and joint_states every Nth sensor sample (50 Hz)
     watchdog_timeout_s: 0.1       # [s] drive-command age that sets the brakes (fail-safe)
     lockstep_timeout_s: 0.05      # [s] wall time to wait for both drive commands (sim time)
     max_real_time_factor: 0.0     # sim time: cap on simulated s per wall s (0: no cap)
@@ -32,6 +34,9 @@
       motor_inertia_kg_m2: 0.005              # J_m per motor (rotor + pinion)
       rated_current_a: 12.18                  # spec 3.2.7.1.2: 2 x 0.5 x 12.18 x 31500 = 383,670 N m = 283,000 ft-lb
       current_limit_a: 24.36                  # spec 3.2.7.1.1: 200% rated
+      rate_loop_tau_s: 0.0075                 # spec 3.2.4.1 analog rate loop: tau_r = J/(2 n K_T K_r), chosen (vla_servo.design)
+      rate_loop_ki_per_s: 0.0                 # rate-loop amplifier integral (0: proportional, memo Eq. 1.18-1.19)
+      torque_bias_a: 3.654                    # spec 3.2.7.1 anti-backlash bias, 30 % rated (brief 10 % unloads a train in gusts)
       failed_motor: 0                         # spec 3.2.7.1: one-motor operation (0 none, 1, 2)
       breakout_torque_n_m: 3837.0             # chosen: 1% of rated axis torque (spec 3.2.8 breakout friction)
       coulomb_torque_n_m: 3070.0              # chosen: running friction 0.8 x breakout
@@ -64,6 +69,9 @@
       motor_inertia_kg_m2: 0.005
       rated_current_a: 12.18
       current_limit_a: 24.36
+      rate_loop_tau_s: 0.0075
+      rate_loop_ki_per_s: 0.0
+      torque_bias_a: 3.654
       failed_motor: 0
       breakout_torque_n_m: 3837.0
       coulomb_torque_n_m: 3070.0

@@ -10,11 +10,12 @@
     #                                   -> tau1 1.4706 s, tau2 0.2353 s, Ka 1.1560 s^-2.
     #                                   M = 1.44 > 1.4 (spec 3.2.4.2.1); 2.75 gives M 1.37
     discretisation: tustin_prewarp    # C(s) -> C(z), prewarped at wc
-    rate_loop_tau_s: 0.0075           # chosen (design.report): 0.005 (memo tau_m, Eq. 1.22)
-    #                                   is unstable with a 1-sample delay at 200 Hz
+    # The drive's analog rate loop runs in the plant (plant.yaml az.rate_loop_tau_s, ...);
+    # the servo holds the same numbers as its design model (check_design at start).
+    rate_loop_tau_s: 0.0075           # chosen (design.report), = plant az.rate_loop_tau_s
     rate_loop_ki_per_s: 0.0           # proportional rate loop (memo Eq. 1.18-1.19 form)
-    rate_period_s: 0.005              # 200 Hz rate loop (brief)
-    position_decimation: 4            # 50 Hz position loop (brief)
+    drive_step_s: 0.001               # the plant's integration step (plant step_s)
+    position_period_s: 0.02           # 50 Hz position loop = encoder sample rate (brief)
     gear_ratio: 31500.0               # memo Eq. 1.43 (spec 3.2.7.1.2 says 31,000)
     torque_constant_n_m_a: 0.5        # brief: chosen motor K_T
     motor_inertia_kg_m2: 0.005        # brief: rotor + pinion per motor
@@ -44,8 +45,8 @@
     rate_loop_tau_s: 0.0075           # 0.02 s makes the el structural mode (17 rad/s)
     #                                   unstable with the tach at the gear output (geared)
     rate_loop_ki_per_s: 0.0
-    rate_period_s: 0.005
-    position_decimation: 4
+    drive_step_s: 0.001
+    position_period_s: 0.02
     gear_ratio: 31500.0               # memo Eq. 1.43
     torque_constant_n_m_a: 0.5
     motor_inertia_kg_m2: 0.005
@@ -75,7 +76,7 @@
     overspeed_rad_s: 7.2722e-3        # 125 % of 20 deg/min (drive interlock, 3.2.1.4)
     overload_current_a: 24.0          # per motor, ~200 % rated (3.2.7.1.1)
     overload_time_s: 0.5              # 200 % is allowed for 0.5 s (3.2.7.1.1)
-    sensor_timeout_s: 0.1             # 20 missed samples at 200 Hz: sensor-stale interlock
+    sensor_timeout_s: 0.1             # 5 missed samples at 50 Hz: sensor-stale interlock
     servo_timeout_s: 0.5              # no servo_status (50 Hz) for 0.5 s: axis held in pre-standby
     status_period_s: 1.0              # antenna_status + /diagnostics at 1 Hz
     az_lower_limit_rad: -4.71238898038469   # -270 deg (spec 3.2.1.4): encoder travel check

@@ -2,8 +2,10 @@
 
 The loop wires the same objects the nodes wrap, in the order the node graph runs them:
 
-    ephemeris Tracker --(pointing_hz)--> CommandReference --> AxisLoop (rate_hz, per axis)
-        --> DriveInput --> AntennaPlant.step(1/rate_hz) --> AxisSensorReading --> AxisLoop
+    ephemeris Tracker --(pointing_hz)--> CommandReference --> AxisLoop (rate_hz, per axis:
+        the digital position loop) --> DriveInput (rate command, current feedforward)
+        --> AntennaPlant.step(1/rate_hz) (the drive's analog rate loop at every internal
+        step) --> AxisSensorReading --> AxisLoop
 
 so an hour of tracking, a Monte Carlo study or a regression of the closed loop runs the code
 that runs on the antenna. There is no supervisor in the loop: both axes run in the mode of
@@ -21,7 +23,8 @@ from vla_ephemeris.tracker import (FRAME_AZEL, STATE_TRACKING, SkyTrack, SourceS
                                    Tracker, TrackerParams)
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput
-from vla_servo.axis_loop import MODE_REMOTE_POSITION, AxisLoop, AxisLoopParams
+from vla_servo.axis_loop import (MODE_REMOTE_POSITION, AxisLoop, AxisLoopParams,
+                                 drive_saturation)
 from vla_servo.reference import CommandReference
 
 AXES = ('az', 'el')
@@ -40,7 +43,7 @@ class BatchConfig:
     duration_s : float
         [s] simulated time.
     rate_hz : float
-        [Hz] rate-loop / sensor rate (the plant publishes sensors at this rate).
+        [Hz] position-loop / sensor rate (the plant publishes sensors at this rate).
     pointing_hz : float
         [Hz] rate of the ephemeris command stream.
     seed : int
@@ -61,7 +64,7 @@ class BatchConfig:
     source: SourceSpec
     start_unix_s: float
     duration_s: float
-    rate_hz: float = 200.0
+    rate_hz: float = 50.0
     pointing_hz: float = 20.0
     seed: int = 0
     plant: PlantParams = field(default_factory=PlantParams)
@@ -169,8 +172,12 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
             r = refs[a].at(t_s, s.encoder_angle_rad)
             out = loops[a].step(config.mode, r.position_rad, r.rate_rad_s, r.accel_rad_s2,
                                 s.encoder_angle_rad, s.tach_rate_rad_s, dt_s,
-                                limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower))
-            drives[a] = DriveInput(out.power_on, out.brakes_released, out.motor_current_a)
+                                limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower),
+                                drive_saturation=drive_saturation(
+                                    s.current_limited, s.motor_current_a))
+            drives[a] = DriveInput(out.power_on, out.brakes_released,
+                                   rate_command_rad_s=out.rate_command_rad_s,
+                                   current_feedforward_a=out.current_feedforward_a)
             outputs[a] = (s, r, out)
         if k % config.record_every == 0:
             truth = plant.truth()
@@ -183,7 +190,7 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
                 rec['boresight'][a][j] = bore
                 rec['servo_error'][a][j] = out.error_rad
                 rec['true_error'][a][j] = r.position_rad - bore
-                rec['current'][a][j] = sum(out.motor_current_a)
+                rec['current'][a][j] = sum(s.motor_current_a)
                 rec['wind'][a][j] = getattr(truth, f'{a}_wind_torque_n_m')
             j += 1
         plant.step(dt_s, az=drives['az'], el=drives['el'])

@@ -19,7 +19,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from vla_bringup.graph import NODES, RECORDER, default_param_files, sim_time_parameters
+from vla_bringup.graph import NODES, default_param_files, plan, sim_time_parameters
 from vla_bringup.runner import GraphProcesses
 
 SETTLE_S = 10.0  # [s] after the ephemeris reports TRACKING, before errors count
@@ -69,6 +69,8 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
                         help='give up acquiring after this long [s]')
     parser.add_argument('--live', action='store_true',
                         help='run on the wall clock instead of the plant\'s simulated clock')
+    parser.add_argument('--one-process', action='store_true',
+                        help='every node of the antenna in one process (composed)')
     return parser.parse_args(argv)
 
 
@@ -90,24 +92,25 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     run_dir = _new_run_dir(args.out)
     bag = run_dir / 'bag'
     ha_rad, dec_rad, az0_rad, el0_rad = worst_case_source()
-    specs = list(NODES) + ([] if args.no_record else [RECORDER])
     per_node = {
         # Start the antenna half a degree from the source so acquisition is short.
         'plant': {'az0_rad': az0_rad - math.radians(0.5),
                   'el0_rad': el0_rad - math.radians(0.5)},
-        'recorder': {'bag_path': str(bag)},
     }
     overrides = {}
     if not args.live:
         # Lockstep: the plant steps when both servos have answered, so the loops see the
         # same samples however loaded the machine is (node-graph.md, Time).
-        overrides, plant = sim_time_parameters(1.0, time.time())
+        overrides, plant, _ = sim_time_parameters(1.0, time.time(), [args.ns])
         per_node['plant'].update(plant)
-    graph = GraphProcesses(specs, args.ns, default_param_files(), overrides,
-                           log_dir=run_dir / 'logs')
-    print(f'demo: starting {len(specs)} nodes in {args.ns}; logs in {run_dir / "logs"}',
+    recorder = None if args.no_record else {'bag_path': str(bag)}
+    entries = plan(NODES, [args.ns], default_param_files(), overrides, per_node,
+                   recorder=recorder)
+    graph = GraphProcesses(entries, log_dir=run_dir / 'logs', one_process=args.one_process)
+    print(f'demo: starting {len(entries)} nodes in {args.ns}'
+          f'{" in one process" if args.one_process else ""}; logs in {run_dir / "logs"}',
           flush=True)
-    graph.start(per_node)
+    graph.start()
     status = 1
     try:
         from vla_bringup.demo_node import run_client
@@ -116,7 +119,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         status = 0 if result.ok else 1
         print(result.text, flush=True)
     finally:
-        codes = graph.stop(first=[s.name for s in specs if s.name != RECORDER.name])
+        codes = graph.stop()
         bad = {n: c for n, c in codes.items() if c not in (0, -2, 130)}
         if bad:
             print(f'demo: nodes exited with {bad} (logs in {run_dir / "logs"})', flush=True)

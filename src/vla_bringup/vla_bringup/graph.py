@@ -25,6 +25,8 @@ class NodeSpec:
         Executable name, as for ``ros2 run <package> <executable>``.
     entry_point : str
         ``module:function`` the executable runs (used by the pip-only runner).
+    node_class : str
+        ``module:Class`` of the rclpy node, built in one process with others (composed).
     parameters : dict
         Parameters set on the command line in addition to the YAML files.
     """
@@ -33,21 +35,33 @@ class NodeSpec:
     package: str
     executable: str
     entry_point: str
+    node_class: str
     parameters: Dict[str, object] = field(default_factory=dict)
 
 
 NODES: Tuple[NodeSpec, ...] = (
-    NodeSpec('plant', 'vla_plant', 'plant', 'vla_plant.plant_node:main'),
-    NodeSpec('supervisor', 'vla_servo', 'supervisor', 'vla_servo.supervisor_node:main'),
+    NodeSpec('plant', 'vla_plant', 'plant', 'vla_plant.plant_node:main',
+             'vla_plant.plant_node:PlantNode'),
+    NodeSpec('supervisor', 'vla_servo', 'supervisor', 'vla_servo.supervisor_node:main',
+             'vla_servo.supervisor_node:SupervisorNode'),
     NodeSpec('az_servo', 'vla_servo', 'axis_servo', 'vla_servo.servo_node:main',
-             {'axis': 'az'}),
+             'vla_servo.servo_node:ServoNode', {'axis': 'az'}),
     NodeSpec('el_servo', 'vla_servo', 'axis_servo', 'vla_servo.servo_node:main',
-             {'axis': 'el'}),
-    NodeSpec('ephemeris', 'vla_ephemeris', 'ephemeris', 'vla_ephemeris.ephemeris_node:main'),
-    NodeSpec('gree', 'vla_gree', 'gree', 'vla_gree.gree_node:main'),
+             'vla_servo.servo_node:ServoNode', {'axis': 'el'}),
+    NodeSpec('ephemeris', 'vla_ephemeris', 'ephemeris', 'vla_ephemeris.ephemeris_node:main',
+             'vla_ephemeris.ephemeris_node:EphemerisNode'),
+    NodeSpec('gree', 'vla_gree', 'gree', 'vla_gree.gree_node:main',
+             'vla_gree.gree_node:GreeNode'),
 )
 
-RECORDER = NodeSpec('recorder', 'vla_bringup', 'recorder', 'vla_bringup.recorder_node:main')
+RECORDER = NodeSpec('recorder', 'vla_bringup', 'recorder', 'vla_bringup.recorder_node:main',
+                    'vla_bringup.recorder_node:RecorderNode')
+# The one simulated clock of a domain with several antennas (global: no namespace).
+SIM_CLOCK = NodeSpec('sim_clock', 'vla_plant', 'sim_clock', 'vla_plant.sim_clock_node:main',
+                     'vla_plant.sim_clock_node:SimClockNode')
+# Every node of one or more antennas in one process (composed layout).
+CONTAINER = NodeSpec('antenna_container', 'vla_bringup', 'antenna_container',
+                     'vla_bringup.container:main', '')
 
 PARAM_FILE_NAMES = ('plant.yaml', 'servo.yaml', 'ephemeris.yaml', 'gree.yaml', 'recorder.yaml')
 
@@ -88,19 +102,49 @@ def select_nodes(names: Sequence[str] = ()) -> List[NodeSpec]:
     return [by_name[n] for n in names]
 
 
-def sim_time_parameters(real_time_factor: float = 1.0, start_unix_s: float = 0.0):
-    """Return (parameters for every node, parameters for the plant) of simulated time.
+def antenna_namespaces(count: int, first: str = '') -> List[str]:
+    """Return the namespaces of ``count`` antennas: /ea01, /ea02, ... (VLA pad names).
 
-    The plant publishes /clock and steps in lockstep with both servos (waiting up to 5 s of
-    wall time for a late one), paced at ``real_time_factor`` simulated seconds per wall
-    second (0: as fast as the servos answer) so that the nodes outside the lockstep keep up.
-    ``start_unix_s`` (> 0) sets the UTC epoch of simulated time 0.
+    ``first`` (e.g. ``/ea01``), when given with ``count`` 1, is used as it is.
     """
-    plant = {'sim_time': True, 'lockstep_timeout_s': 5.0,
-             'max_real_time_factor': float(real_time_factor)}
+    if not 1 <= count <= 99:
+        raise ValueError(f'antennas = {count!r} must be in 1..99')
+    if count == 1 and first:
+        return ['/' + first.strip('/')]
+    return [f'/ea{k:02d}' for k in range(1, count + 1)]
+
+
+def plant_name(namespace: str) -> str:
+    """Return the fully qualified name of the plant node in ``namespace``."""
+    ns = namespace.strip('/')
+    return f'/{ns}/plant' if ns else '/plant'
+
+
+def sim_time_parameters(real_time_factor: float = 1.0, start_unix_s: float = 0.0,
+                        namespaces: Sequence[str] = ('',)):
+    """Return (parameters of every node, of the plants, of the sim_clock or None).
+
+    One antenna: its plant is the clock; it publishes /clock and steps in lockstep with
+    both servos (waiting up to 5 s of wall time for a late one). Several antennas in one
+    domain: the sim_clock node publishes /clock and every plant follows it, answering each
+    tick when its servos have. Either way simulated time is paced at ``real_time_factor``
+    simulated seconds per wall second (0: as fast as the servos answer) so that the nodes
+    outside the lockstep keep up. ``start_unix_s`` (> 0) sets the UTC epoch of simulated
+    time 0.
+    """
+    pace = float(real_time_factor)
+    if len(namespaces) <= 1:
+        plant = {'sim_time': True, 'clock_source': 'self', 'lockstep_timeout_s': 5.0,
+                 'max_real_time_factor': pace}
+        if start_unix_s > 0.0:
+            plant['sim_start_unix_s'] = float(start_unix_s)
+        return {'use_sim_time': True}, plant, None
+    plant = {'sim_time': True, 'clock_source': 'sim_clock', 'lockstep_timeout_s': 5.0}
+    clock = {'plants': [plant_name(ns) for ns in namespaces], 'lockstep_timeout_s': 5.0,
+             'max_real_time_factor': pace}
     if start_unix_s > 0.0:
-        plant['sim_start_unix_s'] = float(start_unix_s)
-    return {'use_sim_time': True}, plant
+        clock['sim_start_unix_s'] = float(start_unix_s)
+    return {'use_sim_time': True}, plant, clock
 
 
 def ros_args(spec: NodeSpec, namespace: str, param_files: Sequence[Path],
@@ -128,7 +172,74 @@ def ros_args(spec: NodeSpec, namespace: str, param_files: Sequence[Path],
     return args
 
 
+@dataclass(frozen=True)
+class NodeLaunch:
+    """One node of a planned graph: spec, namespace, ``--ros-args`` and its own parameters.
+
+    ``params`` are the parameters set after the YAML files (what ``args`` carries as
+    ``-p``), for a launch file's ``parameters=[files..., params]``.
+    """
+
+    spec: NodeSpec
+    namespace: str
+    args: Tuple[str, ...]
+    params: Dict[str, object] = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        """``/ea01/plant`` (or ``plant`` without a namespace): the node's unique name."""
+        ns = self.namespace.strip('/')
+        return f'/{ns}/{self.spec.name}' if ns else self.spec.name
+
+
+def plan(specs: Sequence[NodeSpec], namespaces: Sequence[str] = ('',),
+         param_files: Sequence[Path] = (), overrides: Dict[str, object] = None,
+         per_node: Dict[str, dict] = None, sim_clock: Dict[str, object] = None,
+         recorder: Dict[str, object] = None) -> List[NodeLaunch]:
+    """Plan the nodes of one or more antenna graphs, as the runner and the launch file start.
+
+    Parameters
+    ----------
+    specs : sequence of NodeSpec
+        The nodes of each antenna (the recorder excluded: it records every antenna).
+    namespaces : sequence of str
+        One per antenna (:func:`antenna_namespaces`).
+    param_files : sequence of Path
+        YAML parameter files given to every node.
+    overrides : dict, optional
+        Parameters set on every node after the files (``use_sim_time``).
+    per_node : dict, optional
+        ``{node name: {parameter: value}}`` applied to that node of every antenna.
+    sim_clock : dict, optional
+        Parameters of the sim_clock node; when given it is planned (global namespace).
+    recorder : dict, optional
+        Parameters of the recorder; when given one recorder is planned (global namespace
+        for several antennas, so it records all of them; the antenna's namespace for one).
+    """
+    overrides = dict(overrides or {})
+    per_node = per_node or {}
+    out = []
+
+    def entry(spec: NodeSpec, ns: str, params: Dict[str, object]) -> NodeLaunch:
+        return NodeLaunch(spec, ns, tuple(ros_args(spec, ns, param_files, params)),
+                          {**spec.parameters, **params})
+
+    for ns in namespaces:
+        out.extend(entry(spec, ns, {**overrides, **per_node.get(spec.name, {})})
+                   for spec in specs)
+    if sim_clock is not None:
+        out.append(entry(SIM_CLOCK, '', {**overrides, **sim_clock}))
+    if recorder is not None:
+        out.append(entry(RECORDER, namespaces[0] if len(namespaces) == 1 else '',
+                         {**overrides, **recorder}))
+    return out
+
+
 def _param_literal(value: object) -> str:
     if isinstance(value, bool):
         return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        return '[' + ', '.join(_param_literal(v) for v in value) + ']'
+    if isinstance(value, str) and value.startswith('/'):
+        return f"'{value}'"
     return str(value)

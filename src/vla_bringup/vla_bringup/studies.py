@@ -237,7 +237,7 @@ def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
     plant = AntennaPlant(pp, seed=seed, az0_rad=hold_rad, el0_rad=1.0)
     lp = AxisLoopParams.for_axis('az', crossover_rad_s=wc_rad_s)
     loop = AxisLoop(lp)
-    dt = lp.rate_period_s
+    dt = lp.position_period_s
     n = int(round(duration_s / dt))
     n0 = int(round(settle_s / dt))
     err = np.empty(n)
@@ -246,7 +246,9 @@ def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
         s = plant.sensors('az')
         out = loop.step(MODE_REMOTE_POSITION, hold_rad, 0.0, 0.0, s.encoder_angle_rad,
                         s.tach_rate_rad_s, dt)
-        plant.step(dt, az=DriveInput(out.power_on, out.brakes_released, out.motor_current_a))
+        plant.step(dt, az=DriveInput(out.power_on, out.brakes_released,
+                                     rate_command_rad_s=out.rate_command_rad_s,
+                                     current_feedforward_a=out.current_feedforward_a))
         err[k] = hold_rad - plant.truth().az_boresight_rad
     wall = time.perf_counter() - t0
     wind = pp.wind.resolved()

@@ -3,8 +3,9 @@
 Thin adapter around :class:`vla_ephemeris.tracker.Tracker` (the core does all the work):
 
 * subscribes ``source`` (vla_interfaces/Source) and serves ``set_source`` (SetSource);
-* subscribes ``az/sensors`` and ``el/sensors`` (AxisSensors, encoder_angle_rad) for the
-  present position a slew starts from;
+* subscribes ``antenna_status`` (the supervisor's latched status, 1 Hz and on change) for
+  the present position a slew starts from: its last sensed encoder angles, extrapolated at
+  the sensed rates (no 50 Hz sensor stream for a value used only when planning);
 * publishes ``pointing_command`` (PointingCommand: current + look-ahead) at ``rate_hz`` and
   ``source_status`` (SourceStatus, TRANSIENT_LOCAL) for every source and on state changes.
 
@@ -19,13 +20,16 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.node import Node
 from vla_common.spin import run_node
-from vla_interfaces.msg import AxisSensors, PointingCommand, PointingSample, Source, SourceStatus
+from vla_interfaces.msg import (AntennaStatus, PointingCommand, PointingSample, Source,
+                                SourceStatus)
 from vla_interfaces.srv import SetSource
 
 from . import qos
 from .tracker import SourceSpec, Tracker, TrackerParams
 
 _DEG = math.pi / 180.0
+# antenna_status comes at 1 Hz: a read-back older than 3 periods is not the present position
+POSITION_MAX_AGE_S = 3.0
 
 # name: (default, unit/description, lo, hi, read_only). *_deg are user-edge inputs
 # converted once to radians for the core.
@@ -145,14 +149,15 @@ class EphemerisNode(Node):
             description='[bool] unwind the cable wrap (360 deg slew) when a track needs it'))
         self.tracker = Tracker(tracker_params_from(self._values()))
         self.add_on_set_parameters_callback(self._on_set)
-        self._az_meas = None
-        self._el_meas = None
+        self._sensed = None           # (stamp s, az, el, az rate, el rate) read-back
         self._last_state = None
         self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
         self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
         self.create_subscription(Source, 'source', self._on_source, qos.COMMAND)
-        self.create_subscription(AxisSensors, 'az/sensors', self._on_az, qos.SENSORS)
-        self.create_subscription(AxisSensors, 'el/sensors', self._on_el, qos.SENSORS)
+        # The present position only matters when a slew is planned: the supervisor's
+        # latched antenna_status carries it (1 Hz and on change), not every sensor sample.
+        self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna,
+                                 qos.LATCHED)
         self.create_service(SetSource, 'set_source', self._on_set_source)
         period = 1.0 / self.get_parameter('rate_hz').value
         self.timer = self.create_timer(period, self._on_timer)
@@ -177,13 +182,21 @@ class EphemerisNode(Node):
     def _now_s(self):
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_az(self, msg):
-        if math.isfinite(msg.encoder_angle_rad):
-            self._az_meas = msg.encoder_angle_rad
+    def _on_antenna(self, msg):
+        t = msg.position_stamp.sec + 1e-9 * msg.position_stamp.nanosec
+        vals = (msg.az_position_rad, msg.el_position_rad, msg.az_rate_rad_s, msg.el_rate_rad_s)
+        if t > 0.0 and all(map(math.isfinite, vals)):
+            self._sensed = (t,) + vals
 
-    def _on_el(self, msg):
-        if math.isfinite(msg.encoder_angle_rad):
-            self._el_meas = msg.encoder_angle_rad
+    def _position(self, t_s):
+        """Present (az, el) [rad] from the read-back, extrapolated at its rate, or None."""
+        if self._sensed is None:
+            return None
+        t0, az, el, az_rate, el_rate = self._sensed
+        age = t_s - t0
+        if not -1.0 <= age <= POSITION_MAX_AGE_S:
+            return None
+        return az + az_rate * age, el + el_rate * age
 
     def _handle(self, msg):
         t = self._now_s()
@@ -192,16 +205,17 @@ class EphemerisNode(Node):
             if t <= 0.0:
                 return replace(self.tracker.status(t), name=spec.name, accepted=False,
                                reason='clock not started (use_sim_time without /clock yet)')
-            if self._az_meas is None or self._el_meas is None:
+            position = self._position(t)
+            if position is None:
                 cmd = self.tracker.command(t)
                 if cmd is None:
                     st = self.tracker.status(t)
                     st = replace(st, name=spec.name, accepted=False,
-                                 reason='no antenna position yet (az/sensors, el/sensors)')
+                                 reason='no antenna position yet (antenna_status)')
                     return st
                 az, el = cmd.az_rad, cmd.el_rad
             else:
-                az, el = self._az_meas, self._el_meas
+                az, el = position
             st = self.tracker.set_source(spec, t, az, el)
         except Exception as exc:   # a callback never crashes the executor
             st = replace(self.tracker.status(t), name=getattr(msg, 'name', ''),

@@ -5,4 +5,3 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 COMMAND = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
-SENSORS = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE)

@@ -12,6 +12,8 @@ they do not reach Eq. 4, which is used here as printed.
 
 import math
 
+import numpy as np
+
 from vla_gree.params import MassParams
 
 
@@ -19,21 +21,26 @@ def base_acceleration(vib_x_m_s2: float, vib_y_m_s2: float, el_rad: float,
                       el_rate_rad_s: float, el_accel_rad_s2: float, l0_m: float):
     """Rotor-axis acceleration (x0'', y0'') from vibration and elevation motion (Eq. 5).
 
+    Scalars or numpy arrays (the exponential integrator evaluates it on its input samples).
+
     Parameters
     ----------
-    vib_x_m_s2, vib_y_m_s2 : float
+    vib_x_m_s2, vib_y_m_s2 : float or ndarray
         Antenna vibration acceleration x0'', y0'' at the mount [m/s^2].
-    el_rad, el_rate_rad_s, el_accel_rad_s2 : float
+    el_rad, el_rate_rad_s, el_accel_rad_s2 : float or ndarray
         Elevation eps [rad], its rate [rad/s] and acceleration [rad/s^2].
     l0_m : float
         Off-axis mounting distance [m].
 
     Returns
     -------
-    tuple of float
+    tuple of float or ndarray
         (x0'', y0'') [m/s^2].
     """
-    s, c = math.sin(el_rad), math.cos(el_rad)
+    if np.ndim(el_rad):
+        s, c = np.sin(el_rad), np.cos(el_rad)
+    else:
+        s, c = math.sin(el_rad), math.cos(el_rad)
     w2 = el_rate_rad_s * el_rate_rad_s
     xdd = vib_x_m_s2 - l0_m * (s * el_accel_rad_s2 + c * w2)     # Eq. 5a
     ydd = vib_y_m_s2 - l0_m * (c * el_accel_rad_s2 - s * w2)     # Eq. 5b

@@ -11,10 +11,14 @@ for a monotonic excursion beta from the last reversal:
 Because it is exact for any monotonic increment, :meth:`DahlFriction.advance` applies it
 per integration sub-step: unconditionally stable whatever the rate (the ODE form has the
 rate-dependent stiff eigenvalue -|beta'|/tau_c).  The slope at a reversal is T_c/tau_c =
-k (Eq. 9).
+k (Eq. 9).  Per increment d, Eq. 8 is the affine map T -> e T + sgn(d) T_c (1 - e) with
+e = exp(-|d|/tau_c); :meth:`DahlFriction.advance_many` composes a whole sequence of them at
+once (the exponential integrator's input samples), equal to repeated :meth:`advance`.
 """
 
 import math
+
+import numpy as np
 
 from vla_gree.params import FrictionParams
 
@@ -44,6 +48,30 @@ class DahlFriction:
         self.torque_n_m = tc + (self.torque_n_m - tc) * math.exp(
             -abs(d_beta_rad) / self.p.tau_c_rad)
         return self.torque_n_m
+
+    def advance_many(self, d_beta_rad) -> np.ndarray:
+        """Apply the increments ``d_beta_rad`` [rad] in turn (Eq. 8 each); return torques.
+
+        Returns the array [T_0, T_1, ..., T_n] [N m] (T_0 the present torque); the state ends
+        at T_n.  Same maps as :meth:`advance`, composed in closed form:
+        T_k = exp(-L_k) (T_0 + sum_{j<k} c_j exp(L_{j+1})), L_k = sum_{j<k} |d_j|/tau_c,
+        c_j = sgn(d_j) T_c (1 - exp(-|d_j|/tau_c)), in chunks of L <= 600 (no overflow).
+        """
+        d = np.asarray(d_beta_rad, dtype=float)
+        out = np.empty(d.size + 1)
+        out[0] = self.torque_n_m
+        a = np.abs(d) / self.p.tau_c_rad
+        c = np.sign(d) * self.p.t_c_n_m * -np.expm1(-a)
+        start = 0
+        while start < d.size:
+            cum = np.cumsum(a[start:])
+            stop = start + max(1, int(np.searchsorted(cum, 600.0, side='right')))
+            cum = cum[:stop - start]
+            acc = out[start] + np.cumsum(c[start:stop] * np.exp(cum))
+            out[start + 1:stop + 1] = np.exp(-cum) * acc
+            start = stop
+        self.torque_n_m = float(out[-1])
+        return out
 
     @staticmethod
     def rate(params: FrictionParams, torque_n_m: float, beta_rate_rad_s: float) -> float:

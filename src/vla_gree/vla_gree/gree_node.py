@@ -1,8 +1,9 @@
 """ROS 2 node ``gree``: the emulated GREE on the reflector (thin adapter over GreeEmulator).
 
 Subscribes ``plant/truth`` (PlantTruth: el_boresight_rad, el_rate_rad_s, el_accel_rad_s2)
-and steps the emulator from one truth sample to the next (sub-stepping internally at
-``model.dt_internal_s`` with the elevation interpolated); publishes ``gree/reading``
+and steps the emulator from one truth sample to the next (``model.integrator``, steps of at
+most ``model.dt_internal_s``, inputs sampled at ``model.dt_sample_s``, the elevation
+interpolated; emulator.py); publishes ``gree/reading``
 (GreeReading) at ``publish_rate_hz``, with STATUS_FAULT while the truth is older than
 ``stale_timeout_s`` (or never arrived).  Model parameters are ``model.<group>.<field>``
 (the fields of vla_gree.params, SI units in their names) and are read-only.

@@ -5,7 +5,7 @@ printed; where a printed number does not add up with the others, the derived val
 property and the difference is written beside it (and in the issue note).
 """
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, MISSING
 import math
 
 #: standard gravity [m/s^2] (the report's "g"; its value is not printed)
@@ -15,6 +15,7 @@ SECONDS_PER_DAY = 86400.0
 
 _ACCEL_MODES = ('gravity', 'specific_force')
 _MOTOR_DRIVES = ('current', 'voltage')
+_INTEGRATORS = ('exponential', 'rk4')
 
 
 def _check_positive(obj, allow_zero=()):
@@ -231,7 +232,7 @@ class DisturbanceParams:
 
 @dataclass(frozen=True)
 class GreeParams:
-    """All GREE emulator parameters, plus the internal integration step."""
+    """All GREE emulator parameters, plus the integrator and its steps (emulator.py)."""
 
     mass: MassParams = field(default_factory=MassParams)
     motor: MotorParams = field(default_factory=MotorParams)
@@ -240,12 +241,30 @@ class GreeParams:
     controller: ControllerParams = field(default_factory=ControllerParams)
     encoder: EncoderParams = field(default_factory=EncoderParams)
     disturbance: DisturbanceParams = field(default_factory=DisturbanceParams)
-    dt_internal_s: float = 100e-6  # [s] fixed RK4 step; see emulator.py for why
+    integrator: str = 'exponential'   # 'exponential' (exact linear part + exponential
+    # quadrature of the rest, stable at any step) | 'rk4' (the former fixed-step RK4, kept
+    # for comparison: stable only below about 0.2 ms, checked at construction)
+    dt_internal_s: float = 20e-3   # [s] integration step: the exponential integrator's step
+    # (its nonlinear remainder is re-evaluated once per step), or the RK4 step (use 1e-4);
+    # a ``step`` call longer than this is split; see emulator.py for the measurements
+    dt_sample_s: float = 100e-6    # [s] exponential integrator: spacing of the input samples
+    # inside a step (elevation, vibration, noise, friction) and the sub-step while the drive
+    # clips; not used by RK4
 
     def __post_init__(self):
-        """Validate the step: 0 < dt_internal_s <= 1 ms (RK4 stability checked later)."""
-        if not (math.isfinite(self.dt_internal_s) and 0.0 < self.dt_internal_s <= 1e-3):
-            raise ValueError(f'dt_internal_s = {self.dt_internal_s!r}: valid range (0, 1e-3]')
+        """Validate the integrator name and the steps (RK4 stability is checked later)."""
+        if self.integrator not in _INTEGRATORS:
+            raise ValueError(f'GreeParams.integrator = {self.integrator!r}: one of '
+                             f'{_INTEGRATORS}')
+        if not (math.isfinite(self.dt_internal_s) and 0.0 < self.dt_internal_s <= 0.1):
+            raise ValueError(f'dt_internal_s = {self.dt_internal_s!r}: valid range (0, 0.1]')
+        if not (math.isfinite(self.dt_sample_s) and 0.0 < self.dt_sample_s <= 1e-3):
+            raise ValueError(f'dt_sample_s = {self.dt_sample_s!r}: valid range (0, 1e-3]')
+
+    @classmethod
+    def _top_level(cls):
+        """Names of the fields that are not parameter groups (integrator and steps)."""
+        return tuple(f.name for f in fields(cls) if f.default_factory is MISSING)
 
     @classmethod
     def from_dict(cls, d: dict) -> 'GreeParams':
@@ -253,12 +272,13 @@ class GreeParams:
 
         Unknown keys raise ValueError.
         """
-        groups = {f.name: f for f in fields(cls) if f.name != 'dt_internal_s'}
+        top_names = cls._top_level()
+        groups = {f.name: f for f in fields(cls) if f.name not in top_names}
         kw = {name: {} for name in groups}
         top = {}
         for key, value in d.items():
-            if key == 'dt_internal_s':
-                top[key] = float(value)
+            if key in top_names:
+                top[key] = str(value) if key == 'integrator' else float(value)
                 continue
             group, _, name = key.partition('.')
             if group not in groups:
@@ -273,9 +293,10 @@ class GreeParams:
 
     def to_dict(self) -> dict:
         """Flat ``<group>.<field>`` dict, the inverse of :meth:`from_dict`."""
-        out = {'dt_internal_s': self.dt_internal_s}
+        top_names = self._top_level()
+        out = {name: getattr(self, name) for name in top_names}
         for f in fields(self):
-            if f.name == 'dt_internal_s':
+            if f.name in top_names:
                 continue
             sub = getattr(self, f.name)
             for g in fields(sub):

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
+from scipy.signal import lfilter
 
 from vla_gree.params import AccelerometerParams, EncoderParams, MassParams
 
@@ -70,18 +71,29 @@ class AccelNoise:
 
         Returns an (n, 2) array of the states (n [rad], n' [rad/s]) at the step starts.
         """
-        out = np.empty((n, 2))
         if self.sigma == 0.0:
-            out[:] = 0.0
-            return out
-        phi, chol_q = self._discrete(self.dt_s if dt_s is None else dt_s)
+            return np.zeros((n, 2))
+        dt_s = self.dt_s if dt_s is None else dt_s
+        phi, chol_q = self._discrete(dt_s)
         xi = self.rng.standard_normal((n, 2)) @ chol_q.T
+        # x_{k+1} = phi x_k + xi_k without a Python loop: the critically damped filter has
+        # phi = mu (I + h N), mu = exp(-w h), N = A + w I nilpotent with N x = s [1, -w],
+        # s = w n + n'; so s_{k+1} = mu s_k + (w, 1) xi_k and each component of x is a
+        # first-order recursion driven by mu h s_k [1, -w] + xi_k (two IIR filter calls)
+        w = self.omega_rad_s
+        mu = math.exp(-w * dt_s)
         x = self.x
-        for k in range(n):
-            out[k] = x
-            x = phi @ x + xi[k]
-        self.x = x
-        return out
+        s_in = np.empty(n + 1)
+        s_in[0] = w * x[0] + x[1]
+        s_in[1:] = w * xi[:, 0] + xi[:, 1]
+        s = lfilter([1.0], [1.0, -mu], s_in)[:n]
+        g = np.empty((n + 1, 2))
+        g[0] = x
+        g[1:, 0] = mu * dt_s * s + xi[:, 0]
+        g[1:, 1] = -mu * dt_s * w * s + xi[:, 1]
+        states = lfilter([1.0], [1.0, -mu], g, axis=0)
+        self.x = states[n].copy()
+        return states[:n]
 
 
 class BiasDrift:

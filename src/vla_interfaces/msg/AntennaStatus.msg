@@ -18,3 +18,10 @@ bool el_override
 bool power_on
 uint8 authority                  # AUTHORITY_*
 string message                   # last transition or refusal, in words
+# The axes as the supervisor last sensed them (the central computer's low-rate read-back,
+# so the ephemeris plans a slew from where the antenna is without taking every sample).
+builtin_interfaces/Time position_stamp   # sample time of the four values below (0: none yet)
+float64 az_position_rad          # [rad] azimuth encoder angle (NaN: none yet)
+float64 el_position_rad          # [rad] elevation encoder angle (NaN: none yet)
+float64 az_rate_rad_s            # [rad/s] azimuth tachometer
+float64 el_rate_rad_s            # [rad/s] elevation tachometer

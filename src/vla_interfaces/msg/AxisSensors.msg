@@ -1,7 +1,8 @@
 # What the drive and encoder sections of one axis measure, published by the plant on
 # `<axis>/sensors`. The servos see only this (and the GREE), never the true state.
 #
-# header.stamp: the sample time of the measurements.
+# header.stamp: the sample time of the measurements. Published at the position-loop
+# rate (50 Hz): the drive's rate loop runs inside the plant.
 
 uint8 AXIS_AZ = 0
 uint8 AXIS_EL = 1
@@ -17,6 +18,7 @@ float64[2] motor_temperature_k   # [K] winding temperature, motor 1 and motor 2
 bool[2] motor_overload           # thermal overload signal per motor (spec 3.2.4.1.3)
 bool[2] brake_set                # per-motor brake state (true: set, holding)
 bool drive_power_on              # power present at the amplifiers
+bool current_limited             # the drive's current limit is clipping a motor (spec 3.2.7.1.1)
 # Redundant limit switches (spec 3.2.1.4, 3.2.3.1), true = tripped. "upper" is
 # az +270 deg / el +125 deg, "lower" is az -270 deg / el +5 deg.
 bool[2] limit_upper

@@ -42,8 +42,8 @@ float64 position_rad             # [rad] measured position used by the loop
 float64 error_rad                # [rad] tracking error, command minus measured
 float64 rate_command_rad_s       # [rad/s] rate loop input
 float64 rate_rad_s               # [rad/s] measured (tachometer)
-float64[2] motor_current_a       # [A] commanded motor currents
-bool current_limited             # the current limit is active (anti-windup engaged)
+float64[2] motor_current_a       # [A] measured motor currents (from the drive)
+bool current_limited             # the drive reports its current limit active (anti-windup engaged)
 bool brakes_set
 bool command_stale               # no remote command within the timeout: holding position
 bool override_active             # limit override granted (drive away from the limit only)

@@ -69,6 +69,17 @@ class AxisParams:
     motor_inertia_kg_m2: float = _f(0.005, 'kg m^2', 'memo Eq. 1.37: J_m per motor', 0.0)
     rated_current_a: float = _f(12.18, 'A', 'spec 3.2.7.1.2: 2 K_T I n = 283,000 ft-lb', 1e-3)
     current_limit_a: float = _f(24.36, 'A', 'spec 3.2.7.1.1: 200% rated', 0.0)
+    # --- analog rate loop of the drive (spec 3.2.4.1: tachometers, power amplifiers,
+    #     rate-loop amplifiers, torque bias, current limit), run at every internal step
+    rate_loop_tau_s: float = _f(
+        0.0075, 's', 'spec 3.2.4.1: closed rate-loop time constant tau_r = J/(2 n K_T K_r); '
+        'chosen (vla_servo.design report)', 1e-4, 1.0)
+    rate_loop_ki_per_s: float = _f(
+        0.0, '1/s', 'spec 3.2.4.1: rate-loop amplifier PI integral rate (0: proportional, '
+        'memo Eq. 1.18-1.19)', 0.0, 1e3)
+    torque_bias_a: float = _f(
+        3.654, 'A', 'spec 3.2.7.1: anti-backlash torque bias per motor, 30 % rated (chosen)',
+        0.0, 1e3)
     failed_motor: int = field(default=0, metadata={
         'unit': '1', 'src': 'spec 3.2.7.1: one-motor operation (0 none, 1 or 2)',
         'range': (0, 2)})
@@ -115,6 +126,9 @@ class AxisParams:
                              f'rated_current_a {self.rated_current_a} A')
         if self.hard_stop_margin_rad < self.override_travel_rad:
             raise ValueError('hard_stop_margin_rad must be >= override_travel_rad')
+        if self.torque_bias_a >= self.current_limit_a:
+            raise ValueError(f'torque_bias_a {self.torque_bias_a} A must be below '
+                             f'current_limit_a {self.current_limit_a} A')
         if self.coulomb_torque_n_m > self.breakout_torque_n_m:
             raise ValueError(f'coulomb_torque_n_m {self.coulomb_torque_n_m} must be <= '
                              f'breakout_torque_n_m {self.breakout_torque_n_m}')
@@ -145,6 +159,16 @@ class AxisParams:
     def torque_per_amp_n_m_a(self) -> float:
         """Axis torque per motor ampere n K_T [N m/A] (memo Eq. 1.16)."""
         return self.gear_ratio * self.motor_torque_constant_n_m_a
+
+    @property
+    def rate_gain_a_per_rad_s(self) -> float:
+        """Rate-loop amplifier gain per motor K_r [A/(rad/s)], tau_r = J/(2 n K_T K_r).
+
+        J = J_a + 2 n^2 J_m (memo Eq. 1.17): with the rigid plant the closed rate loop is
+        1/(tau_r s + 1) (memo Eq. 1.18-1.22 written as a current-source loop).
+        """
+        return self.rigid_inertia_kg_m2 / (2.0 * self.torque_per_amp_n_m_a *
+                                           self.rate_loop_tau_s)
 
     @property
     def encoder_quantum_rad(self) -> float:

@@ -5,8 +5,11 @@ true state by ``dt_s`` in internal steps of ``params.step_s`` (1 ms). In each in
 the linear part (models.py) is propagated exactly (zero-order hold of the held inputs);
 the nonlinear parts act between steps:
 
-- amplifiers (current-source, memo Eq. 1.16): current = command clipped to
-  ``current_limit_a`` (spec 3.2.7.1.1), zero without power, zero for a failed motor;
+- the drive's analog rate loop (spec 3.2.4.1, the split of node-graph.md): tachometer
+  feedback, rate-loop amplifiers, torque bias and current-source amplifiers (memo Eq.
+  1.16), run at every internal step from the held rate command and current feedforward
+  of the servo's digital position loop; each motor current clipped to ``current_limit_a``
+  (spec 3.2.7.1.1), zero without power, zero for a failed motor;
 - gear backlash per pinion train (spec 3.2.4, 3.2.7.1): a train transmits its motor's
   torque only while in contact on the side its torque pushes; on a torque reversal it
   crosses the gap ``backlash_rad`` driven by its own motor's torque on its own rotor
@@ -47,7 +50,11 @@ def _finite(x) -> bool:
 
 @dataclass(frozen=True)
 class DriveInput:
-    """What the drive receives from the axis servo (DriveCommand.msg).
+    """What the drive of one axis receives (DriveCommand.msg), held until the next one.
+
+    The drive holds the analog rate loop (spec 3.2.4.1): the servo's digital position loop
+    sends a rate command and a current feedforward; the rate-loop amplifiers close the loop
+    on the tachometer at every internal step.
 
     Attributes
     ----------
@@ -55,26 +62,41 @@ class DriveInput:
         Power applied to the amplifiers.
     brakes_released : bool
         Release commanded; the spring-set brakes release only with power on as well.
-    motor_current_a : tuple of 2 float
-        Armature current command of motor 1 and motor 2 [A].
+    motor_current_a : tuple of 2 float, optional
+        Current mode, for the plant's own tests and studies only (no message carries it):
+        the rate loop is open and these are the amplifiers' current commands [A].
+        None (the default): rate mode.
+    rate_command_rad_s : float
+        [rad/s] axis rate demanded of the rate loop.
+    current_feedforward_a : float
+        [A] total current (both motors) added to the rate-loop output: the position
+        loop's acceleration feedforward J a / (n K_T).
     """
 
     power_on: bool = False
     brakes_released: bool = False
-    motor_current_a: Tuple[float, float] = (0.0, 0.0)
+    motor_current_a: Optional[Tuple[float, float]] = None
+    rate_command_rad_s: float = 0.0
+    current_feedforward_a: float = 0.0
 
     def __post_init__(self):
         """Refuse a malformed command (ValueError), so it cannot change the plant."""
-        c = tuple(self.motor_current_a)
-        if len(c) != 2 or not all(_finite(v) for v in c):
-            raise ValueError(f'motor_current_a {self.motor_current_a!r} must be two finite '
-                             'numbers [A]')
-        object.__setattr__(self, 'motor_current_a', (float(c[0]), float(c[1])))
+        if self.motor_current_a is not None:
+            c = tuple(self.motor_current_a)
+            if len(c) != 2 or not all(_finite(v) for v in c):
+                raise ValueError(f'motor_current_a {self.motor_current_a!r} must be two '
+                                 'finite numbers [A]')
+            object.__setattr__(self, 'motor_current_a', (float(c[0]), float(c[1])))
+        for name in ('rate_command_rad_s', 'current_feedforward_a'):
+            v = getattr(self, name)
+            if not _finite(v):
+                raise ValueError(f'{name} {v!r} must be a finite number')
+            object.__setattr__(self, name, float(v))
 
     @classmethod
     def fail_safe(cls) -> 'DriveInput':
         """No power, brakes set: what a lost command stream means (spec 3.2.1)."""
-        return cls(False, False, (0.0, 0.0))
+        return cls(False, False)
 
 
 @dataclass(frozen=True)
@@ -92,6 +114,7 @@ class AxisSensorReading:
     motor_overload: Tuple[bool, bool]
     brake_set: Tuple[bool, bool]
     drive_power_on: bool
+    current_limited: bool
     limit_upper: Tuple[bool, bool]
     limit_lower: Tuple[bool, bool]
     stow_pin_engaged: bool
@@ -183,6 +206,9 @@ class _Axis:
         self.switch_fault: Dict[Tuple[str, int], str] = {
             (s, k): 'ok' for s in ('upper', 'lower') for k in (0, 1)}
         self.current = [0.0, 0.0]
+        self.current_limited = False
+        self._kr2 = 2.0 * p.rate_gain_a_per_rad_s    # both motors [A/(rad/s)]
+        self._rate_int = 0.0          # [rad] rate-loop amplifier integral of the rate error
         self.disturbance_n_m = 0.0
         self.brakes_set = True
         self.power_on = False
@@ -227,8 +253,7 @@ class _Axis:
         d = DriveInput.fail_safe() if self.lost else self.drive
         self.power_on = bool(d.power_on)
         self.brakes_set = not (d.power_on and d.brakes_released)
-        lim = p.current_limit_a
-        cur = [min(max(c, -lim), lim) if d.power_on else 0.0 for c in d.motor_current_a]
+        cur = self._amplifiers(d, h)
         if self.failed_motor:
             cur[self.failed_motor - 1] = 0.0
         self.current = cur
@@ -267,6 +292,38 @@ class _Axis:
         self.x = xn
         self._hard_stops()
         self._after_step(h, v_bore_old)
+
+    def _amplifiers(self, d: DriveInput, h: float):
+        """Motor currents of this step: the analog rate loop (spec 3.2.4.1) or current mode.
+
+        Rate mode: demand = 2 K_r (w_cmd - w_tach + K_i z) + i_ff on the tachometer rate
+        at the start of the step (an analog loop, sampled at the integration step; its
+        tachometer is noise free, the noise is in the sampled reading only), split into
+        demand/2 +- bias (anti-backlash torque bias, spec 3.2.7.1), each motor clipped at
+        the current limit (spec 3.2.7.1.1); the integral freezes while the limit holds in
+        the direction of the rate error (anti-windup).
+        """
+        p = self.p
+        lim = p.current_limit_a
+        if not d.power_on:
+            self._rate_int = 0.0
+            self.current_limited = False
+            return [0.0, 0.0]
+        if d.motor_current_a is not None:
+            cur = [min(max(c, -lim), lim) for c in d.motor_current_a]
+            self.current_limited = any(abs(c) >= lim for c in d.motor_current_a)
+            return cur
+        rate_err = d.rate_command_rad_s - self.shaft_rate_rad_s()
+        demand = self._kr2 * (rate_err + p.rate_loop_ki_per_s * self._rate_int) + \
+            d.current_feedforward_a
+        b = p.torque_bias_a
+        i1 = min(max(0.5 * demand + b, -lim), lim)
+        i2 = min(max(0.5 * demand - b, -lim), lim)
+        limited = abs(i1 + i2 - demand) > 1e-9 * max(1.0, abs(demand))
+        self.current_limited = limited
+        if p.rate_loop_ki_per_s > 0.0 and not (limited and demand * rate_err > 0.0):
+            self._rate_int += rate_err * h
+        return [i1, i2]
 
     def _hard_stops(self) -> None:
         lo, hi = self.p.hard_stops_rad
@@ -484,7 +541,8 @@ class AntennaPlant:
             motor_temperature_k=ax.thermal.temperature_k(),
             motor_overload=ax.thermal.overload(),
             brake_set=(ax.brakes_set, ax.brakes_set), drive_power_on=ax.power_on,
-            limit_upper=sw['upper'], limit_lower=sw['lower'], stow_pin_engaged=ax.stow)
+            current_limited=ax.current_limited, limit_upper=sw['upper'],
+            limit_lower=sw['lower'], stow_pin_engaged=ax.stow)
 
     def truth(self) -> PlantTruthState:
         """The true state (analysis only)."""

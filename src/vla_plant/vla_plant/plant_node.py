@@ -1,15 +1,22 @@
 """ROS 2 node ``plant``: the thin adapter around :class:`vla_plant.plant.AntennaPlant`.
 
-Subscribes ``az/drive_command``, ``el/drive_command`` (DriveCommand); publishes
-``az/sensors``, ``el/sensors`` (AxisSensors) at ``publish_rate_hz``, ``joint_states``
+Subscribes ``az/drive_command``, ``el/drive_command`` (DriveCommand: rate command and
+current feedforward, held by the drive's analog rate loop, which runs at every internal
+step); publishes ``az/sensors``, ``el/sensors`` (AxisSensors) at ``publish_rate_hz`` (50 Hz,
+the position-loop rate), ``joint_states``
 (names 'azimuth', 'elevation', true shaft angles and rates), ``plant/truth`` (PlantTruth)
 and, with ``sim_time: true``, ``/clock``.
 
-Live mode: a wall timer steps the plant by the elapsed ROS (system) time. Sim-time mode:
-the plant is the clock; it publishes /clock and the sensors at t, waits until both drive
-commands stamped at or after t have arrived (or ``lockstep_timeout_s`` of wall time),
-then steps 1/publish_rate_hz. A drive command stream older than ``watchdog_timeout_s``
-(in the plant's time base) makes that axis fail-safe: no power, brakes set.
+Live mode: a wall timer steps the plant by the elapsed ROS (system) time. Sim-time mode,
+``clock_source: self`` (one antenna): the plant is the clock; it publishes /clock and the
+sensors at t, waits until both drive commands stamped at or after t have arrived (or
+``lockstep_timeout_s`` of wall time), then steps 1/publish_rate_hz. ``clock_source:
+sim_clock`` (several antennas in one domain): the sim_clock node publishes /clock; on each
+tick the plant steps to it, publishes the sensors, waits for both drive commands as above
+and answers on ``/sim/ready`` (std_msgs/Header: stamp, frame_id = this node's name), so
+every antenna of the domain steps on one clock. A drive command stream older than
+``watchdog_timeout_s`` (in the plant's time base) makes that axis fail-safe: no power,
+brakes set.
 """
 
 import math
@@ -22,15 +29,18 @@ from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_msgs.msg import Header
 from vla_common.spin import run_node
 from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
 
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
-from vla_plant.qos import CLOCK_QOS, COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
+from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
+                           TELEMETRY_QOS)
 
 AXES = ('az', 'el')
 RUNTIME_PLANT_PARAMS = ('az.failed_motor', 'el.failed_motor')
+CLOCK_SOURCES = ('self', 'sim_clock')
 
 
 def to_time_msg(t_s: float) -> TimeMsg:
@@ -80,9 +90,14 @@ class PlantNode(Node):
         self._declare('seed', 0, '[1] seed of wind and sensor noise', (0, 2 ** 31 - 1))
         self._declare('az0_rad', 0.0, '[rad] initial azimuth', (-5.0, 5.0))
         self._declare('el0_rad', math.pi / 2.0, '[rad] initial elevation', (0.0, 2.5))
-        self._declare('sim_time', False, 'publish /clock and step in lockstep', None)
+        self._declare('sim_time', False, 'step in lockstep on simulated time (see clock_source)',
+                      None)
+        self._declare('clock_source', 'self', "sim time: 'self' (this plant publishes /clock; "
+                      "one antenna) or 'sim_clock' (follow the /clock of the sim_clock node and "
+                      "answer on /sim/ready; several antennas in one domain)", None)
         self._declare('sim_start_unix_s', 1.7e9, '[s] UTC epoch of sim time 0', (0.0, 4e9))
-        self._declare('publish_rate_hz', 200.0, '[Hz] AxisSensors rate', (1.0, 1000.0))
+        self._declare('publish_rate_hz', 50.0, '[Hz] AxisSensors and drive-command exchange rate '
+                      '(the position loop)', (1.0, 1000.0))
         self._declare('truth_divider', 1, '[1] truth/joint_states every Nth sensor sample',
                       (1, 1000))
         self._declare('watchdog_timeout_s', 0.1,
@@ -113,6 +128,10 @@ class PlantNode(Node):
         for fault in parse_switch_faults(gp('switch_faults').value):
             self._plant.set_switch_fault(*fault)
         self._sim = gp('sim_time').value
+        self._clock_source = gp('clock_source').value
+        if self._clock_source not in CLOCK_SOURCES:
+            raise ValueError(f'clock_source {self._clock_source!r} not one of {CLOCK_SOURCES}')
+        self._follower = self._sim and self._clock_source == 'sim_clock'
         self._t0 = gp('sim_start_unix_s').value
         self._period = 1.0 / gp('publish_rate_hz').value
         self._divider = gp('truth_divider').value
@@ -129,11 +148,17 @@ class PlantNode(Node):
         self._pub_joints = self.create_publisher(JointState, 'joint_states', TELEMETRY_QOS)
         self._pub_truth = self.create_publisher(PlantTruth, 'plant/truth', TELEMETRY_QOS)
         self._pub_clock = (self.create_publisher(Clock, '/clock', CLOCK_QOS)
-                           if self._sim else None)
+                           if self._sim and not self._follower else None)
         for axis in AXES:
             self.create_subscription(DriveCommand, f'{axis}/drive_command',
                                      lambda msg, a=axis: self._on_drive(a, msg), COMMAND_QOS)
-        if self._sim:
+        if self._follower:
+            self._await_t = None          # sensor stamp awaiting both drive commands [s]
+            self._pub_ready = self.create_publisher(Header, READY_TOPIC, READY_QOS)
+            self.create_subscription(Clock, '/clock', self._on_clock, CLOCK_QOS)
+            self.create_timer(0.005, self._on_follow_timeout,
+                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
+        elif self._sim:
             if self.get_parameter('use_sim_time').value:
                 self.get_logger().warning('sim_time: the plant is the clock; it ignores '
                                           'use_sim_time and runs its loop on wall time')
@@ -197,7 +222,8 @@ class PlantNode(Node):
             if msg.axis != want:
                 raise ValueError(f'axis field {msg.axis} on {axis}/drive_command')
             drive = DriveInput(bool(msg.power_on), bool(msg.brakes_released),
-                               tuple(float(c) for c in msg.motor_current_a))
+                               rate_command_rad_s=float(msg.rate_command_rad_s),
+                               current_feedforward_a=float(msg.current_feedforward_a))
         except ValueError as exc:
             self.get_logger().warning(f'refused {axis} drive command: {exc}',
                                       throttle_duration_sec=1.0)
@@ -205,7 +231,9 @@ class PlantNode(Node):
         self._plant.set_drive(axis, drive)
         self._last_cmd_t[axis] = self._now_s()
         self._last_stamp[axis] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        if self._sim:
+        if self._follower:
+            self._check_ready()
+        elif self._sim:
             # step as soon as the handshake completes, not on the next timer tick
             self._on_sim_tick()
 
@@ -249,6 +277,50 @@ class PlantNode(Node):
         self._wait_since = time.monotonic()
         self._publish()
 
+    # -- following the sim_clock node ---------------------------------------------------
+    def _on_clock(self, msg: Clock) -> None:
+        """Step to the new simulated time, publish the sensors, then await the servos."""
+        t = msg.clock.sec + 1e-9 * msg.clock.nanosec
+        if self._ticks == 0:
+            self._t0 = t - self._plant.time_s      # the clock sets the epoch
+            self._publish()
+            self._await(t)
+            return
+        h = self._params.step_s
+        n = int(round((t - self._now_s()) / h))
+        if n <= 0:
+            if self._await_t is None:
+                self._send_ready(self._now_s())   # a repeated tick: answer it again
+            return
+        self._watchdog(self._now_s())
+        self._plant.step(n * h)
+        if self._now_s() + 1e-9 >= self._t0 + self._ticks * self._period:
+            self._publish()
+            self._await(self._now_s())
+        else:
+            self._send_ready(self._now_s())
+
+    def _await(self, t: float) -> None:
+        self._await_t = t
+        self._wait_since = time.monotonic()
+        self._check_ready()
+
+    def _check_ready(self) -> None:
+        t = self._await_t
+        if t is None:
+            return
+        if all(self._last_stamp[a] >= t - 1e-9 for a in AXES) or (
+                time.monotonic() - self._wait_since >= self._lockstep_s):
+            self._await_t = None
+            self._send_ready(t)
+
+    def _on_follow_timeout(self) -> None:
+        self._check_ready()
+
+    def _send_ready(self, t: float) -> None:
+        self._pub_ready.publish(Header(stamp=to_time_msg(t),
+                                       frame_id=self.get_fully_qualified_name()))
+
     def _publish(self, now_s: float = None) -> None:
         """Publish /clock (sim), both AxisSensors and, every Nth tick, truth and joints."""
         t = self._now_s() if now_s is None else now_s
@@ -273,6 +345,7 @@ class PlantNode(Node):
             m.motor_overload = list(r.motor_overload)
             m.brake_set = list(r.brake_set)
             m.drive_power_on = r.drive_power_on
+            m.current_limited = r.current_limited
             m.limit_upper = list(r.limit_upper)
             m.limit_lower = list(r.limit_lower)
             m.stow_pin_engaged = r.stow_pin_engaged

@@ -14,3 +14,8 @@ SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5,
 TELEMETRY_QOS = COMMAND_QOS
 # /clock: RELIABLE depth 10 (rclpy's time source subscribes with a compatible profile)
 CLOCK_QOS = COMMAND_QOS
+# /sim/ready (std_msgs/Header): each plant's answer to a /clock tick of the sim_clock node
+READY_TOPIC = '/sim/ready'
+READY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                       reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.VOLATILE)

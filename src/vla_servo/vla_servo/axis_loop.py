@@ -1,28 +1,31 @@
-"""One axis of the servo: a tachometer rate loop inside a digital position loop (spec 3.2.4).
+"""One axis of the servo: the digital position loop about the drive's rate loop (spec 3.2.4).
 
 Pure core (no rclpy, no clock): the node passes every measurement and ``dt_s`` in.
 
-Structure (memo Section I, spec 3.2.4-3.2.4.2):
+Structure (memo Section I, spec 3.2.4-3.2.4.2, the split of node-graph.md):
 
-* Rate loop, run on every sensor sample (200 Hz): current-source amplifiers and two DC motors
-  per axis. Total current demand ``d = 2 K_r (w_cmd - w_tach) [+ PI term] + i_ff``; motor
-  currents ``d/2 + bias`` and ``d/2 - bias`` (torque bias, spec 3.2.7.1), each clipped to the
-  current limit (200 % rated, spec 3.2.7.1.1). With the rigid plant J w' = n K_T (i1 + i2)
-  (memo Eq. 1.16-1.17) the closed rate loop is 1/(tau_r s + 1) with tau_r = J/(2 n K_T K_r);
-  this is the memo's voltage-driven motor (Eq. 1.18-1.22) written as a proportional loop.
-* Position loop, every ``position_decimation``-th sample (50 Hz): C(s) = Ka (tau1 s + 1) /
-  (s (tau2 s + 1)) so that C(s) / (s (tau_r s + 1)) approximates memo Eq. 1.15 (in the
-  reading of seed-reading.md); tau1, tau2, Ka from the crossover wc by memo Eq. 1.28-1.32.
-  Discretised with Tustin prewarped at wc: the bilinear map is stable-to-stable and, with
-  prewarping, exact in gain and phase at the crossover, where the margins are decided;
-  at wc T = 0.034 rad the remaining distortion is < 0.1 %. The output is held for the
-  decimation period (ZOH), whose T/2 lag (0.6 deg at 1.7 rad/s) the design module accounts.
+* Rate loop (spec 3.2.4.1): analog hardware of the drive section, modelled in vla_plant
+  (``AxisParams.rate_loop_tau_s``, torque bias, current limit) and run at the plant's
+  integration step. Total current demand ``d = 2 K_r (w_cmd - w_tach) + i_ff``, motor
+  currents ``d/2 +- bias``; with the rigid plant J w' = n K_T (i1 + i2) (memo Eq.
+  1.16-1.17) the closed rate loop is 1/(tau_r s + 1), tau_r = J/(2 n K_T K_r): the memo's
+  voltage-driven motor (Eq. 1.18-1.22) written as a proportional loop. This module holds
+  the controller's view of it (the same numbers) for the design check in design.py.
+* Position loop, one sample per encoder sample (50 Hz, ``position_period_s``): C(s) = Ka
+  (tau1 s + 1) / (s (tau2 s + 1)) so that C(s) / (s (tau_r s + 1)) approximates memo Eq.
+  1.15 (in the reading of seed-reading.md); tau1, tau2, Ka from the crossover wc by memo
+  Eq. 1.28-1.32. Discretised with Tustin prewarped at wc: the bilinear map is
+  stable-to-stable and, with prewarping, exact in gain and phase at the crossover, where
+  the margins are decided; at wc T = 0.034 rad the remaining distortion is < 0.1 %. The
+  rate command is held by the drive for the period (ZOH), whose T/2 lag (0.6 deg at
+  1.7 rad/s) the design module accounts.
 * Feedforward (beyond the memo): commanded rate added to the rate command and commanded
-  acceleration as current J a / (n K_T). With both the loop sees zero error for any command
-  that the rate loop can follow (see design.py and test_servo_loop.py for what it gains).
-* Anti-windup: the position-loop integrator and the rate-loop integrator are frozen while
-  the rate command or the current limit saturates in the direction the error pushes
-  (conditional integration).
+  acceleration as a current feedforward J a / (n K_T) to the drive. With both the loop
+  sees zero error for any command that the rate loop can follow (see design.py and
+  test_servo_loop.py for what it gains).
+* Anti-windup: the integrator is frozen while the rate command, a limit clamp or the
+  drive's current limit (reported by the drive) saturates in the direction the error
+  pushes (conditional integration).
 * Bumpless transfer (spec 3.2.3): on entering or switching operating modes the compensator
   states are initialised from the present measurement, so the rate command starts at the
   measured tachometer rate and only the error integrates from there.
@@ -100,14 +103,15 @@ class AxisLoopParams:
     crossover_rad_s: float = 1.7                  # [rad/s] wc, memo Eq. 1.28-1.32, Fig. 1.3
     lead_ratio: float = 2.5                       # [-] tau1 wc, memo Eq. 1.30-1.31 ("2.5")
     discretisation: str = 'tustin_prewarp'        # C(s) -> C(z) method (module docstring)
-    rate_loop_tau_s: float = 0.0075               # [s] closed rate-loop time constant tau_r:
-    #   chosen (design.report, check against vla_plant): the memo's tau_m = 0.005 s is
-    #   unstable with one sample of delay at 200 Hz; 0.02 s lets the el structural mode
-    #   (17 rad/s) go unstable with the tach at the gear output (geared fidelity); 0.0075 s
-    #   damps it best while keeping the sampled rate loop stable with a full-sample delay.
-    rate_loop_ki_per_s: float = 0.0               # [1/s] PI integral rate of the rate loop
-    rate_period_s: float = 0.005                  # [s] nominal rate-loop sample (200 Hz)
-    position_decimation: int = 4                  # position loop every 4th sample (50 Hz)
+    rate_loop_tau_s: float = 0.0075               # [s] the drive's closed rate-loop time
+    #   constant tau_r (vla_plant AxisParams.rate_loop_tau_s; chosen in design.report: the
+    #   memo's tau_m = 0.005 s lets the el structural mode ring on the geared plant,
+    #   0.02 s makes it unstable with the tach at the gear output)
+    rate_loop_ki_per_s: float = 0.0               # [1/s] the drive's rate-loop PI integral
+    drive_step_s: float = 0.001                   # [s] step at which the plant runs the
+    #                                               drive's rate loop (plant step_s)
+    position_period_s: float = 0.02               # [s] position-loop sample (50 Hz, spec
+    #                                               3.2.4.2; the encoder sample rate)
     gear_ratio: float = 31500.0                   # n, memo Eq. 1.43 (spec 3.2.7.1.2: 31,000)
     torque_constant_n_m_a: float = 0.5            # [N m/A] K_T per motor (brief)
     motor_inertia_kg_m2: float = 0.005            # [kg m^2] J_m per motor incl. pinion (brief)
@@ -137,7 +141,8 @@ class AxisLoopParams:
         if self.discretisation not in DISCRETISATIONS:
             raise ValueError(f'discretisation={self.discretisation!r} must be one of '
                              f'{DISCRETISATIONS}')
-        positive = ('crossover_rad_s', 'rate_loop_tau_s', 'rate_period_s', 'gear_ratio',
+        positive = ('crossover_rad_s', 'rate_loop_tau_s', 'drive_step_s', 'position_period_s',
+                    'gear_ratio',
                     'torque_constant_n_m_a', 'motor_inertia_kg_m2', 'axis_inertia_kg_m2',
                     'structure_stiffness_n_m_rad', 'gear_stiffness_n_m_rad',
                     'rated_current_a', 'current_limit_a', 'rate_limit_rad_s',
@@ -152,10 +157,9 @@ class AxisLoopParams:
             v = getattr(self, name)
             if not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f'{name}={v!r} must be in [{lo}, {hi}]')
-        if not (isinstance(self.position_decimation, int) and 1 <= self.position_decimation
-                <= 100):
-            raise ValueError(f'position_decimation={self.position_decimation!r} must be an '
-                             'integer in [1, 100]')
+        if self.position_period_s < self.drive_step_s:
+            raise ValueError(f'position_period_s={self.position_period_s!r} must be >= '
+                             f'drive_step_s={self.drive_step_s!r}')
         if not (isinstance(self.motors, int) and self.motors == 2):
             raise ValueError(f'motors={self.motors!r}: the torque-bias drive needs 2 motors')
         if not 0.0 <= self.torque_bias_a < self.current_limit_a:
@@ -165,10 +169,10 @@ class AxisLoopParams:
                 and self.lower_limit_rad < self.upper_limit_rad):
             raise ValueError(f'limits [{self.lower_limit_rad!r}, {self.upper_limit_rad!r}] '
                              'must be finite with lower < upper')
-        if self.rate_loop_tau_s < self.rate_period_s:
+        if self.rate_loop_tau_s < self.drive_step_s:
             raise ValueError(f'rate_loop_tau_s={self.rate_loop_tau_s!r} must be >= '
-                             f'rate_period_s={self.rate_period_s!r}: a sampled proportional '
-                             'loop with tau_r < T is near its stability limit')
+                             f'drive_step_s={self.drive_step_s!r}: a proportional loop '
+                             'sampled with tau_r < T is near its stability limit')
 
     @classmethod
     def for_axis(cls, axis: str, **overrides) -> 'AxisLoopParams':
@@ -192,8 +196,6 @@ class AxisLoopParams:
             raise ValueError(f'unknown axis-loop parameters: {unknown}')
         kw = dict(d)
         axis = kw.pop('axis', 'az')
-        if 'position_decimation' in kw:
-            kw['position_decimation'] = int(kw['position_decimation'])
         return cls.for_axis(axis, **kw)
 
     # Derived quantities -------------------------------------------------------------
@@ -215,9 +217,9 @@ class AxisLoopParams:
         return self.inertia_kg_m2 / (self.gear_ratio * self.torque_constant_n_m_a)
 
     @property
-    def position_period_s(self) -> float:
-        """Nominal position-loop sample period [s]."""
-        return self.rate_period_s * self.position_decimation
+    def drive_steps_per_period(self) -> int:
+        """Drive integration steps per position-loop sample [-]."""
+        return max(1, int(round(self.position_period_s / self.drive_step_s)))
 
     @property
     def compensation(self) -> Tuple[float, float, float]:
@@ -259,16 +261,30 @@ def compensator_coefficients(p: AxisLoopParams) -> CompensatorCoefficients:
 
 @dataclass(frozen=True)
 class AxisLoopOutput:
-    """Result of one rate-loop sample (names match DriveCommand / AxisStatus fields)."""
+    """Result of one position-loop sample (names match DriveCommand / AxisStatus fields)."""
 
-    motor_current_a: Tuple[float, float]   # [A] commanded current, motor 1 and 2
     rate_command_rad_s: float              # [rad/s] rate-loop input after all limits
+    current_feedforward_a: float           # [A] total acceleration-feedforward current
     error_rad: float                       # [rad] command minus measured (NaN in local rate)
-    current_limited: bool                  # a motor current sits at the limit
+    current_limited: bool                  # the drive reports its current limit active
     brakes_released: bool
     power_on: bool
     rate_limited: bool = False             # rate command clipped at the rate limit
     limit_clamped: bool = False            # motion into a tripped limit refused
+
+
+_IDLE = AxisLoopOutput(0.0, 0.0, math.nan, False, False, False)
+
+
+def drive_saturation(current_limited: bool, motor_current_a) -> int:
+    """Return the drive's saturation direction for :meth:`AxisLoop.step` (+1, -1 or 0).
+
+    ``current_limited`` is the drive's current-limit indicator (AxisSensors), the sign
+    that of the measured total current of both motors [A].
+    """
+    if not current_limited:
+        return 0
+    return 1 if sum(motor_current_a) > 0.0 else -1
 
 
 def _finite(name: str, v: float) -> float:
@@ -278,17 +294,16 @@ def _finite(name: str, v: float) -> float:
 
 
 class AxisLoop:
-    """Rate loop inside a digital position loop for one axis (spec 3.2.4).
+    """Digital position loop for one axis about the drive's rate loop (spec 3.2.4).
 
-    Call :meth:`step` on every tachometer/encoder sample. The position compensator runs on
-    every ``position_decimation``-th call while in a position mode; its output is held.
+    Call :meth:`step` on every encoder sample (the position-loop rate); its output, a rate
+    command and a current feedforward, is what the drive holds until the next sample.
     """
 
     def __init__(self, params: AxisLoopParams):
         """Build the loop; states start disengaged (brakes set, no current)."""
         self.params = params
         self.coef = compensator_coefficients(params)
-        self._kr = params.rate_gain_a_per_rad_s
         self._engaged_mode = None
         self.reset()
 
@@ -297,9 +312,6 @@ class AxisLoop:
         self._yi = 0.0            # [rad/s] integrator section output
         self._yf = 0.0            # [rad/s] lag section output
         self._e_prev = 0.0        # [rad] previous position error
-        self._w_pos = 0.0         # [rad/s] held position-loop output
-        self._rate_int = 0.0      # [rad] rate-loop integral of the rate error
-        self._count = 0
         self._local_rate = 0.0    # [rad/s] slewed local rate command
         self._engaged_mode = None
         self._last_sat = 0        # sign of the last saturation (+1/-1/0)
@@ -313,24 +325,24 @@ class AxisLoop:
                        ff_rate_rad_s: float) -> None:
         # Bumpless (spec 3.2.3): lag section at its steady state for the present error,
         # integrator such that the compensator output plus feedforward equals the measured
-        # rate, so the rate command does not jump at the switch.
+        # rate, so the rate command does not jump at the switch; the first update then
+        # starts from this state with e_prev = e.
         tau1, tau2, ka = self.params.compensation
         self._yf = ka * (tau1 - tau2) * error_rad
         self._yi = tach_rate_rad_s - ff_rate_rad_s - self._yf
         self._e_prev = error_rad
-        self._w_pos = self._yi + self._yf
-        self._count = 0
 
     def step(self, mode: int, ref_rad: float, ref_rate_rad_s: float, ref_accel_rad_s2: float,
              position_rad: float, tach_rate_rad_s: float, dt_s: float, *,
-             limit_upper: bool = False, limit_lower: bool = False) -> AxisLoopOutput:
-        """Run one rate-loop sample.
+             limit_upper: bool = False, limit_lower: bool = False,
+             drive_saturation: int = 0) -> AxisLoopOutput:
+        """Run one position-loop sample.
 
         Parameters
         ----------
         mode : int
             MODE_* (AxisStatus numbering). Non-operating modes set the brakes, remove drive
-            power and command zero current (spec 3.2.1).
+            power and command zero rate (spec 3.2.1).
         ref_rad : float
             [rad] position command at this sample (position modes; unused in local rate).
         ref_rate_rad_s : float
@@ -343,10 +355,13 @@ class AxisLoop:
         tach_rate_rad_s : float
             [rad/s] tachometer rate referred to the axis.
         dt_s : float
-            [s] time since the previous sample (> 0). The digital loops run at their design
-            periods; dt_s drives only the local-rate slew limiter.
+            [s] time since the previous sample (> 0). The compensator runs at its design
+            period; dt_s drives only the local-rate slew limiter.
         limit_upper, limit_lower : bool
             A limit switch of this side is tripped: no motion further into it.
+        drive_saturation : int
+            +1 / -1 while the drive reports its current limit with a positive / negative
+            demand, 0 otherwise (anti-windup).
 
         Raises
         ------
@@ -360,15 +375,14 @@ class AxisLoop:
             raise ValueError(f'dt_s={dt_s!r} must be finite and > 0')
         if mode not in OPERATING_MODES:
             self.reset()
-            return AxisLoopOutput((0.0, 0.0), 0.0, math.nan, False, False, False)
+            return _IDLE
         tach = _finite('tach_rate_rad_s', tach_rate_rad_s)
+        ref_rate = _finite('ref_rate_rad_s', ref_rate_rad_s)
         if mode in POSITION_MODES:
             ref = _finite('ref_rad', ref_rad)
-            ref_rate = _finite('ref_rate_rad_s', ref_rate_rad_s)
             ref_accel = _finite('ref_accel_rad_s2', ref_accel_rad_s2)
             pos = _finite('position_rad', position_rad)
         else:
-            ref_rate = _finite('ref_rate_rad_s', ref_rate_rad_s)
             pos = position_rad if math.isfinite(position_rad) else math.nan
 
         if mode in POSITION_MODES:
@@ -380,17 +394,13 @@ class AxisLoop:
             if self._engaged_mode not in POSITION_MODES:
                 self._init_position(error, tach, ff_rate)
             self._engaged_mode = mode
-            if self._count % p.position_decimation == 0:
-                self._position_update(error)
-            self._count += 1
-            w_cmd = self._w_pos + ff_rate
+            w_cmd = self._position_update(error, drive_saturation) + ff_rate
             i_ff = p.ff_accel_gain * p.amps_per_rad_s2 * ref_accel
         else:
             # Local rate (spec 3.2.2.1): the operator's rate, slewed smoothly, tach only.
             error = math.nan
             if self._engaged_mode != MODE_LOCAL_RATE:
                 self._local_rate = tach      # bumpless: start from the present rate
-                self._rate_int = 0.0
             self._engaged_mode = mode
             target = max(-p.rate_limit_rad_s, min(p.rate_limit_rad_s, ref_rate))
             dmax = p.local_rate_accel_rad_s2 * dt_s
@@ -410,46 +420,25 @@ class AxisLoop:
         if low:
             w_cmd = max(w_cmd, 0.0)
             i_ff = max(i_ff, 0.0)
-
-        rate_err = w_cmd - tach
-        kr2 = 2.0 * self._kr          # total A per rad/s (two motors)
-        demand = kr2 * (rate_err + p.rate_loop_ki_per_s * self._rate_int) + i_ff
-        i1, i2, limited = self._split(demand)
-        # Rate-loop PI integrator: conditional integration (anti-windup).
-        sat_dir = 0
-        if limited:
-            sat_dir = 1 if demand > 0.0 else -1
-        if p.rate_loop_ki_per_s > 0.0 and not (sat_dir and sat_dir * rate_err > 0.0):
-            self._rate_int += rate_err * dt_s
-        # Saturation seen by the position loop at its next update (direction it blocks).
+        # Saturation seen by the integrator at the next sample (direction it blocks).
         if clamped:
             self._last_sat = 1 if (up and w_cmd >= 0.0) else -1
         elif rate_limited:
             self._last_sat = 1 if w_cmd > 0.0 else -1
         else:
-            self._last_sat = sat_dir
-        return AxisLoopOutput((i1, i2), w_cmd, error, limited, True, True,
+            self._last_sat = 0
+        return AxisLoopOutput(w_cmd, i_ff, error, drive_saturation != 0, True, True,
                               rate_limited, clamped)
 
-    def _position_update(self, error: float) -> None:
+    def _position_update(self, error: float, drive_saturation: int) -> float:
         c = self.coef
         e_sum = error + self._e_prev
-        yi_new = self._yi + c.gi * e_sum
-        # Anti-windup: freeze the integrator while the output saturates in the direction
-        # the error pushes it (conditional integration).
-        if self._last_sat and self._last_sat * error > 0.0:
-            yi_new = self._yi
-        self._yi = yi_new
+        # Anti-windup: freeze the integrator while the output saturates (rate limit, limit
+        # clamp, or the drive's current limit) in the direction the error pushes it
+        # (conditional integration).
+        sat = self._last_sat or drive_saturation
+        if not (sat and sat * error > 0.0):
+            self._yi += c.gi * e_sum
         self._yf = c.af * self._yf + c.gf * e_sum
         self._e_prev = error
-        self._w_pos = self._yi + self._yf
-
-    def _split(self, demand: float) -> Tuple[float, float, bool]:
-        """Split total demand into the two motors with torque bias, each current-limited."""
-        p = self.params
-        lim = p.current_limit_a
-        b = p.torque_bias_a
-        i1 = max(-lim, min(lim, demand / 2.0 + b))
-        i2 = max(-lim, min(lim, demand / 2.0 - b))
-        limited = abs((i1 + i2) - demand) > 1e-9 * max(1.0, abs(demand))
-        return i1, i2, limited
+        return self._yi + self._yf

@@ -21,11 +21,12 @@ axis shaft at the gear output (spec 3.2.6, "directly coupled to the shafts").
 non-collocated (and harder) case, reported beside the default. In the flexible model the
 gear output and the motor side coincide (rigid gears).
 
-The implemented loop is modelled exactly as :class:`vla_servo.axis_loop.AxisLoop` runs it:
-plant discretised with ZOH at the rate period, proportional (or PI) sampled rate loop with an
-optional computation delay, lifted to the position period (rate command held over
-``position_decimation`` samples, position sampled every ``position_decimation``-th sample),
-and the Tustin compensator with the loop's own coefficients.
+The implemented loop is modelled exactly as the plant's drive and
+:class:`vla_servo.axis_loop.AxisLoop` run it: plant discretised with ZOH at the drive's
+integration step, the drive's proportional (or PI) analog rate loop evaluated at every step
+(optionally with one step of delay), lifted to the position period (rate command held over
+the period, position sampled once per period), and the Tustin compensator with the loop's
+own coefficients.
 """
 
 from dataclasses import dataclass, replace
@@ -129,14 +130,15 @@ def memo_open_loop(crossover_rad_s: float, lead_ratio: float = 2.5) -> control.T
 
 def closed_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
                      **kw) -> control.StateSpace:
-    """Return the sampled closed rate loop w_cmd -> encoder angle at the rate period.
+    """Return the drive's closed rate loop w_cmd -> encoder angle at the drive step.
 
-    The plant is ZOH-discretised (exact for the held current), the rate loop is
-    i = 2 K_r (w_cmd - tach + ki z), z+ = z + T (w_cmd - tach), with ``delay_samples``
-    (0 or 1) samples of computation delay between tach sample and applied current.
+    As vla_plant runs it: the plant is ZOH-discretised at the integration step (exact for
+    the held current), the analog rate loop is i = 2 K_r (w_cmd - tach + ki z), z+ = z + T
+    (w_cmd - tach), evaluated at the start of each step; ``delay_samples`` (0 or 1) adds
+    one step of delay between tach and applied current (a design check, not the plant).
     """
     a, b, c = plant_matrices(p, fidelity, **kw)
-    t = p.rate_period_s
+    t = p.drive_step_s
     pd = control.c2d(control.ss(a, b[:, :1], c, np.zeros((2, 1))), t, method='zoh')
     ad, bd, ct, ce = pd.A, pd.B, pd.C[:1], pd.C[1:]
     n = ad.shape[0]
@@ -167,7 +169,7 @@ def lifted_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: 
                      **kw) -> control.StateSpace:
     """Return the closed rate loop seen by the 50 Hz position loop (held input, decimated)."""
     r = closed_rate_loop(p, fidelity, delay_samples, **kw)
-    m = p.position_decimation
+    m = p.drive_steps_per_period
     a4 = np.linalg.matrix_power(r.A, m)
     b4 = sum(np.linalg.matrix_power(r.A, i) for i in range(m)) @ r.B
     return control.ss(a4, b4, r.C, r.D, dt=p.position_period_s)

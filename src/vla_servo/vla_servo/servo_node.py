@@ -1,18 +1,18 @@
 """Axis servo node (az_servo / el_servo): thin ROS adapter around vla_servo.axis_loop.
 
-Subscribes ``<axis>/sensors`` (runs one loop sample per message), ``pointing_command``,
-``local_command``, ``antenna_status`` and, for el, ``gree/reading``; publishes
-``<axis>/drive_command`` (every sample) and ``<axis>/servo_status`` (every position-loop
-sample). The mode comes from the supervisor's latched antenna_status; until one arrives the
-axis stays powered off with the brakes set.
+Subscribes ``<axis>/sensors`` (runs one position-loop sample per message, 50 Hz),
+``pointing_command``, ``local_command``, ``antenna_status`` and, for el, ``gree/reading``;
+publishes ``<axis>/drive_command`` (a rate command and current feedforward for the drive's
+analog rate loop) and ``<axis>/servo_status``, both every sample. The mode comes from the
+supervisor's latched antenna_status; until one arrives the axis stays powered off with the
+brakes set.
 """
 
 from dataclasses import fields, replace
 import math
 import warnings
 
-from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                SetParametersResult)
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.node import Node
 from vla_common.spin import run_node
@@ -22,7 +22,7 @@ from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCom
 from vla_servo import qos
 from vla_servo.axis_loop import (AxisLoop, AxisLoopParams, MODE_LOCAL_POSITION,
                                  MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
-                                 MODE_REMOTE_POSITION, OPERATING_MODES)
+                                 MODE_REMOTE_POSITION, OPERATING_MODES, drive_saturation)
 from vla_servo.design import check_design
 from vla_servo.reference import CommandReference, PositionBlender
 
@@ -30,9 +30,13 @@ from vla_servo.reference import CommandReference, PositionBlender
 _FLOAT_PARAMS = {
     'crossover_rad_s': ('position-loop crossover wc [rad/s], memo Eq. 1.28-1.32', 0.05, 10.0),
     'lead_ratio': ('lead ratio r = tau1 wc [-], memo Eq. 1.30-1.31 use 2.5', 1.01, 20.0),
-    'rate_loop_tau_s': ('closed rate-loop time constant tau_r [s]', 0.001, 1.0),
-    'rate_loop_ki_per_s': ('rate-loop PI integral rate [1/s] (0: proportional)', 0.0, 1000.0),
-    'rate_period_s': ('nominal rate-loop sample period [s] (200 Hz)', 0.0005, 0.1),
+    'rate_loop_tau_s': ("the drive's closed rate-loop time constant tau_r [s] (design model)",
+                        0.001, 1.0),
+    'rate_loop_ki_per_s': ("the drive's rate-loop PI integral rate [1/s] (design model)",
+                           0.0, 1000.0),
+    'drive_step_s': ("the plant's drive integration step [s] (design model)", 1e-5, 0.01),
+    'position_period_s': ('position-loop sample period [s]: the encoder sample period '
+                          '(50 Hz)', 0.001, 0.2),
     'gear_ratio': ('gear ratio n [-], memo Eq. 1.43', 1000.0, 100000.0),
     'torque_constant_n_m_a': ('motor torque constant K_T [N m/A]', 0.01, 10.0),
     'motor_inertia_kg_m2': ('rotor+pinion inertia J_m per motor [kg m^2]', 1e-6, 1.0),
@@ -86,12 +90,6 @@ class ServoNode(Node):
             self.declare_parameter(name, float(getattr(nominal, name)), ParameterDescriptor(
                 description=desc, read_only=name not in _RUNTIME,
                 floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
-        self.declare_parameter('position_decimation', nominal.position_decimation,
-                               ParameterDescriptor(
-                                   description='rate samples per position-loop sample [-]',
-                                   read_only=True,
-                                   integer_range=[IntegerRange(from_value=1, to_value=100,
-                                                               step=1)]))
         self.declare_parameter('discretisation', nominal.discretisation, ParameterDescriptor(
             description="C(s)->C(z): 'tustin_prewarp' or 'tustin'", read_only=True))
         self.declare_parameter('position_source', 'encoder', ParameterDescriptor(
@@ -123,7 +121,6 @@ class ServoNode(Node):
         self._local = None            # (t_s, rate, position)
         self._local_hold = None
         self._t_prev = None
-        self._count = 0
         self.cycle_times = []         # sensor stamps of processed samples (bench)
         self.add_on_set_parameters_callback(self._on_set)
 
@@ -227,9 +224,9 @@ class ServoNode(Node):
     def _on_sensors(self, msg: AxisSensors) -> None:
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         p = self.params
-        dt = t - self._t_prev if self._t_prev is not None else p.rate_period_s
+        dt = t - self._t_prev if self._t_prev is not None else p.position_period_s
         if not dt > 0.0:
-            dt = p.rate_period_s
+            dt = p.position_period_s
         self._t_prev = t
         enc = msg.encoder_angle_rad
         pos = self.blender.position(t, enc, dt) if math.isfinite(enc) else math.nan
@@ -262,7 +259,9 @@ class ServoNode(Node):
         try:
             out = self.loop.step(mode, ref, rate, acc, pos, msg.tach_rate_rad_s, dt,
                                  limit_upper=any(msg.limit_upper),
-                                 limit_lower=any(msg.limit_lower))
+                                 limit_lower=any(msg.limit_lower),
+                                 drive_saturation=drive_saturation(
+                                     msg.current_limited, msg.motor_current_a))
         except ValueError as exc:
             # Bad measurement: safe state (brakes, no current) for this sample, say why.
             self.get_logger().error(f'{self.axis} loop sample refused: {exc}; brakes set',
@@ -277,12 +276,10 @@ class ServoNode(Node):
         d.axis = msg.axis
         d.power_on = out.power_on
         d.brakes_released = out.brakes_released
-        d.motor_current_a = [float(out.motor_current_a[0]), float(out.motor_current_a[1])]
         d.rate_command_rad_s = float(out.rate_command_rad_s)
+        d.current_feedforward_a = float(out.current_feedforward_a)
         self.pub_drive.publish(d)
-        self._count += 1
-        if self._count % p.position_decimation == 0:
-            self._publish_status(msg, mode, ref, pos, out, stale)
+        self._publish_status(msg, mode, ref, pos, out, stale)
 
     def _publish_status(self, msg, mode, ref, pos, out, stale) -> None:
         s = AxisStatus()
@@ -298,7 +295,7 @@ class ServoNode(Node):
         s.error_rad = float(out.error_rad)
         s.rate_command_rad_s = float(out.rate_command_rad_s)
         s.rate_rad_s = float(msg.tach_rate_rad_s)
-        s.motor_current_a = [float(out.motor_current_a[0]), float(out.motor_current_a[1])]
+        s.motor_current_a = [float(msg.motor_current_a[0]), float(msg.motor_current_a[1])]
         s.current_limited = bool(out.current_limited)
         s.brakes_set = not out.brakes_released
         s.command_stale = bool(stale)

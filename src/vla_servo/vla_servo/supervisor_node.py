@@ -2,7 +2,8 @@
 
 Subscribes az/sensors, el/sensors (interlocks evaluated on every message), az/servo_status,
 el/servo_status; services set_mode, set_override, command_authority; publishes
-antenna_status (latched, on every change and at 1 Hz) and /diagnostics (1 Hz).
+antenna_status (latched, on every change and at 1 Hz, with the last sensed axis positions
+and rates for the ephemeris' planning) and /diagnostics (1 Hz).
 """
 
 import math
@@ -74,6 +75,7 @@ class SupervisorNode(Node):
         self._servo = {a: None for a in AXES}
         self._servo_t = {a: None for a in AXES}      # stamp of the last servo_status [s]
         self._sensor_stamp = {a: None for a in AXES}  # stamp of the last AxisSensors [s]
+        self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
         self._quiet_ticks = {a: 0 for a in AXES}
         self._servo_quiet_ticks = {a: 0 for a in AXES}
         self._servo_alive = {a: False for a in AXES}
@@ -104,6 +106,7 @@ class SupervisorNode(Node):
         t = self._now()
         self._last_sensor[axis] = t
         self._sensor_stamp[axis] = _stamp_s(m.header.stamp)
+        self._sensed[axis] = (m.header.stamp, m.encoder_angle_rad, m.tach_rate_rad_s)
         self._quiet_ticks[axis] = 0
         self._sensor_bits[axis] = self.monitors[axis].update(
             t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
@@ -201,6 +204,13 @@ class SupervisorNode(Node):
         s.power_on = mc.power_on
         s.authority = mc.authority
         s.message = mc.message
+        az, el = self._sensed['az'], self._sensed['el']
+        if az is not None and el is not None:
+            s.position_stamp = az[0] if _stamp_s(az[0]) <= _stamp_s(el[0]) else el[0]
+            s.az_position_rad, s.az_rate_rad_s = az[1], az[2]
+            s.el_position_rad, s.el_rate_rad_s = el[1], el[2]
+        else:
+            s.az_position_rad = s.el_position_rad = math.nan
         self.pub_status.publish(s)
         self._last_pub = self._now()
         if force or changed:

@@ -1,0 +1,317 @@
+"""Benchmark the live graph: K antennas, both process layouts, CPU and message rates.
+
+For each layout (one process per node, and every node in one process) and K = 1, 2, 4, 8
+... antennas (namespaces /ea01 ..), start the graphs (vla_bringup.graph.plan, the runner's
+GraphProcesses), give every antenna a source and both axes remote position, then measure
+for ``--measure-s`` seconds:
+
+- CPU-s per wall-s of all graph processes (utime + stime from /proc, children included);
+- per antenna: az/sensors rate and the p99 inter-arrival at this monitor, the
+  pointing_command rate, and every drop out of remote position (antenna_status);
+
+and print one table and the largest K that holds (rates within 5 % of nominal, p99 at
+most twice the sensor period, no drop). The baseline in the same run is one antenna, one
+process per node, with rclpy's SingleThreadedExecutor (``VLA_EXECUTOR=single``): the CPU
+column's ratio is against it. ``--sim-k`` also runs K antennas in lockstep simulated time
+free-running (no pacing) and reports simulated s per wall s and drops.
+
+Run on a quiet machine (the monitor shares the cores with the graph):
+
+    tools/vla-env python bench/bench_graph.py                       # K = 1, 2, 4, 8
+    tools/vla-env python bench/bench_graph.py --k 8 --measure-s 600 --layouts one-process
+"""
+
+import argparse
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+SENSOR_HZ = 50.0      # plant publish_rate_hz (plant.yaml)
+POINTING_HZ = 20.0    # ephemeris rate_hz (ephemeris.yaml)
+LAYOUTS = ('per-node', 'one-process')
+
+
+def _ticks_of_tree(root_pids):
+    """Return utime + stime [clock ticks] of the processes in the trees of ``root_pids``."""
+    parent, ticks = {}, {}
+    for entry in os.listdir('/proc'):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f'/proc/{entry}/stat') as f:
+                fields = f.read().rsplit(')', 1)[1].split()
+        except OSError:
+            continue
+        pid = int(entry)
+        parent[pid] = int(fields[1])
+        # utime, stime, cutime, cstime: fields 14-17 of stat, 12-15 after the name
+        ticks[pid] = sum(int(v) for v in fields[11:15])
+    total, todo, seen = 0, list(root_pids), set()
+    while todo:
+        pid = todo.pop()
+        if pid in seen:
+            continue
+        seen.add(pid)
+        total += ticks.get(pid, 0)
+        todo.extend(c for c, p in parent.items() if p == pid)
+    return total
+
+
+def cpu_seconds(processes):
+    """CPU seconds used so far by the graph's processes and their children."""
+    return _ticks_of_tree([p.pid for p in processes.values()]) / os.sysconf('SC_CLK_TCK')
+
+
+class Monitor:
+    """A client node per run: commands the antennas and records what the bench measures."""
+
+    def __init__(self, namespaces):
+        import rclpy
+        from rclpy.node import Node
+        from vla_interfaces.msg import (AntennaStatus, AxisSensors, PointingCommand, Source,
+                                        SourceStatus)
+        from vla_interfaces.srv import SetMode
+
+        from vla_bringup.qos import COMMAND, LATCHED, TELEMETRY
+        from vla_common.spin import make_executor
+        from rosgraph_msgs.msg import Clock
+        self.rclpy = rclpy
+        rclpy.init()
+        self.node = Node('bench_monitor')
+        self.executor = make_executor('events')
+        self.executor.add_node(self.node)
+        self.namespaces = list(namespaces)
+        self.arrivals = {ns: [] for ns in namespaces}
+        self.pointing = {ns: 0 for ns in namespaces}
+        self.antenna = {ns: None for ns in namespaces}
+        self.source = {ns: None for ns in namespaces}
+        self.drops = {ns: [] for ns in namespaces}
+        self.sim_time_s = None
+        self.counting = False
+        self.source_pub, self.mode_client = {}, {}
+        for ns in namespaces:
+            n = self.node
+            n.create_subscription(AxisSensors, f'{ns}/az/sensors',
+                                  lambda m, ns=ns: self._on_sensors(ns), TELEMETRY)
+            n.create_subscription(PointingCommand, f'{ns}/pointing_command',
+                                  lambda m, ns=ns: self._on_pointing(ns), COMMAND)
+            n.create_subscription(AntennaStatus, f'{ns}/antenna_status',
+                                  lambda m, ns=ns: self._on_antenna(ns, m), LATCHED)
+            n.create_subscription(SourceStatus, f'{ns}/source_status',
+                                  lambda m, ns=ns: self.source.__setitem__(ns, m), LATCHED)
+            self.source_pub[ns] = n.create_publisher(Source, f'{ns}/source', COMMAND)
+            self.mode_client[ns] = n.create_client(SetMode, f'{ns}/set_mode')
+        self.node.create_subscription(Clock, '/clock', self._on_clock, 10)
+        self._types = (AxisSensors, Source, SourceStatus, SetMode)
+
+    def _on_sensors(self, ns):
+        if self.counting:
+            self.arrivals[ns].append(time.monotonic())
+
+    def _on_pointing(self, ns):
+        if self.counting:
+            self.pointing[ns] += 1
+
+    def _on_antenna(self, ns, m):
+        remote = 6
+        if self.counting and (m.az_mode != remote or m.el_mode != remote):
+            self.drops[ns].append(f'az {m.az_mode} el {m.el_mode}: {m.message}')
+        self.antenna[ns] = m
+
+    def _on_clock(self, m):
+        self.sim_time_s = m.clock.sec + 1e-9 * m.clock.nanosec
+
+    def spin_until(self, predicate, timeout_s):
+        """Spin until ``predicate()`` or ``timeout_s`` of wall time; return its value."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if predicate():
+                return True
+            self.executor.spin_once(timeout_sec=0.05)
+        return predicate()
+
+    def spin_for(self, duration_s):
+        """Spin for ``duration_s`` of wall time."""
+        self.spin_until(lambda: False, duration_s)
+
+    def all_in(self, mode):
+        """True when both axes of every antenna are in ``mode``."""
+        return all(a is not None and a.az_mode == mode and a.el_mode == mode
+                   for a in self.antenna.values())
+
+    def command(self, ha_rad, dec_rad, timeout_s):
+        """Give every antenna the source and remote position; return '' or why not."""
+        _, Source, SourceStatus, SetMode = self._types
+        for ns in self.namespaces:
+            self.source_pub[ns].publish(Source(name='bench', frame=Source.FRAME_HADEC,
+                                               ha_rad=ha_rad, dec_rad=dec_rad))
+        futures = {}
+        for ns in self.namespaces:
+            if not self.mode_client[ns].wait_for_service(timeout_sec=10.0):
+                return f'{ns}: no set_mode service'
+            futures[ns] = self.mode_client[ns].call_async(SetMode.Request(
+                axis=SetMode.Request.AXIS_BOTH, mode=6,
+                requester=SetMode.Request.REQUESTER_REMOTE))
+        if not self.spin_until(lambda: all(f.done() for f in futures.values()), timeout_s):
+            return 'set_mode not answered'
+        refused = {ns: f.result().message for ns, f in futures.items()
+                   if not f.result().success}
+        if refused:
+            return f'set_mode refused: {refused}'
+        tracking = SourceStatus.STATE_TRACKING
+        if not self.spin_until(lambda: all(s is not None and s.state == tracking
+                                           for s in self.source.values()), timeout_s):
+            return 'not all antennas tracking'
+        return ''
+
+    def close(self):
+        """Destroy the node and shut rclpy down."""
+        self.executor.remove_node(self.node)
+        self.node.destroy_node()
+        self.rclpy.try_shutdown()
+
+
+def _source():
+    from vla_bringup.demo import worst_case_source
+    return worst_case_source()
+
+
+def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None):
+    """Run one case; return a dict of its measurements."""
+    from vla_bringup.graph import NODES, antenna_namespaces, default_param_files, plan
+    from vla_bringup.graph import sim_time_parameters
+    from vla_bringup.runner import GraphProcesses
+    namespaces = antenna_namespaces(k)
+    ha, dec, az0, el0 = _source()
+    per_node = {'plant': {'az0_rad': az0 - math.radians(0.2),
+                          'el0_rad': el0 - math.radians(0.2)}}
+    overrides, clock = {}, None
+    if sim:
+        overrides, plant, clock = sim_time_parameters(0.0, time.time(), namespaces)
+        per_node['plant'].update(plant)
+    entries = plan(NODES, namespaces, default_param_files(), overrides, per_node, clock)
+    log_dir = Path(tempfile.mkdtemp(prefix=f'bench_{layout}_{k}_', dir=log_root))
+    os.environ['VLA_EXECUTOR'] = executor
+    graph = GraphProcesses(entries, log_dir, one_process=(layout == 'one-process'))
+    graph.start()
+    os.environ['VLA_EXECUTOR'] = 'events'
+    mon = Monitor(namespaces)
+    row = {'layout': layout, 'k': k, 'executor': executor, 'sim': sim, 'why': ''}
+    try:
+        if not mon.spin_until(lambda: mon.all_in(3) or graph.dead(), 60.0 + 20.0 * k):
+            row['why'] = f'not all in standby (dead: {graph.dead()})'
+            return row
+        why = mon.command(ha, dec, 60.0 + 10.0 * k)
+        if why:
+            row['why'] = why
+            return row
+        mon.spin_for(2.0)
+        mon.counting = True
+        cpu0, wall0, sim0 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
+        mon.spin_for(measure_s)
+        cpu1, wall1, sim1 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
+        mon.counting = False
+        wall = wall1 - wall0
+        row['cpu_per_wall'] = (cpu1 - cpu0) / wall
+        row['dead'] = graph.dead()
+        if sim:
+            row['sim_per_wall'] = (sim1 - sim0) / wall if sim0 and sim1 else math.nan
+        rates, p99s, prates = [], [], []
+        for ns in namespaces:
+            t = np.array(mon.arrivals[ns])
+            rates.append((len(t) - 1) / (t[-1] - t[0]) if len(t) > 2 else 0.0)
+            p99s.append(float(np.percentile(np.diff(t), 99)) if len(t) > 2 else math.inf)
+            prates.append(mon.pointing[ns] / wall)
+        row['sensor_hz_min'] = min(rates)
+        row['p99_ms_max'] = 1e3 * max(p99s)
+        row['pointing_hz_min'] = min(prates)
+        row['drops'] = sum(len(v) for v in mon.drops.values())
+        row['drop_text'] = [d for v in mon.drops.values() for d in v][:3]
+        return row
+    finally:
+        mon.close()
+        codes = graph.stop()
+        row['exit_codes'] = sorted(set(codes.values()))
+
+
+def holds(row, sim=False):
+    """True when the case held: rates, p99 and no drop (sim: only no drop)."""
+    if row.get('why') or 'cpu_per_wall' not in row or row.get('dead'):
+        return False
+    if sim:
+        return row['drops'] == 0
+    rate_ok = (row['sensor_hz_min'] >= 0.95 * SENSOR_HZ
+               and row['pointing_hz_min'] >= 0.95 * POINTING_HZ)
+    return bool(rate_ok and row['p99_ms_max'] <= 2.0e3 / SENSOR_HZ and row['drops'] == 0)
+
+
+def fmt(row, baseline_cpu):
+    """One table line."""
+    if 'cpu_per_wall' not in row:
+        return f"{row['layout']:<12}{row['k']:>3} {row['executor']:<7} FAILED: {row['why']}"
+    ratio = row['cpu_per_wall'] / baseline_cpu if baseline_cpu else math.nan
+    text = (f"{row['layout']:<12}{row['k']:>3} {row['executor']:<7}"
+            f"{row['cpu_per_wall']:>8.3f}{row['cpu_per_wall'] / row['k']:>9.3f}{ratio:>8.2f}"
+            f"{row['sensor_hz_min']:>9.1f}{row['p99_ms_max']:>8.1f}"
+            f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}")
+    if row.get('sim'):
+        text += f"   sim/wall {row['sim_per_wall']:.2f}"
+    text += '   holds' if holds(row, row.get('sim')) else '   FAILS'
+    if row['drops']:
+        text += f"  {row['drop_text']}"
+    return text
+
+
+def main(argv=None):
+    """Run the cases, print the table and the largest K that holds per layout."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--k', default='1,2,4,8', help='antenna counts, comma separated')
+    parser.add_argument('--layouts', default=','.join(LAYOUTS))
+    parser.add_argument('--measure-s', type=float, default=30.0)
+    parser.add_argument('--sim-k', default='1,2', help='antenna counts in sim time ('' none)')
+    parser.add_argument('--no-baseline', action='store_true')
+    parser.add_argument('--stop-on-fail', action='store_true',
+                        help='per layout, stop at the first K that does not hold')
+    args = parser.parse_args(argv)
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
+    rows = []
+    header = (f"{'layout':<12}{'K':>3} {'exec':<7}{'CPU/s':>8}{'per ant':>9}{'ratio':>8}"
+              f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}")
+    baseline = math.nan
+    if not args.no_baseline:
+        row = run_case('per-node', 1, args.measure_s, executor='single')
+        rows.append(row)
+        baseline = row.get('cpu_per_wall', math.nan)
+        print(header + '\n' + fmt(row, baseline), flush=True)
+    best = {}
+    for layout in [x for x in args.layouts.split(',') if x]:
+        for k in [int(x) for x in args.k.split(',') if x]:
+            row = run_case(layout, k, args.measure_s)
+            rows.append(row)
+            print(fmt(row, baseline), flush=True)
+            if holds(row):
+                best[layout] = k
+            elif args.stop_on_fail:
+                break
+    for k in [int(x) for x in args.sim_k.split(',') if x]:
+        row = run_case('per-node', k, args.measure_s, sim=True)
+        rows.append(row)
+        print(fmt(row, baseline), flush=True)
+    print('\n' + header)
+    for row in rows:
+        print(fmt(row, baseline))
+    for layout, k in best.items():
+        print(f'largest K that holds, {layout}: {k}')
+    print(f'(baseline: per-node, K=1, SingleThreadedExecutor, {baseline:.3f} CPU-s/s; ratio = '
+          'CPU / baseline; sensor rate and p99 inter-arrival of az/sensors at the monitor)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
