@@ -10,14 +10,25 @@ loosest rtol (from a ladder) that reaches the RK4 (100 us) error.
 Speed: emulated seconds per CPU second (time.process_time: this process only, so other
 load on the shared machine changes it less than wall time would) in the bench scenario and
 in the emulator's DEFAULT configuration (noise on, 28 V drive: it clips on the noise most
-of the time), stepped at the node's 20 ms, for both integrators in the same run.
+of the time), stepped at the node's 20 ms, for both integrators in the same run (both run
+compiled numba kernels, kernels.py; the former pure-Python exponential path is gone: it
+made 6 to 10 emulated s per CPU s in the default configuration on this machine).  The
+measurement starts after a 0.3 s sleep: process_time counts every thread, and OpenBLAS's
+threads spin for a while after the constructor's expm/eig calls.
+
+First call: the compile (empty numba cache) and the cache load, in fresh processes with
+NUMBA_CACHE_DIR set to a temporary directory (import, construction incl. the kernels'
+compile or load, first 20 ms step; CPU s of the child).
 
 Run: tools/vla-env python bench/bench_gree.py     (single core, about a minute;
      --quick skips the solve_ivp ladder)
 """
 
 import dataclasses
+import os
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -42,10 +53,16 @@ def params(**kw):
         disturbance=DisturbanceParams(jitter_amplitude_rad=0.01), **kw)
 
 
+def _settle(wall_s=0.3):
+    """Sleep: OpenBLAS's threads stop spinning (process_time would count them)."""
+    time.sleep(wall_s)
+
+
 def run_emulator(p, dt_out=DT_OUT, t_end=T_END):
     """Return (times, theta1, CPU seconds) stepping ``p`` at ``dt_out`` [s] to ``t_end``."""
     emu = GreeEmulator(p, seed=3)
     emu.reset(EL)
+    _settle()
     n = int(round(t_end / dt_out))
     th = np.empty(n)
     t0 = time.process_time()
@@ -81,19 +98,46 @@ def run_ivp(method, rtol, t_end=T_END, dt_out=DT_OUT):
     return sol.y[0], cpu, sol.nfev
 
 
-def default_speed(integrator_kw, t_end=2.0, seed=1):
+def default_speed(integrator_kw, t_end=10.0, seed=1):
     """Emulated s per CPU s in the default configuration (noise on), 20 ms steps."""
     p = dataclasses.replace(GreeParams(), **integrator_kw)
     emu = GreeEmulator(p, seed=seed)
     emu.reset(EL)
-    for _ in range(5):                      # warm-up (caches, BLAS threads settle)
+    for _ in range(5):                      # warm-up (caches)
         emu.step(0.02, EL, 0.0, 0.0)
+    _settle()
     n = int(round(t_end / 0.02))
     sat = 0.0
     t0 = time.process_time()
     for _ in range(n):
         sat += emu.step(0.02, EL, 0.0, 0.0).saturated_fraction
     return t_end / (time.process_time() - t0), sat / n
+
+
+_CHILD = """
+import time
+t0 = time.process_time()
+from vla_gree.emulator import GreeEmulator
+from vla_gree.params import GreeParams
+t1 = time.process_time()
+emu = GreeEmulator(GreeParams(), seed=0)
+emu.reset(0.785)
+t2 = time.process_time()
+emu.step(0.02, 0.785, 0.0, 0.0)
+print(t1 - t0, t2 - t1, time.process_time() - t2)
+"""
+
+
+def first_call_times():
+    """Print the child's CPU s to import, construct (kernels compiled or loaded), first step."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ('cold (empty numba cache)', 'warm (cached)'):
+            out = subprocess.run([sys.executable, '-c', _CHILD], env=env, check=True,
+                                 capture_output=True, text=True).stdout
+            imp, con, first = (float(v) for v in out.split())
+            print(f'first call, {label}: import {imp:.2f} CPU s, construction {con:.2f} '
+                  f'(kernels compiled or loaded), first 20 ms step {first * 1e3:.1f} ms')
 
 
 def main():
@@ -124,7 +168,7 @@ def main():
           f': max err {err_new / MDEG_RAD:.2e} mdeg vs RK4 100 us {err_rk4 / MDEG_RAD:.2e} mdeg '
           f'({"meets" if err_new <= err_rk4 else "MISSES"} the RK4 accuracy)')
     # speed at the node's 20 ms step: bench scenario (unclipped) and default configuration
-    t_long = 2.0
+    t_long = 10.0
     sp = {}
     for name, kw in (('rk4', RK4), ('exponential', new_kw)):
         _, _, cpu = run_emulator(params(**kw), dt_out=0.02, t_end=t_long)
@@ -132,10 +176,15 @@ def main():
         sp[name, 'default'], sat = default_speed(kw)
         print(f'{name:11s} 20 ms steps: {sp[name, "bench"]:.1f} emulated s per CPU s '
               f'(bench scenario, unclipped), {sp[name, "default"]:.1f} (default config, noise '
-              f'on, drive clipped {100 * sat:.0f} % of the time)')
+              f'on, drive clipped {100 * sat:.0f} % of the time: '
+              f'{0.02e6 / sp[name, "default"]:.0f} CPU us per call)')
     for case in ('bench', 'default'):
         print(f'speed ratio exponential / rk4 ({case}): '
               f'{sp["exponential", case] / sp["rk4", case]:.1f}')
+    print(f'default configuration: {sp["exponential", "default"]:.0f} x real time (goal 50: '
+          f'{"met" if sp["exponential", "default"] >= 50.0 else "MISSED"}; not measured '
+          f'here: the former pure-Python exponential path made 6 to 10)')
+    first_call_times()
     if quick:
         return
     for method in ('RK45', 'LSODA', 'Radau'):

@@ -14,6 +14,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from vla_gree import kernels
+from vla_gree.disturbances import Vibration
 from vla_gree.emulator import GreeEmulator, GreeStatus
 from vla_gree.friction import DahlFriction
 from vla_gree.params import (AccelerometerParams, DisturbanceParams, FrictionParams,
@@ -139,6 +141,39 @@ def test_voltage_drive_builds_and_grows_like_physics():
     assert sum(1 for mu in emu.step_map_eigenvalues if abs(mu) > 1.0) == n_growing
 
 
+@pytest.mark.parametrize('v_max', [300.0, 28.0], ids=['unclipped', 'clipped'])
+def test_voltage_drive_steps_like_rk4(v_max):
+    """Voltage drive (six states: the generic path of the kernel, physically unstable with
+    the Eq. 12 gains): 30 ms of growth from the null follow RK4 at 10 us within 2 %."""
+    def run(**kw):
+        p = dataclasses.replace(
+            GreeParams(), motor=MotorParams(drive='voltage', v_max_v=v_max),
+            accel=AccelerometerParams(noise_rms_rad=0.0, drift_3sigma_rad=0.0),
+            disturbance=DisturbanceParams(jitter_amplitude_rad=0.01), **kw)
+        emu = GreeEmulator(p, seed=3)
+        emu.reset(0.3)
+        rs = [emu.step(1e-3, 0.3, 0.0, 0.0) for _ in range(30)]
+        return (np.array([r.rotor_angle_rad for r in rs]),
+                np.mean([r.saturated_fraction for r in rs]))
+    th, sat = run()
+    ref, sat_ref = run(integrator='rk4', dt_internal_s=10e-6)
+    assert np.max(np.abs(ref)) > 50 * MDEG_RAD            # it really grows
+    assert np.max(np.abs(th - ref)) < 0.02 * np.max(np.abs(ref))
+    assert sat == pytest.approx(sat_ref, abs=0.01)
+
+
+def test_multisine_grid_equals_multisine():
+    """The kernels' vibration on a uniform grid (one rotation per sample) equals the
+    multisine evaluated at every time, over a long grid late in time."""
+    vib = Vibration(DisturbanceParams(), np.random.default_rng(4))
+    t0, dt, n = 1234.5, 1e-4, 4000
+    got = np.empty((n + 1, 2))
+    kernels.multisine_grid(t0, dt, vib.omega_rad_s, vib.phase_rad, vib.amp_m_s2, got)
+    ref = vib.at_many(t0 + dt * np.arange(n + 1))
+    # the reference's own argument rounding at t0: omega_max t0 eps = 5e-11 rad per line
+    np.testing.assert_allclose(got, ref, rtol=0.0, atol=1e-9 * np.max(np.abs(ref)))
+
+
 def test_dahl_advance_many_equals_repeated_advance():
     """The vectorised Eq. 8 composition equals Eq. 8 applied increment by increment,
     including reversals, zero increments and excursions far beyond tau_c."""
@@ -153,7 +188,7 @@ def test_dahl_advance_many_equals_repeated_advance():
 
 
 def test_vectorised_noise_equals_the_recursion():
-    """AccelNoise.draw (two IIR filter calls) equals x_{k+1} = Phi x_k + xi_k."""
+    """AccelNoise.draw (kernels.gauss_markov) equals x_{k+1} = Phi x_k + xi_k."""
     acc = AccelerometerParams()
     fast = AccelNoise(acc, 1e-4, np.random.default_rng(9))
     slow = AccelNoise(acc, 1e-4, np.random.default_rng(9))

@@ -13,6 +13,7 @@
   <exec_depend>vla_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-control</test_depend>
   <test_depend>python3-yaml</test_depend>

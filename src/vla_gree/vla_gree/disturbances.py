@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 
+from vla_gree.kernels import jitter, multisine, multisine_many
 from vla_gree.params import DisturbanceParams
 
 
@@ -34,16 +35,14 @@ class Vibration:
         """(x0'', y0'') [m/s^2] at time ``t_s`` [s]."""
         if not self.active:
             return 0.0, 0.0
-        s = np.sin(self.omega_rad_s * t_s + self.phase_rad) @ self.amp_m_s2
-        return float(s[0]), float(s[1])
+        return multisine(float(t_s), self.omega_rad_s, self.phase_rad, self.amp_m_s2)
 
     def at_many(self, t_s: np.ndarray) -> np.ndarray:
         """(len(t), 2) array of accelerations [m/s^2] at times ``t_s`` [s]."""
-        t = np.asarray(t_s, dtype=float)
+        t = np.ascontiguousarray(t_s, dtype=float).ravel()
         if not self.active:
             return np.zeros((t.size, 2))
-        arg = self.omega_rad_s[None, None, :] * t[:, None, None] + self.phase_rad[None]
-        return np.sin(arg) @ self.amp_m_s2
+        return multisine_many(t, self.omega_rad_s, self.phase_rad, self.amp_m_s2)
 
 
 class Jitter:
@@ -51,12 +50,9 @@ class Jitter:
 
     def __init__(self, params: DisturbanceParams):
         """Amplitude [rad] and frequency [Hz] from the parameters."""
-        self.a = params.jitter_amplitude_rad
-        self.w = 2.0 * math.pi * params.jitter_hz
+        self.a = float(params.jitter_amplitude_rad)
+        self.w = 2.0 * math.pi * float(params.jitter_hz)
 
     def at(self, t_s: float):
         """(eps [rad], eps' [rad/s], eps'' [rad/s^2]) added to the elevation at ``t_s``."""
-        if self.a == 0.0:
-            return 0.0, 0.0, 0.0
-        s, c = math.sin(self.w * t_s), math.cos(self.w * t_s)
-        return self.a * s, self.a * self.w * c, -self.a * self.w * self.w * s
+        return jitter(self.a, self.w, float(t_s))

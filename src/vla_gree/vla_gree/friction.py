@@ -8,18 +8,20 @@ for a monotonic excursion beta from the last reversal:
 
     T(beta) = sgn(beta') T_c + [T(0) - sgn(beta') T_c] exp(-|beta| / tau_c).
 
-Because it is exact for any monotonic increment, :meth:`DahlFriction.advance` applies it
-per integration sub-step: unconditionally stable whatever the rate (the ODE form has the
-rate-dependent stiff eigenvalue -|beta'|/tau_c).  The slope at a reversal is T_c/tau_c =
-k (Eq. 9).  Per increment d, Eq. 8 is the affine map T -> e T + sgn(d) T_c (1 - e) with
-e = exp(-|d|/tau_c); :meth:`DahlFriction.advance_many` composes a whole sequence of them at
-once (the exponential integrator's input samples), equal to repeated :meth:`advance`.
+Because it is exact for any monotonic increment, the integrators apply it per sub-step or
+input sample (``kernels.dahl``, which :meth:`DahlFriction.advance` calls): unconditionally
+stable whatever the rate (the ODE form has the rate-dependent stiff eigenvalue
+-|beta'|/tau_c).  The slope at a reversal is T_c/tau_c = k (Eq. 9).  Per increment d, Eq. 8
+is the affine map T -> e T + sgn(d) T_c (1 - e) with e = exp(-|d|/tau_c);
+:meth:`DahlFriction.advance_many` composes a whole sequence of them at once in closed form
+(vectorised numpy), equal to repeated :meth:`advance`.
 """
 
 import math
 
 import numpy as np
 
+from vla_gree.kernels import dahl
 from vla_gree.params import FrictionParams
 
 
@@ -41,12 +43,8 @@ class DahlFriction:
 
     def advance(self, d_beta_rad: float) -> float:
         """Apply a monotonic bearing increment ``d_beta_rad`` [rad] (Eq. 8); return torque."""
-        if d_beta_rad == 0.0:
-            return self.torque_n_m
-        sgn = 1.0 if d_beta_rad > 0.0 else -1.0
-        tc = sgn * self.p.t_c_n_m
-        self.torque_n_m = tc + (self.torque_n_m - tc) * math.exp(
-            -abs(d_beta_rad) / self.p.tau_c_rad)
+        self.torque_n_m = dahl(self.torque_n_m, float(d_beta_rad), self.p.t_c_n_m,
+                               1.0 / self.p.tau_c_rad)
         return self.torque_n_m
 
     def advance_many(self, d_beta_rad) -> np.ndarray:

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 from scipy.linalg import expm, solve_continuous_lyapunov
-from scipy.signal import lfilter
 
+from vla_gree.kernels import gauss_markov
 from vla_gree.params import AccelerometerParams, EncoderParams, MassParams
 
 
@@ -60,11 +60,27 @@ class AccelNoise:
             m[:2, 2:] = self._qc
             m[2:, 2:] = self._a.T
             e = expm(m * dt_s)
-            phi = e[2:, 2:].T
+            phi = np.ascontiguousarray(e[2:, 2:].T)
             if len(self._cache) > 64:
                 self._cache.clear()
             self._cache[key] = (phi, _chol(phi @ e[:2, 2:]))
         return self._cache[key]
+
+    def innovations(self, n: int, dt_s: float = None):
+        """(Phi, chol(Qd), z) for ``n`` steps of ``dt_s`` [s]: z (n, 2) standard normals.
+
+        The next n states are x_{k+1} = Phi x_k + chol(Qd) z_k (kernels.gauss_markov, which
+        :meth:`draw` and the exponential integrator's kernel run); z drawn from the
+        generator (zeros, none drawn, when the noise is off).
+        """
+        phi, chol_q = self._discrete(self.dt_s if dt_s is None else dt_s)
+        return phi, chol_q, self.normals(n)
+
+    def normals(self, n: int) -> np.ndarray:
+        """(n, 2) standard normals z of :meth:`innovations` (zeros, none drawn, if off)."""
+        if self.sigma == 0.0:
+            return np.zeros((n, 2))
+        return self.rng.standard_normal((n, 2))
 
     def draw(self, n: int, dt_s: float = None) -> np.ndarray:
         """Advance ``n`` steps of ``dt_s`` [s] (default: the constructor's step).
@@ -73,25 +89,9 @@ class AccelNoise:
         """
         if self.sigma == 0.0:
             return np.zeros((n, 2))
-        dt_s = self.dt_s if dt_s is None else dt_s
-        phi, chol_q = self._discrete(dt_s)
-        xi = self.rng.standard_normal((n, 2)) @ chol_q.T
-        # x_{k+1} = phi x_k + xi_k without a Python loop: the critically damped filter has
-        # phi = mu (I + h N), mu = exp(-w h), N = A + w I nilpotent with N x = s [1, -w],
-        # s = w n + n'; so s_{k+1} = mu s_k + (w, 1) xi_k and each component of x is a
-        # first-order recursion driven by mu h s_k [1, -w] + xi_k (two IIR filter calls)
-        w = self.omega_rad_s
-        mu = math.exp(-w * dt_s)
-        x = self.x
-        s_in = np.empty(n + 1)
-        s_in[0] = w * x[0] + x[1]
-        s_in[1:] = w * xi[:, 0] + xi[:, 1]
-        s = lfilter([1.0], [1.0, -mu], s_in)[:n]
-        g = np.empty((n + 1, 2))
-        g[0] = x
-        g[1:, 0] = mu * dt_s * s + xi[:, 0]
-        g[1:, 1] = -mu * dt_s * w * s + xi[:, 1]
-        states = lfilter([1.0], [1.0, -mu], g, axis=0)
+        phi, chol_q, z = self.innovations(n, dt_s)
+        states = np.empty((n + 1, 2))
+        gauss_markov(phi, chol_q, self.x, z, states)
         self.x = states[n].copy()
         return states[:n]
 
