@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from vla_bringup.batch import BatchConfig, run_tracking, source_position
+from vla_bringup.batch import BatchConfig, run_many, run_tracking, source_position
 from vla_ephemeris.tracker import FRAME_AZEL, FRAME_HADEC, SourceSpec, TrackerParams
 from vla_plant.params import PlantParams, WindParams
 from vla_servo.axis_loop import AxisLoopParams
@@ -79,3 +79,124 @@ def test_config_refuses_a_loop_that_cannot_run(field, value):
     kwargs[field] = value
     with pytest.raises(ValueError, match=field):
         BatchConfig(**kwargs)
+
+
+# ---- the fast loop is the graph's code path; the vectorised form is N single runs --------
+
+def _reference_run(config):
+    """The closed loop written plainly, call by call as the nodes make them (the batch
+    loop before its speed-up): Tracker.command and status at every pointing sample,
+    AntennaPlant.sensors / truth / step with DriveInput."""
+    from vla_ephemeris.tracker import STATE_TRACKING, Tracker
+    from vla_plant.plant import AntennaPlant, DriveInput
+    from vla_servo.axis_loop import AxisLoop, drive_saturation
+    from vla_servo.reference import CommandReference
+    dt = 1.0 / config.rate_hz
+    n = int(round(config.duration_s * config.rate_hz))
+    every = max(1, int(round(config.rate_hz / config.pointing_hz)))
+    tracker = Tracker(TrackerParams())
+    az0, el0 = source_position(config.source, config.start_unix_s, tracker.params)
+    az0 += config.start_offset_rad[0]
+    el0 += config.start_offset_rad[1]
+    assert tracker.set_source(config.source, config.start_unix_s, az0, el0).accepted
+    plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=az0, el0_rad=el0)
+    loops = {a: AxisLoop(AxisLoopParams.for_axis(a)) for a in ('az', 'el')}
+    refs = {a: CommandReference() for a in ('az', 'el')}
+    out = {'t': [], 'acquired': None}
+    for a in ('az', 'el'):
+        out[a] = []
+    for k in range(n):
+        t_s = k * dt
+        t_unix = config.start_unix_s + t_s
+        if k % every == 0:
+            cmd = tracker.command(t_unix)
+            for a in ('az', 'el'):
+                refs[a].set(t_s, getattr(cmd, f'{a}_rad'), getattr(cmd, f'{a}_rate_rad_s'),
+                            getattr(cmd, f'{a}_accel_rad_s2'))
+            if out['acquired'] is None and tracker.status(t_unix).state == STATE_TRACKING:
+                out['acquired'] = t_s
+        drives, rows = {}, {}
+        for a in ('az', 'el'):
+            s = plant.sensors(a)
+            r = refs[a].at(t_s, s.encoder_angle_rad)
+            o = loops[a].step(config.mode, r.position_rad, r.rate_rad_s, r.accel_rad_s2,
+                              s.encoder_angle_rad, s.tach_rate_rad_s, dt,
+                              limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower),
+                              drive_saturation=drive_saturation(s.current_limited,
+                                                                s.motor_current_a))
+            drives[a] = DriveInput(o.power_on, o.brakes_released,
+                                   rate_command_rad_s=o.rate_command_rad_s,
+                                   current_feedforward_a=o.current_feedforward_a)
+            rows[a] = (r.position_rad, s.encoder_angle_rad, o.error_rad,
+                       sum(s.motor_current_a))
+        if k % config.record_every == 0:
+            tr = plant.truth()
+            out['t'].append(t_s)
+            for a in ('az', 'el'):
+                out[a].append(rows[a] + (getattr(tr, f'{a}_boresight_rad'),
+                                         getattr(tr, f'{a}_wind_torque_n_m')))
+        plant.step(dt, az=drives['az'], el=drives['el'])
+    return out
+
+
+def _assert_same_as_reference(result, ref):
+    assert result.acquired_s == ref['acquired']
+    np.testing.assert_array_equal(result.t_s, ref['t'])
+    for a in ('az', 'el'):
+        cmd, enc, err, cur, bore, wind = (np.array(c) for c in zip(*ref[a]))
+        np.testing.assert_array_equal(result.command_rad[a], cmd)
+        np.testing.assert_array_equal(result.encoder_rad[a], enc)
+        np.testing.assert_array_equal(result.servo_error_rad[a], err)
+        np.testing.assert_array_equal(result.motor_current_a[a], cur)
+        np.testing.assert_array_equal(result.boresight_rad[a], bore)
+        np.testing.assert_array_equal(result.true_error_rad[a], cmd - bore)
+        np.testing.assert_array_equal(result.wind_torque_n_m[a], wind)
+
+
+def test_run_tracking_equals_the_plain_node_style_loop():
+    """Flexible plant, worst-case wind, through acquisition (43 s): the same bits."""
+    plant = PlantParams(fidelity='flexible', wind=WindParams(preset='worst_case'))
+    config = BatchConfig(_worst_case_source(), T0, 50.0, plant=plant, seed=3, record_every=2)
+    result = run_tracking(config)
+    assert result.acquired_s is not None
+    _assert_same_as_reference(result, _reference_run(config))
+
+
+def _many_configs(duration_s):
+    wc = _worst_case_source()
+    fixed = SourceSpec(name='fixed', frame=FRAME_AZEL, az_rad=1.0, el_rad=0.9)
+    flex = PlantParams(fidelity='flexible', wind=WindParams(preset='worst_case'))
+    out = [BatchConfig(wc, T0, duration_s, plant=flex, seed=s) for s in range(3)]
+    out.append(BatchConfig(fixed, T0, duration_s, seed=4, start_offset_rad=(0.01, -0.005),
+                           plant=PlantParams(fidelity='geared'), pointing_hz=10.0,
+                           record_every=3))
+    out.append(BatchConfig(wc, T0, duration_s, seed=5,
+                           plant=PlantParams(fidelity='rigid', wind=WindParams(preset='calm'))))
+    return out
+
+
+@pytest.mark.parametrize('parallel', [False, True], ids=['serial', 'prange'])
+def test_run_many_equals_single_runs(parallel):
+    """Monte Carlo seeds and mixed antennas in lockstep: each run as run_tracking alone."""
+    configs = _many_configs(8.0)
+    many = run_many(configs, parallel=parallel)
+    assert len(many) == len(configs)
+    for config, got in zip(configs, many):
+        one = run_tracking(config)
+        assert got.acquired_s == one.acquired_s
+        np.testing.assert_array_equal(got.t_s, one.t_s)
+        for name in ('command_rad', 'encoder_rad', 'boresight_rad', 'servo_error_rad',
+                     'true_error_rad', 'motor_current_a', 'wind_torque_n_m'):
+            for a in ('az', 'el'):
+                np.testing.assert_array_equal(getattr(got, name)[a], getattr(one, name)[a])
+    # different seeds are different runs
+    assert not np.array_equal(many[0].wind_torque_n_m['az'], many[1].wind_torque_n_m['az'])
+
+
+def test_run_many_refuses_configs_that_cannot_share_a_loop():
+    a = BatchConfig(_worst_case_source(), T0, 1.0)
+    with pytest.raises(ValueError, match='rate_hz'):
+        run_many([a, BatchConfig(_worst_case_source(), T0, 1.0, rate_hz=100.0)])
+    with pytest.raises(ValueError, match='duration_s'):
+        run_many([a, BatchConfig(_worst_case_source(), T0, 2.0)])
+    assert run_many([]) == []

@@ -3,26 +3,37 @@
 The loop wires the same objects the nodes wrap, in the order the node graph runs them:
 
     ephemeris Tracker --(pointing_hz)--> CommandReference --> AxisLoop (rate_hz, per axis:
-        the digital position loop) --> DriveInput (rate command, current feedforward)
-        --> AntennaPlant.step(1/rate_hz) (the drive's analog rate loop at every internal
+        the digital position loop) --> drive input (rate command, current feedforward)
+        --> AntennaPlant.exchange(1/rate_hz) (the drive's analog rate loop at every internal
         step) --> AxisSensorReading --> AxisLoop
 
 so an hour of tracking, a Monte Carlo study or a regression of the closed loop runs the code
 that runs on the antenna. There is no supervisor in the loop: both axes run in the mode of
 ``BatchConfig.mode`` (remote position by default) from the first sample; interlocks are
 the supervisor's business and tested there.
+
+Speed (bench/bench_batch.py): the plant's internal steps run in its compiled kernel
+(vla_plant.kernel, numba), the same one the plant node runs; one loop sample costs one
+kernel call, ``AntennaPlant.exchange`` (hold both drive inputs, step, read both axes'
+sensors: the numbers of set_drive + step + sensors); the 20 Hz command stream is evaluated
+once up front by ``Tracker.samples`` (the vectorised form of ``Tracker.command``, equal to
+it value for value). :func:`run_many` runs many antennas or Monte Carlo seeds in lockstep
+with one ``PlantBank.exchange`` kernel call per loop sample for all plants and one
+tracker plan per distinct source, start and offset.
 """
 
 import math
 from dataclasses import dataclass, field
-from typing import Dict, Optional
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
 from vla_ephemeris.tracker import (FRAME_AZEL, STATE_TRACKING, SkyTrack, SourceSpec,
                                    Tracker, TrackerParams)
+from vla_plant.kernel import R_ANGLE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, R_TACH, \
+    R_UP0, R_UP1
 from vla_plant.params import PlantParams
-from vla_plant.plant import AntennaPlant, DriveInput
+from vla_plant.plant import AntennaPlant, PlantBank
 from vla_servo.axis_loop import (MODE_REMOTE_POSITION, AxisLoop, AxisLoopParams,
                                  drive_saturation)
 from vla_servo.reference import CommandReference
@@ -122,6 +133,135 @@ def source_position(source: SourceSpec, t_unix_s: float, params: TrackerParams):
     return math.atan2(math.sin(az), math.cos(az)), float(np.atleast_1d(state.el_rad)[0])
 
 
+@dataclass
+class _Stream:
+    """The ephemeris side of a run: start position, command samples, acquisition time."""
+
+    az0_rad: float
+    el0_rad: float
+    commands: list              # PointingSample at every pointing_every-th loop sample
+    acquired_s: Optional[float]
+
+
+def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams],
+                    n_steps: int, dt_s: float, pointing_every: int) -> _Stream:
+    """Plan the track and evaluate the whole 20 Hz command stream in one call."""
+    tracker = Tracker(tracker_params or TrackerParams())
+    az0, el0 = source_position(config.source, config.start_unix_s, tracker.params)
+    az0 += config.start_offset_rad[0]
+    el0 += config.start_offset_rad[1]
+    status = tracker.set_source(config.source, config.start_unix_s, az0, el0)
+    if not status.accepted:
+        raise ValueError(f'source {config.source.name!r} rejected: {status.reason}')
+    # the times the loop would ask at: t_unix = start + k dt (same float expressions)
+    ks = range(0, n_steps, pointing_every)
+    t_unix = [config.start_unix_s + k * dt_s for k in ks]
+    commands = tracker.samples(np.array(t_unix)) if t_unix else []
+    # acquisition: the first pointing sample the tracker reports TRACKING. No sample before
+    # the tracker's planned acquisition (both axes on the first followed segment) can be,
+    # so the search starts one sample before it instead of polling from the start.
+    acquired_s = None
+    hint = tracker.status(config.start_unix_s).acquisition_time_s
+    j0 = 0
+    if math.isfinite(hint):
+        j0 = max(0, int(hint / (pointing_every * dt_s)) - 1)
+    for j in range(j0, len(t_unix)):
+        if tracker.status(t_unix[j]).state == STATE_TRACKING:
+            acquired_s = ks[j] * dt_s
+            break
+    return _Stream(az0, el0, commands, acquired_s)
+
+
+class _Run:
+    """One antenna of a batch: plant, loops, references, the recording."""
+
+    def __init__(self, config: BatchConfig, stream: _Stream):
+        self.config = config
+        self.stream = stream
+        self.plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=stream.az0_rad,
+                                  el0_rad=stream.el0_rad)
+        self.loops = {a: AxisLoop(config.loops.get(a) or AxisLoopParams.for_axis(a))
+                      for a in AXES}
+        self.refs = {a: CommandReference() for a in AXES}
+        self.rows: List[tuple] = []
+        self.tick = self._make_tick()
+
+    def _make_tick(self):
+        """The loop body of sample k, as a closure over locals.
+
+        ``tick(k, readings)`` takes both axes' sensor readings at sample k (plant
+        ``readings()`` rows), runs the references and position loops, records, and returns
+        the two drive inputs for ``AntennaPlant.exchange``.
+        """
+        config = self.config
+        dt_s = 1.0 / config.rate_hz
+        pointing_every = max(1, int(round(config.rate_hz / config.pointing_hz)))
+        record_every = config.record_every
+        mode = config.mode
+        commands = self.stream.commands
+        truth = self.plant.truth_values
+        ref_az, ref_el = self.refs['az'], self.refs['el']
+        set_az, set_el = ref_az.set, ref_el.set
+        at_az, at_el = ref_az.at, ref_el.at
+        loop_az, loop_el = self.loops['az'].step, self.loops['el'].step
+        append = self.rows.append
+        saturation = drive_saturation
+        i_angle, i_tach, i_cur0, i_cur1, i_limited = R_ANGLE, R_TACH, R_CUR0, R_CUR1, R_LIMITED
+        i_up0, i_up1, i_low0, i_low1 = R_UP0, R_UP1, R_LOW0, R_LOW1
+
+        def axis(s, at, loop, t_s):
+            enc = s[i_angle]
+            cur = (s[i_cur0], s[i_cur1])
+            r = at(t_s, enc)
+            out = loop(mode, r.position_rad, r.rate_rad_s, r.accel_rad_s2, enc, s[i_tach],
+                       dt_s, limit_upper=s[i_up0] != 0.0 or s[i_up1] != 0.0,
+                       limit_lower=s[i_low0] != 0.0 or s[i_low1] != 0.0,
+                       drive_saturation=saturation(s[i_limited] != 0.0, cur))
+            return ((out.power_on, out.brakes_released, out.rate_command_rad_s,
+                     out.current_feedforward_a), (r.position_rad, enc, out.error_rad, sum(cur)))
+
+        def tick(k, readings):
+            t_s = k * dt_s
+            if k % pointing_every == 0:
+                cmd = commands[k // pointing_every]
+                set_az(t_s, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
+                set_el(t_s, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
+            drive_az, rec_az = axis(readings[0], at_az, loop_az, t_s)
+            drive_el, rec_el = axis(readings[1], at_el, loop_el, t_s)
+            if k % record_every == 0:
+                tv = truth()
+                append((t_s, tv[3], tv[4], tv[9], tv[10]) + rec_az + rec_el)
+            return drive_az, drive_el
+
+        return tick
+
+    def result(self) -> BatchResult:
+        """The recorded series."""
+        cols = np.array(self.rows, dtype=float).reshape(-1, 13).T
+        t = cols[0]
+        out = {name: {} for name in ('command', 'encoder', 'boresight', 'servo_error',
+                                     'true_error', 'current', 'wind')}
+        for i, a in enumerate(AXES):
+            cmd, enc, err, cur = cols[5 + 4 * i:9 + 4 * i]
+            out['command'][a] = cmd
+            out['encoder'][a] = enc
+            out['boresight'][a] = cols[1 + i]
+            out['servo_error'][a] = err
+            out['true_error'][a] = cmd - cols[1 + i]
+            out['current'][a] = cur
+            out['wind'][a] = cols[3 + i]
+        return BatchResult(t, out['command'], out['encoder'], out['boresight'],
+                           out['servo_error'], out['true_error'], out['current'],
+                           out['wind'], self.stream.acquired_s)
+
+
+def _loop_shape(config: BatchConfig):
+    dt_s = 1.0 / config.rate_hz
+    n_steps = int(round(config.duration_s * config.rate_hz))
+    pointing_every = max(1, int(round(config.rate_hz / config.pointing_hz)))
+    return dt_s, n_steps, pointing_every
+
+
 def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = None
                  ) -> BatchResult:
     """Simulate the closed loop tracking ``config.source``; return the recorded series.
@@ -131,69 +271,58 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
     ValueError
         If the ephemeris rejects the source (its reason is the message).
     """
-    dt_s = 1.0 / config.rate_hz
-    n_steps = int(round(config.duration_s * config.rate_hz))
-    pointing_every = max(1, int(round(config.rate_hz / config.pointing_hz)))
-    tracker = Tracker(tracker_params or TrackerParams())
-
-    az0, el0 = source_position(config.source, config.start_unix_s, tracker.params)
-    az0 += config.start_offset_rad[0]
-    el0 += config.start_offset_rad[1]
-    status = tracker.set_source(config.source, config.start_unix_s, az0, el0)
-    if not status.accepted:
-        raise ValueError(f'source {config.source.name!r} rejected: {status.reason}')
-
-    plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=az0, el0_rad=el0)
-    loops = {a: AxisLoop(config.loops.get(a) or AxisLoopParams.for_axis(a)) for a in AXES}
-    refs = {a: CommandReference() for a in AXES}
-
-    n_rec = (n_steps + config.record_every - 1) // config.record_every
-    rec = {name: {a: np.empty(n_rec) for a in AXES} for name in (
-        'command', 'encoder', 'boresight', 'servo_error', 'true_error', 'current', 'wind')}
-    t_rec = np.empty(n_rec)
-    acquired_s = None
-    cmd = None
-    j = 0
+    dt_s, n_steps, pointing_every = _loop_shape(config)
+    run = _Run(config, _command_stream(config, tracker_params, n_steps, dt_s,
+                                       pointing_every))
+    tick = run.tick
+    exchange = run.plant.exchange
+    readings = run.plant.readings()
     for k in range(n_steps):
-        t_s = k * dt_s
-        t_unix = config.start_unix_s + t_s
-        if k % pointing_every == 0:
-            cmd = tracker.command(t_unix)
-            if cmd is not None:
-                for a in AXES:
-                    refs[a].set(t_s, getattr(cmd, f'{a}_rad'), getattr(cmd, f'{a}_rate_rad_s'),
-                                getattr(cmd, f'{a}_accel_rad_s2'))
-            if acquired_s is None and tracker.status(t_unix).state == STATE_TRACKING:
-                acquired_s = t_s
-        drives = {}
-        outputs = {}
-        for a in AXES:
-            s = plant.sensors(a)
-            r = refs[a].at(t_s, s.encoder_angle_rad)
-            out = loops[a].step(config.mode, r.position_rad, r.rate_rad_s, r.accel_rad_s2,
-                                s.encoder_angle_rad, s.tach_rate_rad_s, dt_s,
-                                limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower),
-                                drive_saturation=drive_saturation(
-                                    s.current_limited, s.motor_current_a))
-            drives[a] = DriveInput(out.power_on, out.brakes_released,
-                                   rate_command_rad_s=out.rate_command_rad_s,
-                                   current_feedforward_a=out.current_feedforward_a)
-            outputs[a] = (s, r, out)
-        if k % config.record_every == 0:
-            truth = plant.truth()
-            t_rec[j] = t_s
-            for a in AXES:
-                s, r, out = outputs[a]
-                bore = getattr(truth, f'{a}_boresight_rad')
-                rec['command'][a][j] = r.position_rad
-                rec['encoder'][a][j] = s.encoder_angle_rad
-                rec['boresight'][a][j] = bore
-                rec['servo_error'][a][j] = out.error_rad
-                rec['true_error'][a][j] = r.position_rad - bore
-                rec['current'][a][j] = sum(s.motor_current_a)
-                rec['wind'][a][j] = getattr(truth, f'{a}_wind_torque_n_m')
-            j += 1
-        plant.step(dt_s, az=drives['az'], el=drives['el'])
-    return BatchResult(t_rec, rec['command'], rec['encoder'], rec['boresight'],
-                       rec['servo_error'], rec['true_error'], rec['current'], rec['wind'],
-                       acquired_s)
+        drive_az, drive_el = tick(k, readings)
+        readings = exchange(dt_s, drive_az, drive_el)
+    return run.result()
+
+
+def run_many(configs: Sequence[BatchConfig], tracker_params: Optional[TrackerParams] = None,
+             parallel: bool = False) -> List[BatchResult]:
+    """Simulate many antennas or Monte Carlo runs in lockstep; results as ``run_tracking``.
+
+    Every run has its own plant, loops and references, exactly as in
+    :func:`run_tracking` (the same seeds give the same results); the plants are advanced
+    together by one ``PlantBank`` kernel call per loop sample (``parallel``: numba threads
+    over the antennas), and runs with the same source, start time and start offset share
+    one tracker plan and command stream.
+
+    Raises
+    ------
+    ValueError
+        If the configs differ in ``rate_hz``, ``duration_s`` or the plant's ``step_s`` (the
+        lockstep needs one loop), or the ephemeris rejects a source.
+    """
+    configs = list(configs)
+    if not configs:
+        return []
+    shape = _loop_shape(configs[0])
+    h = configs[0].plant.step_s
+    for c in configs[1:]:
+        if c.rate_hz != configs[0].rate_hz or _loop_shape(c)[1] != shape[1] or \
+                c.plant.step_s != h:
+            raise ValueError('run_many needs one rate_hz, duration_s and plant step_s '
+                             'for all configs')
+    dt_s, n_steps, _ = shape
+    streams: Dict[tuple, _Stream] = {}
+    runs = []
+    for c in configs:
+        pe = _loop_shape(c)[2]
+        key = (c.source, c.start_unix_s, tuple(c.start_offset_rad), pe)
+        if key not in streams:
+            streams[key] = _command_stream(c, tracker_params, n_steps, dt_s, pe)
+        runs.append(_Run(c, streams[key]))
+    bank = PlantBank([r.plant for r in runs], parallel=parallel)
+    ticks = [r.tick for r in runs]
+    exchange = bank.exchange
+    readings = bank.readings().tolist()
+    for k in range(n_steps):
+        drives = [tick(k, s) for tick, s in zip(ticks, readings)]
+        readings = exchange(dt_s, drives).tolist()
+    return [r.result() for r in runs]

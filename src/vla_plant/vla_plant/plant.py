@@ -25,16 +25,20 @@ the nonlinear parts act between steps:
   it breaks free when the torque it must hold exceeds the holding capacity;
 - motor thermal model and overload signal (thermal.py, spec 3.2.7.1.1);
 - wind: mean C_w V0^2 plus OU gust (wind.py, memo Eq. 2.11-2.18), held over a step.
+
+The internal steps run in one compiled kernel (kernel.py, numba): the state of both axes
+lives in float64/int64 arrays, so the node, the batch and ``PlantBank`` (many antennas
+advanced by one kernel call) all run this same implementation.
 """
 
 from dataclasses import dataclass
 import math
 import numbers
-from operator import mul
-from typing import Dict, Optional, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
+from vla_plant import kernel as K
 from vla_plant.models import build_model
 from vla_plant.params import AxisParams, PlantParams, WindParams
 from vla_plant.thermal import MotorThermal
@@ -42,6 +46,12 @@ from vla_plant.wind import GustTorque
 
 SWITCH_MODES = ('ok', 'stuck_open', 'stuck_closed')
 AXES = ('az', 'el')
+_INDEX = {'az': 0, 'el': 1}
+NOISE_BLOCK = 2048          # gust draws buffered per axis (kernel.py)
+SENSOR_READS = 256          # sensor readings buffered per axis (3 draws each, kernel.py)
+_SWITCH_CODE = {'ok': K.SWITCH_OK, 'stuck_open': K.SWITCH_STUCK_OPEN,
+                'stuck_closed': K.SWITCH_STUCK_CLOSED}
+_SIDE_OFFSET = {'upper': 0, 'lower': 2}
 
 
 def _finite(x) -> bool:
@@ -89,6 +99,8 @@ class DriveInput:
             object.__setattr__(self, 'motor_current_a', (float(c[0]), float(c[1])))
         for name in ('rate_command_rad_s', 'current_feedforward_a'):
             v = getattr(self, name)
+            if type(v) is float and v - v == 0.0:      # finite float: nothing to convert
+                continue
             if not _finite(v):
                 raise ValueError(f'{name} {v!r} must be a finite number')
             object.__setattr__(self, name, float(v))
@@ -159,28 +171,37 @@ def encode(angle_rad: float, bits: int, azimuth: bool) -> Tuple[int, float, int]
         (counter-clockwise turn of the wrap), bit 1 = in an overlap region |az| > 90 deg
         where the counts alone are ambiguous. Elevation reports 0.
     """
-    full = 1 << bits
-    q = 2.0 * math.pi / full
-    total = int(round(angle_rad / q))
-    counts = total % full
-    if azimuth:
-        neg = total < 0
-        bits_out = (1 if neg else 0) | (2 if abs(total) * q > math.pi / 2.0 else 0)
-        decoded = counts * q - (2.0 * math.pi if neg else 0.0)
-    else:
-        bits_out = 0
-        decoded = counts * q
-        if decoded > math.pi:
-            decoded -= 2.0 * math.pi
-    return counts, decoded, bits_out
+    if not math.isfinite(angle_rad):
+        raise ValueError(f'angle_rad {angle_rad!r} must be finite')
+    return K.encode(float(angle_rad), int(bits), bool(azimuth))
+
+
+_warm = False
+
+
+def _warm_up(fs, par, iv, hs, noise, snoise) -> None:
+    """Compile (or load from numba's cache) the kernels a plant uses, on scratch copies.
+
+    Called by the first plant of a process, so the compilation happens at construction
+    (a node's start-up), not inside its first time step.
+    """
+    global _warm
+    if _warm:
+        return
+    c = [a.copy() for a in (fs, par, iv, hs, noise, snoise)]
+    K.exchange_plant(*c, np.zeros((2, K.ND)), 1, 0, np.zeros((2, K.NR)))
+    K.sensor_read(c[0][0], c[1][0], c[2][0], c[5][0])
+    K.truth_readout(c[0], c[1], c[2])
+    K.shaft(c[0][0], c[1][0], c[2][0])
+    _warm = True
 
 
 class _Axis:
-    """Internal state of one axis."""
+    """Python-side parts of one axis; its state is in the plant's arrays (row ``k``)."""
 
-    def __init__(self, name: str, p: AxisParams, fidelity: str, wind: WindParams,
-                 rng_wind: np.random.Generator, rng_sensor: np.random.Generator,
-                 angle0_rad: float):
+    def __init__(self, k: int, name: str, p: AxisParams, fidelity: str, wind: WindParams,
+                 rng_wind: np.random.Generator, rng_sensor: np.random.Generator):
+        self.k = k
         self.name = name
         self.p = p
         self.model = build_model(p, fidelity)
@@ -188,204 +209,91 @@ class _Axis:
         self.gust = GustTorque(wind.gust_rms_torque_n_m * abs(p.wind_torque_scale),
                                wind.break_rad_s, rng_wind)
         self.mean_wind_n_m = wind.mean_torque_n_m * p.wind_torque_scale
-        self.wind_n_m = self.mean_wind_n_m + math.copysign(1.0, p.wind_torque_scale) * \
-            self.gust.value_n_m
-        # start at rest in static equilibrium with the initial wind (structure preloaded),
-        # so a braked start does not ring the structure with a wind step
-        # the state is a plain list: for 2-5 states Python arithmetic beats numpy's
-        # per-call overhead by ~2x (bench/bench_plant.py)
-        self.x = [float(v) for v in self.model.initial_state(angle0_rad, self.wind_n_m, p)]
-        self._c_drive = tuple(float(v) for v in self.model.c_drive)
-        self._shaft_pos = tuple(float(v) for v in self.model.shaft_pos)
-        self._shaft_vel = tuple(float(v) for v in self.model.shaft_vel)
         self.thermal = MotorThermal(p)
-        self.drive = DriveInput.fail_safe()
-        self.lost = False
-        self.failed_motor = p.failed_motor
-        self.stow = False
-        self.switch_fault: Dict[Tuple[str, int], str] = {
-            (s, k): 'ok' for s in ('upper', 'lower') for k in (0, 1)}
-        self.current = [0.0, 0.0]
-        self.current_limited = False
-        self._kr2 = 2.0 * p.rate_gain_a_per_rad_s    # both motors [A/(rad/s)]
-        self._rate_int = 0.0          # [rad] rate-loop amplifier integral of the rate error
-        self.disturbance_n_m = 0.0
-        self.brakes_set = True
-        self.power_on = False
+        self._mats: Dict[int, np.ndarray] = {}
+
+    def init_rows(self, f: np.ndarray, par: np.ndarray, iv: np.ndarray, hs: np.ndarray,
+                  angle0_rad: float, step_s: float) -> None:
+        """Fill this axis' rows: parameters, model, initial state, slot 0 (``step_s``)."""
+        p, m = self.p, self.model
+        par[K.P_LIM] = p.current_limit_a
+        par[K.P_BIAS] = p.torque_bias_a
+        par[K.P_KR2] = 2.0 * p.rate_gain_a_per_rad_s        # both motors [A/(rad/s)]
+        par[K.P_KI] = p.rate_loop_ki_per_s
+        par[K.P_KT] = p.torque_per_amp_n_m_a
+        par[K.P_HALF] = 0.5 * p.backlash_rad
+        par[K.P_JROT] = p.gear_ratio ** 2 * p.motor_inertia_kg_m2
+        par[K.P_BREAKOUT] = p.breakout_torque_n_m
+        par[K.P_COULOMB] = p.coulomb_torque_n_m
+        par[K.P_BRAKE] = p.brake_torque_n_m
+        par[K.P_STOP_LO], par[K.P_STOP_HI] = p.hard_stops_rad
+        par[K.P_IRATED] = p.rated_current_a
+        par[K.P_TREPEAT] = p.repeat_time_constant_s
+        par[K.P_DWIND] = m.d_wind
+        mean_wind = self.mean_wind_n_m
+        sign = math.copysign(1.0, p.wind_torque_scale)
+        par[K.P_MEAN_WIND] = mean_wind
+        par[K.P_WIND_SIGN] = sign
+        par[K.P_UPPER] = p.upper_limit_rad
+        par[K.P_LOWER] = p.lower_limit_rad
+        par[K.P_AMBIENT] = p.ambient_temperature_k
+        par[K.P_RISE] = p.rated_temperature_rise_k
+        th = self.thermal
+        par[K.P_TRIP_SLOW], par[K.P_TRIP_FAST], par[K.P_TRIP_REPEAT] = (
+            th.slow_trip, th.fast_trip, th.repeat_trip)
+        n = m.n
+        par[K.P_CDRIVE:K.P_CDRIVE + n] = m.c_drive
+        par[K.P_SPOS:K.P_SPOS + n] = m.shaft_pos
+        par[K.P_SVEL:K.P_SVEL + n] = m.shaft_vel
+        par[K.P_TACH_NOISE] = p.tach_noise_rad_s
+        par[K.P_CURRENT_NOISE] = p.current_noise_a
+        iv[K.I_N] = n
+        iv[K.I_IPOS], iv[K.I_IVEL], iv[K.I_IBORE], iv[K.I_IBVEL] = (
+            m.i_pos, m.i_vel, m.i_bore, m.i_bore_vel)
+        iv[K.I_BITS] = p.encoder_bits
+        iv[K.I_AZIMUTH] = 1 if self.name == 'az' else 0
+        iv[K.I_GUST] = 1 if self.gust.beta_n_m > 0.0 else 0
+        iv[K.I_FAILED] = p.failed_motor
+        # drive fail-safe (no power, brakes set); at rest in static equilibrium with the
+        # initial wind (structure preloaded), so a braked start does not ring the structure
+        f[K.F_GUST] = self.gust.value_n_m
+        f[K.F_WIND] = mean_wind + sign * self.gust.value_n_m
+        f[K.X0:K.X0 + n] = m.initial_state(angle0_rad, f[K.F_WIND], p)
+        iv[K.I_BRAKES_SET] = 1
         # backlash: train 1 starts on its + flank, train 2 on its - flank (biased state)
         half = 0.5 * p.backlash_rad
-        self.gap = [half, -half]
-        self.gap_vel = [0.0, 0.0]
-        self.contact = [1, -1]
-        self.stuck = self._static_capacity() > 0.0
-        self.stop_side = 0
-        self.accel = 0.0
-        self._cache: Dict[int, tuple] = {}
+        f[K.F_GAP], f[K.F_GAP + 1] = half, -half
+        iv[K.I_CONTACT], iv[K.I_CONTACT + 1] = 1, -1
+        iv[K.I_STUCK] = 1 if p.breakout_torque_n_m + 2.0 * p.brake_torque_n_m > 0.0 else 0
+        self.load_slot(hs[0], step_s)
 
-    # -- holding capacities ----------------------------------------------------------
-    def _brake_capacity(self) -> float:
-        return 2.0 * self.p.brake_torque_n_m if self.brakes_set else 0.0
-
-    def _static_capacity(self) -> float:
-        if self.stow:
-            return math.inf
-        return self.p.breakout_torque_n_m + self._brake_capacity()
-
-    def _kinetic_capacity(self) -> float:
-        return self.p.coulomb_torque_n_m + self._brake_capacity()
-
-    def _mats(self, h: float):
+    def load_slot(self, slot: np.ndarray, h: float) -> None:
+        """Write the coefficients of a step ``h`` [s] into ``slot`` (kernel S_* layout)."""
         key = int(round(h * 1e9))
-        m = self._cache.get(key)
-        if m is None:
-            if len(self._cache) > 64:
-                self._cache.clear()
+        mats = self._mats.get(key)
+        if mats is None:
+            if len(self._mats) > 64:
+                self._mats.clear()
+            n = self.model.n
             ad, bd, adc, bdc = self.model.discretise(h)
-            rows = (lambda a: tuple(tuple(float(v) for v in r) for r in a))
-            m = (rows(ad), tuple(bd[:, 0].tolist()), tuple(bd[:, 1].tolist()), rows(adc),
-                 tuple(bdc[:, 1].tolist()))
-            self._cache[key] = m
-        return m
-
-    # -- one internal step -------------------------------------------------------------
-    def step(self, h: float) -> None:
-        p = self.p
-        d = DriveInput.fail_safe() if self.lost else self.drive
-        self.power_on = bool(d.power_on)
-        self.brakes_set = not (d.power_on and d.brakes_released)
-        cur = self._amplifiers(d, h)
-        if self.failed_motor:
-            cur[self.failed_motor - 1] = 0.0
-        self.current = cur
-        self.thermal.step(cur, h)
-        t_motor = self._backlash([p.torque_per_amp_n_m_a * c for c in cur], h)
-        t_wind = self.wind_n_m + self.disturbance_n_m
-        m = self.model
-        x = self.x
-        ad, bd_drive, bd_wind, adc, bdc_wind = self._mats(h)
-        f_drive = t_motor + sum(map(mul, self._c_drive, x)) + m.d_wind * t_wind
-        v_old = x[m.i_vel]
-        v_bore_old = x[m.i_bore_vel]
-        cap_s = self._static_capacity()
-        if self.stuck:
-            hold = abs(f_drive) <= cap_s or (self.stop_side * f_drive > 0.0)
-            if hold:
-                self.x = [sum(map(mul, r, x)) + b * t_wind for r, b in zip(adc, bdc_wind)]
-                self.x[m.i_vel] = 0.0
-                self._after_step(h, v_bore_old)
-                return
-            self.stuck = False
-            self.stop_side = 0
-            fric = -math.copysign(self._kinetic_capacity(), f_drive)
-        elif v_old != 0.0:
-            fric = -math.copysign(self._kinetic_capacity(), v_old)
-        else:
-            fric = -math.copysign(min(self._kinetic_capacity(), abs(f_drive)), f_drive)
-        u_d = t_motor + fric
-        xn = [sum(map(mul, r, x)) + bd * u_d + bw * t_wind
-              for r, bd, bw in zip(ad, bd_drive, bd_wind)]
-        v_new = xn[m.i_vel]
-        # friction cannot reverse the motion: at a zero crossing the body sticks
-        if cap_s > 0.0 and fric != 0.0 and v_new * fric > 0.0:
-            xn[m.i_vel] = 0.0
-            self.stuck = True
-        self.x = xn
-        self._hard_stops()
-        self._after_step(h, v_bore_old)
-
-    def _amplifiers(self, d: DriveInput, h: float):
-        """Motor currents of this step: the analog rate loop (spec 3.2.4.1) or current mode.
-
-        Rate mode: demand = 2 K_r (w_cmd - w_tach + K_i z) + i_ff on the tachometer rate
-        at the start of the step (an analog loop, sampled at the integration step; its
-        tachometer is noise free, the noise is in the sampled reading only), split into
-        demand/2 +- bias (anti-backlash torque bias, spec 3.2.7.1), each motor clipped at
-        the current limit (spec 3.2.7.1.1); the integral freezes while the limit holds in
-        the direction of the rate error (anti-windup).
-        """
-        p = self.p
-        lim = p.current_limit_a
-        if not d.power_on:
-            self._rate_int = 0.0
-            self.current_limited = False
-            return [0.0, 0.0]
-        if d.motor_current_a is not None:
-            cur = [min(max(c, -lim), lim) for c in d.motor_current_a]
-            self.current_limited = any(abs(c) >= lim for c in d.motor_current_a)
-            return cur
-        rate_err = d.rate_command_rad_s - self.shaft_rate_rad_s()
-        demand = self._kr2 * (rate_err + p.rate_loop_ki_per_s * self._rate_int) + \
-            d.current_feedforward_a
-        b = p.torque_bias_a
-        i1 = min(max(0.5 * demand + b, -lim), lim)
-        i2 = min(max(0.5 * demand - b, -lim), lim)
-        limited = abs(i1 + i2 - demand) > 1e-9 * max(1.0, abs(demand))
-        self.current_limited = limited
-        if p.rate_loop_ki_per_s > 0.0 and not (limited and demand * rate_err > 0.0):
-            self._rate_int += rate_err * h
-        return [i1, i2]
-
-    def _hard_stops(self) -> None:
-        lo, hi = self.p.hard_stops_rad
-        m = self.model
-        pos = self.x[m.i_pos]
-        if pos > hi or pos < lo:
-            # inelastic stop on the drive body; the structure keeps moving on its spring
-            self.x[m.i_pos] = min(max(pos, lo), hi)
-            self.x[m.i_vel] = 0.0
-            if m.n == 2:
-                self.x[m.i_bore_vel] = 0.0
-            self.stuck = True
-            self.stop_side = 1 if pos > hi else -1
-
-    def _after_step(self, h: float, v_bore_old: float) -> None:
-        self.accel = (self.x[self.model.i_bore_vel] - v_bore_old) / h
-        g = self.gust.step(h)
-        self.wind_n_m = self.mean_wind_n_m + math.copysign(1.0, self.p.wind_torque_scale) * g
-
-    def _backlash(self, torques, h: float) -> float:
-        """Torque transmitted by the two pinion trains (see the module docstring)."""
-        p = self.p
-        half = 0.5 * p.backlash_rad
-        j_rotor = p.gear_ratio ** 2 * p.motor_inertia_kg_m2
-        total = 0.0
-        for k in (0, 1):
-            t = torques[k]
-            if half == 0.0 or j_rotor == 0.0:
-                total += t
-                continue
-            if self.contact[k] != 0:
-                if t * self.contact[k] >= 0.0:
-                    total += t
-                    continue
-                self.contact[k] = 0
-                self.gap_vel[k] = 0.0
-            self.gap_vel[k] += t / j_rotor * h
-            self.gap[k] += self.gap_vel[k] * h
-            if self.gap[k] >= half:
-                self.gap[k], self.gap_vel[k], self.contact[k] = half, 0.0, 1
-            elif self.gap[k] <= -half:
-                self.gap[k], self.gap_vel[k], self.contact[k] = -half, 0.0, -1
-        return total
-
-    # -- outputs -----------------------------------------------------------------------
-    def shaft_rad(self) -> float:
-        return sum(map(mul, self._shaft_pos, self.x))
-
-    def shaft_rate_rad_s(self) -> float:
-        return sum(map(mul, self._shaft_vel, self.x))
-
-    def switches(self):
-        s = self.shaft_rad()
-        raw = {'upper': s >= self.p.upper_limit_rad, 'lower': s <= self.p.lower_limit_rad}
-        out = {}
-        for side in ('upper', 'lower'):
-            vals = []
-            for k in (0, 1):
-                mode = self.switch_fault[(side, k)]
-                vals.append(raw[side] if mode == 'ok' else mode == 'stuck_closed')
-            out[side] = tuple(vals)
-        return out
+            mats = np.zeros(K.NS - K.S_AD)
+            sq = np.zeros((K.NX, K.NX))
+            sq[:n, :n] = ad
+            mats[0:K.NX * K.NX] = sq.ravel()
+            o = K.S_BD - K.S_AD
+            mats[o:o + n] = bd[:, 0]
+            o = K.S_BW - K.S_AD
+            mats[o:o + n] = bd[:, 1]
+            sq[:n, :n] = adc
+            o = K.S_ADC - K.S_AD
+            mats[o:o + K.NX * K.NX] = sq.ravel()
+            o = K.S_BWC - K.S_AD
+            mats[o:o + n] = bdc[:, 1]
+            self._mats[key] = mats
+        slot[K.S_H] = h
+        slot[K.S_CS], slot[K.S_CF], slot[K.S_DR] = self.thermal.coefficients(h)
+        slot[K.S_GA], slot[K.S_GB] = self.gust.coefficients(h)
+        slot[K.S_AD:] = mats
 
 
 class AntennaPlant:
@@ -410,13 +318,92 @@ class AntennaPlant:
                 raise ValueError(f'{name} = {a0!r} must be finite [rad]')
         wind = self.params.wind.resolved()
         streams = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)]
-        self._axes = {
-            'az': _Axis('az', self.params.az, self.params.fidelity, wind, streams[0],
-                        streams[2], float(az0_rad)),
-            'el': _Axis('el', self.params.el, self.params.fidelity, wind, streams[1],
-                        streams[3], float(el0_rad)),
-        }
+        self._axes = (
+            _Axis(0, 'az', self.params.az, self.params.fidelity, wind, streams[0],
+                  streams[2]),
+            _Axis(1, 'el', self.params.el, self.params.fidelity, wind, streams[1],
+                  streams[3]))
+        fs = np.zeros((2, K.NF))
+        par = np.zeros((2, K.NP))
+        iv = np.zeros((2, K.NI), dtype=np.int64)
+        hs = np.zeros((2, K.N_SLOTS, K.NS))
+        noise = np.zeros((2, NOISE_BLOCK))
+        snoise = np.zeros((2, 3 * SENSOR_READS))
+        self._h = self.params.step_s
+        for ax, a0 in zip(self._axes, (az0_rad, el0_rad)):
+            ax.init_rows(fs[ax.k], par[ax.k], iv[ax.k], hs[ax.k], float(a0), self._h)
+            ax.gust.fill(noise[ax.k])
+            ax.rng.standard_normal(out=snoise[ax.k])
+        self._slot1_h = None
+        self._drv = np.zeros((2, K.ND))
+        self._drv_mv = memoryview(self._drv.reshape(-1))    # fast scalar writes
+        self._out = np.zeros((2, K.NR))
+        self._last_dt = None
+        self._bind(fs, par, iv, hs, noise, snoise)
         self._time_s = 0.0
+        _warm_up(fs, par, iv, hs, noise, snoise)
+
+    def _bind(self, fs, par, iv, hs, noise, snoise) -> None:
+        """Keep the state in these arrays from now on (they hold its present values)."""
+        self._fs, self._par, self._iv, self._hs = fs, par, iv, hs
+        self._noise, self._snoise = noise, snoise
+        self._iv_mv = memoryview(iv)                         # fast scalar reads
+        for ax in self._axes:
+            k = ax.k
+            ax.f, ax.par, ax.iv, ax.sn = fs[k], par[k], iv[k], snoise[k]
+            ax.thermal.bind(fs[k, K.F_TH:K.F_TH + 6])
+
+    # The buffered draws: positions I_NPOS / I_SPOS in the int state are the only count
+    # (the kernel advances them), so a plant stepped alone or in a bank stays consistent.
+    def _refill_sensors(self, ax: '_Axis') -> None:
+        """Move the axis' unread sensor draws to the front and draw the rest."""
+        k = ax.k
+        pos = int(self._iv[k, K.I_SPOS])
+        left = 3 * SENSOR_READS - pos
+        self._snoise[k, :left] = self._snoise[k, pos:]
+        ax.rng.standard_normal(out=self._snoise[k, left:])
+        self._iv[k, K.I_SPOS] = 0
+
+    def _sensor_ready(self) -> None:
+        """Make sure both axes have one more reading's draws buffered."""
+        iv = self._iv_mv
+        if iv[0, K.I_SPOS] > 3 * (SENSOR_READS - 1):
+            self._refill_sensors(self._axes[0])
+        if iv[1, K.I_SPOS] > 3 * (SENSOR_READS - 1):
+            self._refill_sensors(self._axes[1])
+
+    def _gust_room(self) -> int:
+        """Internal steps the buffered gust draws suffice for."""
+        iv = self._iv_mv
+        return NOISE_BLOCK - max(iv[0, K.I_NPOS], iv[1, K.I_NPOS])
+
+    def _refill(self) -> None:
+        """Move the unread gust draws to the front and draw the rest of each buffer."""
+        for ax in self._axes:
+            k = ax.k
+            if not self._iv[k, K.I_GUST]:
+                continue
+            pos = int(self._iv[k, K.I_NPOS])
+            left = NOISE_BLOCK - pos
+            self._noise[k, :left] = self._noise[k, pos:]
+            ax.gust.fill(self._noise[k, left:])
+            self._iv[k, K.I_NPOS] = 0
+
+    def _load_remainder(self, rem: float) -> None:
+        if rem != self._slot1_h:
+            for ax in self._axes:
+                ax.load_slot(self._hs[ax.k, 1], rem)
+            self._slot1_h = rem
+
+    def _run(self, n: int, slot: int) -> None:
+        while n > 0:
+            room = self._gust_room()
+            if room == 0:
+                self._refill()
+                room = NOISE_BLOCK
+            c = min(n, room)
+            K.run_plant(self._fs, self._par, self._iv, self._hs, self._noise, c, slot)
+            n -= c
 
     @property
     def time_s(self) -> float:
@@ -424,30 +411,43 @@ class AntennaPlant:
         return self._time_s
 
     def _axis(self, axis: str) -> _Axis:
-        if axis not in self._axes:
+        k = _INDEX.get(axis) if isinstance(axis, str) else None
+        if k is None:
             raise ValueError(f'axis {axis!r} not one of az, el')
-        return self._axes[axis]
+        return self._axes[k]
 
     # -- commands ------------------------------------------------------------------------
     def set_drive(self, axis: str, drive: DriveInput) -> None:
         """Hold ``drive`` on ``axis`` until the next command."""
         if not isinstance(drive, DriveInput):
             raise ValueError(f'drive must be a DriveInput, got {type(drive).__name__}')
-        self._axis(axis).drive = drive
+        ax = self._axis(axis)
+        f, iv = ax.f, ax.iv
+        mc = drive.motor_current_a
+        iv[K.I_POWER_CMD] = drive.power_on
+        iv[K.I_RELEASE_CMD] = drive.brakes_released
+        if mc is None:
+            iv[K.I_CURRENT_MODE] = 0
+            f[K.F_RATE_CMD] = drive.rate_command_rad_s
+            f[K.F_IFF] = drive.current_feedforward_a
+        else:
+            iv[K.I_CURRENT_MODE] = 1
+            f[K.F_ICMD] = mc[0]
+            f[K.F_ICMD + 1] = mc[1]
 
     def set_command_lost(self, axis: str, lost: bool) -> None:
         """Watchdog: while ``lost``, the axis drive is fail-safe (no power, brakes set)."""
-        self._axis(axis).lost = bool(lost)
+        self._axis(axis).iv[K.I_LOST] = 1 if lost else 0
 
     def command_lost(self, axis: str) -> bool:
         """True while the watchdog holds ``axis`` fail-safe."""
-        return self._axis(axis).lost
+        return bool(self._axis(axis).iv[K.I_LOST])
 
     def set_failed_motor(self, axis: str, motor: int) -> None:
         """Fail motor 1 or 2 (its current is zero; 0 restores both), spec 3.2.7.1."""
         if motor not in (0, 1, 2):
             raise ValueError(f'motor {motor!r} not one of 0 (none), 1, 2')
-        self._axis(axis).failed_motor = motor
+        self._axis(axis).iv[K.I_FAILED] = motor
 
     def set_stow_pin(self, axis: str, inserted: bool) -> Tuple[bool, str]:
         """Insert or withdraw the stow pin (spec 3.2.7.5).
@@ -461,16 +461,16 @@ class AntennaPlant:
         """
         ax = self._axis(axis)
         if not inserted:
-            ax.stow = False
+            ax.iv[K.I_STOW] = 0
             return True, 'stow pin withdrawn'
-        err = ax.shaft_rad() - ax.p.stow_angle_rad
+        err = K.shaft(ax.f, ax.par, ax.iv)[0] - ax.p.stow_angle_rad
         if abs(err) > ax.p.stow_tolerance_rad:
             return False, (f'{axis} is {math.degrees(err):+.3f} deg from the stow position; '
                            f'the pin fits within {math.degrees(ax.p.stow_tolerance_rad):.3f} '
                            'deg')
-        ax.stow = True
-        ax.stuck = True
-        ax.x[ax.model.i_vel] = 0.0
+        ax.iv[K.I_STOW] = 1
+        ax.iv[K.I_STUCK] = 1
+        ax.f[K.X0 + ax.model.i_vel] = 0.0
         return True, 'stow pin inserted'
 
     def set_switch_fault(self, axis: str, side: str, index: int, mode: str) -> None:
@@ -479,13 +479,13 @@ class AntennaPlant:
         if side not in ('upper', 'lower') or index not in (0, 1) or mode not in SWITCH_MODES:
             raise ValueError(f'bad switch fault ({side!r}, {index!r}, {mode!r}); side upper|'
                              f'lower, index 0|1, mode one of {SWITCH_MODES}')
-        ax.switch_fault[(side, index)] = mode
+        ax.iv[K.I_SWITCH + _SIDE_OFFSET[side] + index] = _SWITCH_CODE[mode]
 
     def set_disturbance_torque(self, axis: str, torque_n_m: float) -> None:
         """Add a held torque [N m] on the antenna of ``axis`` to the wind (for studies)."""
         if not _finite(torque_n_m):
             raise ValueError(f'torque_n_m {torque_n_m!r} must be finite [N m]')
-        self._axis(axis).disturbance_n_m = float(torque_n_m)
+        self._axis(axis).f[K.F_DIST] = float(torque_n_m)
 
     def motor_thermal(self, axis: str) -> MotorThermal:
         """The thermal model of ``axis`` (to inspect or preset, e.g. ``reset(1.0)``)."""
@@ -493,13 +493,27 @@ class AntennaPlant:
 
     def state(self, axis: str) -> np.ndarray:
         """Copy of the linear state vector of ``axis`` (see models.py for its layout)."""
-        return np.array(self._axis(axis).x)
+        ax = self._axis(axis)
+        return ax.f[K.X0:K.X0 + ax.model.n].copy()
 
     def shaft_rate_rad_s(self, axis: str) -> float:
         """True shaft (encoder-side) rate of ``axis`` [rad/s], noise free."""
-        return self._axis(axis).shaft_rate_rad_s()
+        ax = self._axis(axis)
+        return K.shaft(ax.f, ax.par, ax.iv)[1]
 
     # -- time ----------------------------------------------------------------------------
+    def _steps(self, dt_s: float) -> Tuple[int, float]:
+        if dt_s == self._last_dt and type(dt_s) is float:
+            return self._last_steps
+        if not (type(dt_s) is float and dt_s - dt_s == 0.0) and not _finite(dt_s):
+            raise ValueError(f'dt_s = {dt_s!r} must be finite and >= 0 [s]')
+        if dt_s < 0.0:
+            raise ValueError(f'dt_s = {dt_s!r} must be finite and >= 0 [s]')
+        h = self._h
+        n = int(math.floor(dt_s / h + 1e-9))
+        self._last_dt, self._last_steps = dt_s, (n, dt_s - n * h)
+        return n, dt_s - n * h
+
     def step(self, dt_s: float, az: Optional[DriveInput] = None,
              el: Optional[DriveInput] = None) -> None:
         """Advance the true state by ``dt_s`` [s], holding the drive inputs.
@@ -507,52 +521,230 @@ class AntennaPlant:
         ``az``/``el`` replace the held input of that axis when given. Internal steps are
         ``params.step_s``; a remainder is taken as one shorter exact step.
         """
-        if not _finite(dt_s) or dt_s < 0.0:
-            raise ValueError(f'dt_s = {dt_s!r} must be finite and >= 0 [s]')
+        n, rem = self._steps(dt_s)
         if az is not None:
             self.set_drive('az', az)
         if el is not None:
             self.set_drive('el', el)
-        h = self.params.step_s
-        n = int(math.floor(dt_s / h + 1e-9))
-        rem = dt_s - n * h
-        axes = (self._axes['az'], self._axes['el'])
-        for _ in range(n):
-            for ax in axes:
-                ax.step(h)
+        if n:
+            self._run(n, 0)
         if rem > 1e-9:
-            for ax in axes:
-                ax.step(rem)
+            self._load_remainder(rem)
+            self._run(1, 1)
         self._time_s += dt_s
 
+    def exchange(self, dt_s: float, az: Sequence, el: Sequence) -> list:
+        """One position-loop sample of the servo interface in one kernel call.
+
+        Equivalent to ``set_drive(axis, DriveInput(*drive))`` on both axes (rate mode),
+        ``step(dt_s)`` and :meth:`readings`, whose result it returns.
+
+        Parameters
+        ----------
+        dt_s : float
+            [s] time to advance.
+        az, el : sequence of 4
+            (power_on, brakes_released, rate_command_rad_s, current_feedforward_a) of
+            each axis, as in DriveCommand.msg.
+        """
+        if dt_s == self._last_dt and type(dt_s) is float:
+            n, rem = self._last_steps
+        else:
+            n, rem = self._steps(dt_s)
+        d = self._drv_mv
+        try:
+            d[0], d[1], d[2], d[3] = az
+            d[4], d[5], d[6], d[7] = el
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f'drive inputs {az!r}, {el!r}: {exc}') from None
+        if rem <= 1e-9:
+            code = K.exchange_plant(self._fs, self._par, self._iv, self._hs, self._noise,
+                                    self._snoise, self._drv, n, 0, self._out)
+            if code == 0:
+                self._time_s += dt_s
+                return self._out.tolist()
+            if code == 1 and n <= NOISE_BLOCK:
+                self._refill()
+                for ax in self._axes:
+                    self._refill_sensors(ax)
+                code = K.exchange_plant(self._fs, self._par, self._iv, self._hs,
+                                        self._noise, self._snoise, self._drv, n, 0,
+                                        self._out)
+                if code == 0:
+                    self._time_s += dt_s
+                    return self._out.tolist()
+            if code == 2:
+                raise ValueError(f'drive inputs {az!r}, {el!r} must have finite rate '
+                                 'command and current feedforward')
+        # a remainder step or a very long step: the general path, the same numbers
+        if not np.isfinite(self._drv[:, K.D_RATE:]).all():
+            raise ValueError(f'drive inputs {az!r}, {el!r} must have finite rate '
+                             'command and current feedforward')
+        for axis, (pw, rel, rate, iff) in zip(AXES, self._drv.tolist()):
+            self.set_drive(axis, DriveInput(bool(pw), bool(rel), rate_command_rad_s=rate,
+                                            current_feedforward_a=iff))
+        self.step(dt_s)
+        return self.readings()
+
     # -- outputs -------------------------------------------------------------------------
+    def readings(self) -> list:
+        """Sample both axes' measurements as two float rows (kernel R_* layout).
+
+        The numbers of :meth:`sensors` ('az' then 'el', the same noise draws), as floats
+        (0.0/1.0 for the flags), for loops that read many samples.
+        """
+        self._sensor_ready()
+        for ax in self._axes:
+            K.read_into(ax.f, ax.par, ax.iv, ax.sn, self._out[ax.k])
+        return self._out.tolist()
+
+    def sensor_values(self, axis: str) -> tuple:
+        """The fields of :meth:`sensors` as a plain tuple, in AxisSensorReading order.
+
+        Draws the tach and current noise, like :meth:`sensors` (which wraps this).
+        """
+        ax = self._axis(axis)
+        if ax.iv[K.I_SPOS] > 3 * (SENSOR_READS - 1):
+            self._refill_sensors(ax)
+        (counts, decoded, bits, tach, cur, temp, ovl, brake, power, limited, up, low,
+         stow) = K.sensor_read(ax.f, ax.par, ax.iv, ax.sn)
+        return (self._time_s, ax.k, counts, decoded, bits, tach, cur, temp, ovl,
+                (brake, brake), power, limited, up, low, stow)
+
     def sensors(self, axis: str) -> AxisSensorReading:
         """Sample the measurements of ``axis`` (draws the tach and current noise)."""
-        ax = self._axis(axis)
-        p = ax.p
-        counts, decoded, bits = encode(ax.shaft_rad(), p.encoder_bits, axis == 'az')
-        tach = ax.shaft_rate_rad_s() + p.tach_noise_rad_s * float(ax.rng.standard_normal())
-        noise = p.current_noise_a * ax.rng.standard_normal(2)
-        sw = ax.switches()
-        return AxisSensorReading(
-            time_s=self._time_s, axis=0 if axis == 'az' else 1, encoder_counts=counts,
-            encoder_angle_rad=decoded, encoder_overlap_bits=bits, tach_rate_rad_s=tach,
-            motor_current_a=(ax.current[0] + float(noise[0]), ax.current[1] + float(noise[1])),
-            motor_temperature_k=ax.thermal.temperature_k(),
-            motor_overload=ax.thermal.overload(),
-            brake_set=(ax.brakes_set, ax.brakes_set), drive_power_on=ax.power_on,
-            current_limited=ax.current_limited, limit_upper=sw['upper'],
-            limit_lower=sw['lower'], stow_pin_engaged=ax.stow)
+        return AxisSensorReading(*self.sensor_values(axis))
+
+    def truth_values(self) -> tuple:
+        """The fields of :meth:`truth` as a plain tuple, in PlantTruthState order."""
+        return (self._time_s,) + K.truth_readout(self._fs, self._par, self._iv)
 
     def truth(self) -> PlantTruthState:
         """The true state (analysis only)."""
-        a, e = self._axes['az'], self._axes['el']
-        return PlantTruthState(
-            time_s=self._time_s,
-            az_axis_rad=a.shaft_rad(), el_axis_rad=e.shaft_rad(),
-            az_boresight_rad=float(a.x[a.model.i_bore]),
-            el_boresight_rad=float(e.x[e.model.i_bore]),
-            az_rate_rad_s=float(a.x[a.model.i_bore_vel]),
-            el_rate_rad_s=float(e.x[e.model.i_bore_vel]),
-            az_accel_rad_s2=float(a.accel), el_accel_rad_s2=float(e.accel),
-            az_wind_torque_n_m=float(a.wind_n_m), el_wind_torque_n_m=float(e.wind_n_m))
+        return PlantTruthState(*self.truth_values())
+
+
+class PlantBank:
+    """Many plants whose states live in stacked arrays, advanced by one kernel call.
+
+    Each plant keeps its whole API (set_drive, sensors, truth, ...); its arrays become
+    views into the bank's. :meth:`step` runs ``kernel.run_bank`` and :meth:`exchange`
+    ``kernel.exchange_bank`` (``parallel``: their prange forms, numba threads) over all
+    of them: the same kernel and the same numbers as each plant on its own.
+
+    A plant belongs to the last bank it was put in (a new bank copies its state).
+
+    Parameters
+    ----------
+    plants : sequence of AntennaPlant
+        With one internal step ``params.step_s`` and one simulated time.
+    parallel : bool
+        Spread the antennas over numba threads.
+    """
+
+    def __init__(self, plants: Sequence[AntennaPlant], parallel: bool = False):
+        """Stack the plants' states (their values are kept)."""
+        self.plants = list(plants)
+        if not self.plants:
+            raise ValueError('a PlantBank needs at least one plant')
+        h = self.plants[0]._h
+        t = self.plants[0].time_s
+        for p in self.plants:
+            if not isinstance(p, AntennaPlant):
+                raise ValueError(f'not an AntennaPlant: {type(p).__name__}')
+            if p._h != h or p.time_s != t:
+                raise ValueError('the plants of a bank need the same step_s and time_s')
+        if len({id(p) for p in self.plants}) != len(self.plants):
+            raise ValueError('a plant appears twice in the bank')
+        arrays = [np.stack([getattr(p, name) for p in self.plants])
+                  for name in ('_fs', '_par', '_iv', '_hs', '_noise', '_snoise')]
+        self._arrays = arrays
+        self._iv = arrays[2]
+        for i, p in enumerate(self.plants):
+            p._bind(*(a[i] for a in arrays))
+        self._h = h
+        self._drv = np.zeros((len(self.plants), 2, K.ND))
+        self._out = np.zeros((len(self.plants), 2, K.NR))
+        if parallel:
+            self._run_kernel, self._exchange_kernel = K.run_bank_parallel, \
+                K.exchange_bank_parallel
+        else:
+            self._run_kernel, self._exchange_kernel = K.run_bank, K.exchange_bank
+
+    def __len__(self) -> int:
+        """Number of plants."""
+        return len(self.plants)
+
+    def _gust_room(self) -> int:
+        return NOISE_BLOCK - int(self._iv[:, :, K.I_NPOS].max())
+
+    def _run(self, n: int, slot: int) -> None:
+        while n > 0:
+            room = self._gust_room()
+            if room == 0:
+                for p in self.plants:
+                    p._refill()
+                room = NOISE_BLOCK
+            c = min(n, room)
+            self._run_kernel(*self._arrays[:5], c, slot)
+            n -= c
+
+    def step(self, dt_s: float) -> None:
+        """Advance every plant by ``dt_s`` [s], holding each one's drive inputs."""
+        n, rem = self.plants[0]._steps(dt_s)
+        if n:
+            self._run(n, 0)
+        if rem > 1e-9:
+            for p in self.plants:
+                p._load_remainder(rem)
+            self._run(1, 1)
+        for p in self.plants:
+            p._time_s += dt_s
+
+    def exchange(self, dt_s: float, drives) -> np.ndarray:
+        """One position-loop sample of every plant: :meth:`AntennaPlant.exchange` for all.
+
+        Parameters
+        ----------
+        dt_s : float
+            [s] time to advance.
+        drives : array_like, shape (len(bank), 2, 4)
+            Per plant and axis (az, el): (power_on, brakes_released, rate_command_rad_s,
+            current_feedforward_a).
+
+        Returns
+        -------
+        numpy.ndarray, shape (len(bank), 2, kernel.NR)
+            The readings after the step (kernel R_* layout); overwritten by the next call.
+        """
+        plants = self.plants
+        n, rem = plants[0]._steps(dt_s)
+        drv = self._drv
+        drv[...] = drives
+        args = (*self._arrays, drv, n, 0, self._out)
+        code = self._exchange_kernel(*args) if rem <= 1e-9 else 1
+        if code == 1 and rem <= 1e-9 and n <= NOISE_BLOCK:
+            for p in plants:
+                p._refill()
+                for ax in p._axes:
+                    p._refill_sensors(ax)
+            code = self._exchange_kernel(*args)
+        if code == 2:
+            raise ValueError('drive inputs must have finite rate command and current '
+                             'feedforward')
+        if code == 1:       # a remainder step or a very long step: the general path
+            for p, d in zip(plants, drv.tolist()):
+                for axis, (pw, rel, rate, iff) in zip(AXES, d):
+                    p.set_drive(axis, DriveInput(bool(pw), bool(rel), rate_command_rad_s=rate,
+                                                 current_feedforward_a=iff))
+            self.step(dt_s)
+            return self.readings()
+        for p in plants:
+            p._time_s += dt_s
+        return self._out
+
+    def readings(self) -> np.ndarray:
+        """Every plant's :meth:`AntennaPlant.readings`, shape (len(bank), 2, kernel.NR)."""
+        for i, p in enumerate(self.plants):
+            self._out[i] = p.readings()
+        return self._out

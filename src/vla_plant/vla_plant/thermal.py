@@ -20,11 +20,14 @@ states. The overload signal only indicates (spec 3.2.4.1.3); it does not cut cur
 import math
 from typing import Sequence, Tuple
 
+import numpy as np
+
+from vla_plant import kernel
 from vla_plant.params import AxisParams
 
 # spec 3.2.7.1.1 duty cycle
 Q_RATED = 1.0                       # 100% continuous
-Q_150 = 1.5 ** 2                    # 150% heating per unit
+Q_150 = kernel.Q_150                # 150% heating per unit (1.5^2)
 Q_200 = 2.0 ** 2                    # 200% heating per unit
 T_150_S = 120.0                     # 2 minutes at 150%
 T_CYCLE_S = 1200.0                  # every 20 minutes
@@ -57,53 +60,77 @@ def thresholds(p: AxisParams) -> Tuple[float, float, float]:
 
 
 class MotorThermal:
-    """Thermal state of the two motors of one axis (spec 3.2.7.1.1, 3.2.4.1.3)."""
+    """Thermal state of the two motors of one axis (spec 3.2.7.1.1, 3.2.4.1.3).
 
-    def __init__(self, p: AxisParams, load: float = 0.0):
-        """Create the model; ``load`` is the initial per-unit heat (1.0 = rated steady)."""
+    The six heat states live in a float64 array, [slow0, slow1, fast0, fast1, repeat0,
+    repeat1]; in the plant it is a view into the axis state that the compiled plant step
+    advances with the same :func:`vla_plant.kernel.thermal_step` as :meth:`step`.
+    """
+
+    def __init__(self, p: AxisParams, load: float = 0.0, state: np.ndarray = None):
+        """Create the model; ``load`` is the initial per-unit heat (1.0 = rated steady).
+
+        ``state`` (optional): a float64 array of 6 to hold the heat states in.
+        """
         self._p = p
         self.slow_trip, self.fast_trip, self.repeat_trip = thresholds(p)
+        self._th = np.zeros(6) if state is None else state
         self.reset(load)
+
+    @property
+    def slow(self) -> np.ndarray:
+        """Per-unit slow (winding/frame) heat of motors 1 and 2 (a view)."""
+        return self._th[0:2]
+
+    @property
+    def fast(self) -> np.ndarray:
+        """Per-unit hot-spot heat of motors 1 and 2 (a view)."""
+        return self._th[2:4]
+
+    @property
+    def repeat(self) -> np.ndarray:
+        """Overload-relay memory of motors 1 and 2 (a view)."""
+        return self._th[4:6]
+
+    def bind(self, state: np.ndarray) -> None:
+        """Hold the heat states in ``state`` (float64, 6) from now on, keeping their values."""
+        state[:] = self._th
+        self._th = state
 
     def reset(self, load: float = 0.0) -> None:
         """Set both motors to the steady state of per-unit heating ``load`` [1]."""
         if not math.isfinite(load) or load < 0.0:
             raise ValueError(f'load {load!r} must be finite and >= 0')
-        self.slow = [load, load]
-        self.fast = [load, load]
-        self.repeat = [0.0, 0.0]
+        self._th[:] = (load, load, load, load, 0.0, 0.0)
         self._dt = None
 
-    def _coeffs(self, dt_s: float):
-        if self._dt != dt_s:
-            p = self._p
-            self._c = (1.0 - math.exp(-dt_s / p.thermal_time_constant_s),
-                       1.0 - math.exp(-dt_s / p.hotspot_time_constant_s),
-                       math.exp(-dt_s / p.repeat_time_constant_s))
-            self._dt = dt_s
-        return self._c
+    def coefficients(self, dt_s: float) -> Tuple[float, float, float]:
+        """(1 - exp(-dt/tau_s), 1 - exp(-dt/tau_f), exp(-dt/tau_r)) of a step ``dt_s``."""
+        p = self._p
+        return (1.0 - math.exp(-dt_s / p.thermal_time_constant_s),
+                1.0 - math.exp(-dt_s / p.hotspot_time_constant_s),
+                math.exp(-dt_s / p.repeat_time_constant_s))
 
     def step(self, current_a: Sequence[float], dt_s: float) -> None:
         """Advance by ``dt_s`` [s] with the motor currents ``current_a`` [A] held."""
-        cs, cf, dr = self._coeffs(dt_s)
-        ir = self._p.rated_current_a
-        for k in (0, 1):
-            q = (current_a[k] / ir) ** 2
-            # exact first-order response to a held input
-            self.slow[k] += (q - self.slow[k]) * cs
-            self.fast[k] += (q - self.fast[k]) * cf
-            excess = q - Q_150
-            # exact for a held input: leaky integrator x' = u - x/tau_r
-            tr = self._p.repeat_time_constant_s
-            self.repeat[k] = self.repeat[k] * dr + max(excess, 0.0) * tr * (1.0 - dr)
+        if self._dt != dt_s:
+            self._c = self.coefficients(dt_s)
+            self._dt = dt_s
+        cs, cf, dr = self._c
+        p = self._p
+        kernel.thermal_step(self._th, cs, cf, dr, p.repeat_time_constant_s,
+                            p.rated_current_a, float(current_a[0]), float(current_a[1]))
 
     def overload(self) -> Tuple[bool, bool]:
         """Per-motor overload signal (any heat state above its duty-cycle threshold)."""
-        return tuple(self.slow[k] > self.slow_trip or self.fast[k] > self.fast_trip
-                     or self.repeat[k] > self.repeat_trip for k in (0, 1))
+        trips = (self.slow_trip, self.fast_trip, self.repeat_trip)
+        return (kernel.thermal_overload(self._th, 0, *trips),
+                kernel.thermal_overload(self._th, 1, *trips))
 
     def temperature_k(self) -> Tuple[float, float]:
         """Winding temperatures [K]: ambient + rated rise x (0.9 slow + 0.1 hot spot)."""
         p = self._p
-        return tuple(p.ambient_temperature_k + p.rated_temperature_rise_k
-                     * (0.9 * self.slow[k] + 0.1 * self.fast[k]) for k in (0, 1))
+        return (kernel.thermal_temperature(self._th, 0, p.ambient_temperature_k,
+                                           p.rated_temperature_rise_k),
+                kernel.thermal_temperature(self._th, 1, p.ambient_temperature_k,
+                                           p.rated_temperature_rise_k))
