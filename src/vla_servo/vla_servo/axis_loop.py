@@ -304,6 +304,7 @@ class AxisLoop:
         """Build the loop; states start disengaged (brakes set, no current)."""
         self.params = params
         self.coef = compensator_coefficients(params)
+        self._amps_per_rad_s2 = params.amps_per_rad_s2   # derived once, used every sample
         self._engaged_mode = None
         self.reset()
 
@@ -395,7 +396,7 @@ class AxisLoop:
                 self._init_position(error, tach, ff_rate)
             self._engaged_mode = mode
             w_cmd = self._position_update(error, drive_saturation) + ff_rate
-            i_ff = p.ff_accel_gain * p.amps_per_rad_s2 * ref_accel
+            i_ff = p.ff_accel_gain * self._amps_per_rad_s2 * ref_accel
         else:
             # Local rate (spec 3.2.2.1): the operator's rate, slewed smoothly, tach only.
             error = math.nan
