@@ -70,7 +70,7 @@ class GreeNode(Node):
         self.stale_timeout_s = float(self.get_parameter('stale_timeout_s').value)
         self.add_on_set_parameters_callback(self._on_set)
         self._last_truth_wall = None
-        self._last_stamp_s = None
+        self._last_stamp_ns = None     # integer ns: exact sample intervals (cache keys)
         self.pub = self.create_publisher(GreeReading, 'gree/reading', READING)
         self.sub = self.create_subscription(PlantTruth, 'plant/truth', self._on_truth, TRUTH)
         rate = float(self.get_parameter('publish_rate_hz').value)
@@ -88,27 +88,29 @@ class GreeNode(Node):
 
     def _on_truth(self, msg: PlantTruth):
         """Step the emulator to the new truth sample (bad samples refused, logged)."""
-        t = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
+        t_ns = Time.from_msg(msg.header.stamp).nanoseconds
+        t = t_ns * 1e-9
         el, rate, acc = msg.el_boresight_rad, msg.el_rate_rad_s, msg.el_accel_rad_s2
         if not all(math.isfinite(v) for v in (el, rate, acc)):
             self.get_logger().warn('plant/truth with non-finite elevation refused',
                                    throttle_duration_sec=5.0)
             return
         try:
-            if self._last_stamp_s is None or t - self._last_stamp_s > self.stale_timeout_s:
+            dt_ns = None if self._last_stamp_ns is None else t_ns - self._last_stamp_ns
+            if dt_ns is None or dt_ns * 1e-9 > self.stale_timeout_s:
                 self.emulator.reset(el, rate, acc, time_s=t)
-            elif t <= self._last_stamp_s:
+            elif dt_ns <= 0:
                 self.get_logger().warn(f'plant/truth stamp {t:.6f} s not after '
-                                       f'{self._last_stamp_s:.6f} s: refused',
+                                       f'{self._last_stamp_ns * 1e-9:.6f} s: refused',
                                        throttle_duration_sec=5.0)
                 return
             else:
-                self.emulator.step(t - self._last_stamp_s, el, rate, acc)
+                self.emulator.step(dt_ns * 1e-9, el, rate, acc)
         except (ValueError, FloatingPointError) as exc:
             self.get_logger().error(f'GREE emulator refused the sample: {exc}; reset',
                                     throttle_duration_sec=5.0)
             self.emulator.reset(el, rate, acc, time_s=t)
-        self._last_stamp_s = t
+        self._last_stamp_ns = t_ns
         self._last_truth_wall = self.get_clock().now()
 
     def _on_timer(self):

@@ -260,7 +260,9 @@ class PlantNode(Node):
         self._watchdog(now)
         if n > 0:
             self._plant.step(n * h)
-        self._publish(now)
+        # stamped with the time of the state (on the step grid), not the tick's wall time:
+        # sample intervals are then whole steps, which the GREE's cached discretisations need
+        self._publish(self._live_t0 + self._plant.time_s)
 
     def _on_sim_tick(self) -> None:
         t = self._t0 + self._plant.time_s
