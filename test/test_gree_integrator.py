@@ -18,8 +18,8 @@ from vla_gree import kernels
 from vla_gree.disturbances import Vibration
 from vla_gree.emulator import GreeEmulator, GreeStatus
 from vla_gree.friction import DahlFriction
-from vla_gree.params import (AccelerometerParams, DisturbanceParams, FrictionParams,
-                             GreeParams, MDEG_RAD, MotorParams)
+from vla_gree.params import (AccelerometerParams, DisturbanceParams, GreeParams, MDEG_RAD,
+                             MotorParams)
 from vla_gree.sensors import AccelNoise
 
 EL = 0.785
@@ -172,19 +172,6 @@ def test_multisine_grid_equals_multisine():
     ref = vib.at_many(t0 + dt * np.arange(n + 1))
     # the reference's own argument rounding at t0: omega_max t0 eps = 5e-11 rad per line
     np.testing.assert_allclose(got, ref, rtol=0.0, atol=1e-9 * np.max(np.abs(ref)))
-
-
-def test_dahl_advance_many_equals_repeated_advance():
-    """The vectorised Eq. 8 composition equals Eq. 8 applied increment by increment,
-    including reversals, zero increments and excursions far beyond tau_c."""
-    rng = np.random.default_rng(5)
-    fp = FrictionParams()
-    d = np.concatenate([rng.normal(0.0, 2e-4, 500), np.zeros(3), np.full(50, 0.05)])
-    a, b = DahlFriction(fp, 1e-3), DahlFriction(fp, 1e-3)
-    seq = [a.torque_n_m] + [a.advance(x) for x in d]
-    got = b.advance_many(d)
-    np.testing.assert_allclose(got, seq, rtol=1e-12, atol=1e-12 * fp.t_c_n_m)
-    assert b.torque_n_m == a.torque_n_m
 
 
 def test_vectorised_noise_equals_the_recursion():

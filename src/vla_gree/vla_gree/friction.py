@@ -12,14 +12,10 @@ Because it is exact for any monotonic increment, the integrators apply it per su
 input sample (``kernels.dahl``, which :meth:`DahlFriction.advance` calls): unconditionally
 stable whatever the rate (the ODE form has the rate-dependent stiff eigenvalue
 -|beta'|/tau_c).  The slope at a reversal is T_c/tau_c = k (Eq. 9).  Per increment d, Eq. 8
-is the affine map T -> e T + sgn(d) T_c (1 - e) with e = exp(-|d|/tau_c);
-:meth:`DahlFriction.advance_many` composes a whole sequence of them at once in closed form
-(vectorised numpy), equal to repeated :meth:`advance`.
+is the affine map T -> e T + sgn(d) T_c (1 - e) with e = exp(-|d|/tau_c).
 """
 
 import math
-
-import numpy as np
 
 from vla_gree.kernels import dahl
 from vla_gree.params import FrictionParams
@@ -46,30 +42,6 @@ class DahlFriction:
         self.torque_n_m = dahl(self.torque_n_m, float(d_beta_rad), self.p.t_c_n_m,
                                1.0 / self.p.tau_c_rad)
         return self.torque_n_m
-
-    def advance_many(self, d_beta_rad) -> np.ndarray:
-        """Apply the increments ``d_beta_rad`` [rad] in turn (Eq. 8 each); return torques.
-
-        Returns the array [T_0, T_1, ..., T_n] [N m] (T_0 the present torque); the state ends
-        at T_n.  Same maps as :meth:`advance`, composed in closed form:
-        T_k = exp(-L_k) (T_0 + sum_{j<k} c_j exp(L_{j+1})), L_k = sum_{j<k} |d_j|/tau_c,
-        c_j = sgn(d_j) T_c (1 - exp(-|d_j|/tau_c)), in chunks of L <= 600 (no overflow).
-        """
-        d = np.asarray(d_beta_rad, dtype=float)
-        out = np.empty(d.size + 1)
-        out[0] = self.torque_n_m
-        a = np.abs(d) / self.p.tau_c_rad
-        c = np.sign(d) * self.p.t_c_n_m * -np.expm1(-a)
-        start = 0
-        while start < d.size:
-            cum = np.cumsum(a[start:])
-            stop = start + max(1, int(np.searchsorted(cum, 600.0, side='right')))
-            cum = cum[:stop - start]
-            acc = out[start] + np.cumsum(c[start:stop] * np.exp(cum))
-            out[start + 1:stop + 1] = np.exp(-cum) * acc
-            start = stop
-        self.torque_n_m = float(out[-1])
-        return out
 
     @staticmethod
     def rate(params: FrictionParams, torque_n_m: float, beta_rate_rad_s: float) -> float:
