@@ -1,11 +1,13 @@
 """Benchmark the live graph: K antennas, both process layouts, CPU and message rates.
 
-For each layout (one process per node, and every node in one process) and K = 1, 2, 4, 8
+For each layout (one process per node, one per antenna, all in one; graph.process_groups)
+and K = 1, 2, 4, 8
 ... antennas (namespaces /ea01 ..), start the graphs (vla_bringup.graph.plan, the runner's
 GraphProcesses), give every antenna a source and both axes remote position, then measure
 for ``--measure-s`` seconds:
 
 - CPU-s per wall-s of all graph processes (utime + stime from /proc, children included);
+- (``--record``: the recorder too, recording every topic of every antenna;)
 - per antenna: az/sensors rate and the p99 inter-arrival at this monitor, the
   pointing_command rate, and every drop out of remote position (antenna_status);
 
@@ -18,7 +20,7 @@ free-running (no pacing) and reports simulated s per wall s and drops.
 Run on a quiet machine (the monitor shares the cores with the graph):
 
     tools/vla-env python bench/bench_graph.py                       # K = 1, 2, 4, 8
-    tools/vla-env python bench/bench_graph.py --k 8 --measure-s 600 --layouts one-process
+    tools/vla-env python bench/bench_graph.py --k 8 --measure-s 600 --layouts per-antenna
 """
 
 import argparse
@@ -31,9 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
+from vla_bringup.graph import LAYOUTS     # per-node, per-antenna, one-process
+
 SENSOR_HZ = 50.0      # plant publish_rate_hz (plant.yaml)
 POINTING_HZ = 20.0    # ephemeris rate_hz (ephemeris.yaml)
-LAYOUTS = ('per-node', 'one-process')
 
 
 def _ticks_of_tree(root_pids):
@@ -181,7 +184,7 @@ def _source():
     return worst_case_source()
 
 
-def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None):
+def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, record=False):
     """Run one case; return a dict of its measurements."""
     from vla_bringup.graph import NODES, antenna_namespaces, default_param_files, plan
     from vla_bringup.graph import sim_time_parameters
@@ -194,14 +197,21 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None):
     if sim:
         overrides, plant, clock = sim_time_parameters(0.0, time.time(), namespaces)
         per_node['plant'].update(plant)
-    entries = plan(NODES, namespaces, default_param_files(), overrides, per_node, clock)
     log_dir = Path(tempfile.mkdtemp(prefix=f'bench_{layout}_{k}_', dir=log_root))
+    recorder = {'bag_path': str(log_dir / 'bag')} if record else None
+    entries = plan(NODES, namespaces, default_param_files(), overrides, per_node, clock,
+                   recorder)
     os.environ['VLA_EXECUTOR'] = executor
-    graph = GraphProcesses(entries, log_dir, one_process=(layout == 'one-process'))
+    row = {'layout': layout, 'k': k, 'executor': executor, 'sim': sim, 'why': '',
+           'record': record}
+    try:
+        graph = GraphProcesses(entries, log_dir, layout)
+    except ValueError as exc:
+        row['why'] = str(exc)
+        return row
     graph.start()
     os.environ['VLA_EXECUTOR'] = 'events'
     mon = Monitor(namespaces)
-    row = {'layout': layout, 'k': k, 'executor': executor, 'sim': sim, 'why': ''}
     try:
         if not mon.spin_until(lambda: mon.all_in(3) or graph.dead(), 60.0 + 20.0 * k):
             row['why'] = f'not all in standby (dead: {graph.dead()})'
@@ -212,12 +222,20 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None):
             return row
         mon.spin_for(2.0)
         mon.counting = True
+        each0 = {n: cpu_seconds({n: p}) for n, p in graph.processes.items()}
         cpu0, wall0, sim0 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
         mon.spin_for(measure_s)
         cpu1, wall1, sim1 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
+        each1 = {n: cpu_seconds({n: p}) for n, p in graph.processes.items()}
         mon.counting = False
         wall = wall1 - wall0
         row['cpu_per_wall'] = (cpu1 - cpu0) / wall
+        # per node (summed over antennas): where the CPU goes
+        per_node = {}
+        for n in each1:
+            role = n.rsplit('/', 1)[-1]
+            per_node[role] = per_node.get(role, 0.0) + (each1[n] - each0[n]) / wall
+        row['per_node'] = per_node
         row['dead'] = graph.dead()
         if sim:
             row['sim_per_wall'] = (sim1 - sim0) / wall if sim0 and sim1 else math.nan
@@ -255,7 +273,8 @@ def fmt(row, baseline_cpu):
     if 'cpu_per_wall' not in row:
         return f"{row['layout']:<12}{row['k']:>3} {row['executor']:<7} FAILED: {row['why']}"
     ratio = row['cpu_per_wall'] / baseline_cpu if baseline_cpu else math.nan
-    text = (f"{row['layout']:<12}{row['k']:>3} {row['executor']:<7}"
+    text = (f"{row['layout'] + ('+rec' if row.get('record') else ''):<12}{row['k']:>3} "
+            f"{row['executor']:<7}"
             f"{row['cpu_per_wall']:>8.3f}{row['cpu_per_wall'] / row['k']:>9.3f}{ratio:>8.2f}"
             f"{row['sensor_hz_min']:>9.1f}{row['p99_ms_max']:>8.1f}"
             f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}")
@@ -264,6 +283,10 @@ def fmt(row, baseline_cpu):
     text += '   holds' if holds(row, row.get('sim')) else '   FAILS'
     if row['drops']:
         text += f"  {row['drop_text']}"
+    if row.get('per_node') and len(row['per_node']) > 1:
+        text += '\n' + ' ' * 16 + 'per node: ' + ', '.join(
+            f'{n} {v / row["k"]:.3f}' for n, v in sorted(row['per_node'].items(),
+                                                         key=lambda kv: -kv[1]))
     return text
 
 
@@ -274,7 +297,11 @@ def main(argv=None):
     parser.add_argument('--layouts', default=','.join(LAYOUTS))
     parser.add_argument('--measure-s', type=float, default=30.0)
     parser.add_argument('--sim-k', default='1,2', help='antenna counts in sim time ('' none)')
+    parser.add_argument('--sim-layouts', default='per-node',
+                        help='layouts of the sim-time cases, comma separated')
     parser.add_argument('--no-baseline', action='store_true')
+    parser.add_argument('--record', action='store_true',
+                        help='also run the recorder (every topic of every antenna)')
     parser.add_argument('--stop-on-fail', action='store_true',
                         help='per layout, stop at the first K that does not hold')
     args = parser.parse_args(argv)
@@ -285,24 +312,25 @@ def main(argv=None):
               f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}")
     baseline = math.nan
     if not args.no_baseline:
-        row = run_case('per-node', 1, args.measure_s, executor='single')
+        row = run_case('per-node', 1, args.measure_s, executor='single', record=args.record)
         rows.append(row)
         baseline = row.get('cpu_per_wall', math.nan)
         print(header + '\n' + fmt(row, baseline), flush=True)
     best = {}
     for layout in [x for x in args.layouts.split(',') if x]:
         for k in [int(x) for x in args.k.split(',') if x]:
-            row = run_case(layout, k, args.measure_s)
+            row = run_case(layout, k, args.measure_s, record=args.record)
             rows.append(row)
             print(fmt(row, baseline), flush=True)
             if holds(row):
                 best[layout] = k
             elif args.stop_on_fail:
                 break
-    for k in [int(x) for x in args.sim_k.split(',') if x]:
-        row = run_case('per-node', k, args.measure_s, sim=True)
-        rows.append(row)
-        print(fmt(row, baseline), flush=True)
+    for layout in [x for x in args.sim_layouts.split(',') if x]:
+        for k in [int(x) for x in args.sim_k.split(',') if x]:
+            row = run_case(layout, k, args.measure_s, sim=True, record=args.record)
+            rows.append(row)
+            print(fmt(row, baseline), flush=True)
     print('\n' + header)
     for row in rows:
         print(fmt(row, baseline))

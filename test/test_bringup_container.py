@@ -20,7 +20,7 @@ def test_two_antennas_in_one_process_reach_standby(ros_context, tmp_path):
     namespaces = ['/ct01', '/ct02']
     nodes = graph.select_nodes(['plant', 'supervisor', 'az_servo', 'el_servo'])
     entries = graph.plan(nodes, namespaces, graph.default_param_files())
-    procs = GraphProcesses(entries, tmp_path, one_process=True)
+    procs = GraphProcesses(entries, tmp_path, layout='one-process')
     probe = Node('container_probe', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(probe)

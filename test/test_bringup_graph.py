@@ -97,9 +97,36 @@ def test_node_command_runs_the_entry_point():
 
 def test_one_process_layout_composes_all_but_the_recorder():
     entries = graph.plan(graph.NODES, ['/ea01', '/ea02'], recorder={'bag_path': '/tmp/b'})
-    commands = GraphProcesses(entries, one_process=True).commands()
+    commands = GraphProcesses(entries, layout='one-process').commands()
     assert set(commands) == {'antenna_container', 'recorder'}
     assert 'vla_bringup.container' in commands['antenna_container'][2]
+
+
+def test_per_antenna_layout_gives_each_antenna_one_container():
+    entries = graph.plan(graph.NODES, ['/ea01', '/ea02'], recorder={'bag_path': '/tmp/b'})
+    groups = {g.label: g for g in graph.process_groups(entries, 'per-antenna')}
+    assert set(groups) == {'/ea01/antenna_container', '/ea02/antenna_container',
+                           '/ea01/ephemeris', '/ea02/ephemeris', 'recorder'}
+    for ns in ('/ea01', '/ea02'):
+        g = groups[f'{ns}/antenna_container']
+        assert g.composed and {e.namespace for e in g.entries} == {ns}
+        assert {e.spec.name for e in g.entries} == {s.name for s in graph.NODES} - {
+            'ephemeris'}
+    assert not any(groups[n].composed for n in ('recorder', '/ea01/ephemeris'))
+    with pytest.raises(ValueError, match='layout'):
+        graph.process_groups(entries, 'per-host')
+    # every node in exactly one process, whatever the layout; sim_clock only where it works
+    _, plant, clock = graph.sim_time_parameters(0.0, 0.0, ['/ea01', '/ea02'])
+    sim = graph.plan(graph.NODES, ['/ea01', '/ea02'], per_node={'plant': plant},
+                     sim_clock=clock)
+    for layout in graph.LAYOUTS:
+        for planned in (entries, sim):
+            if planned is sim and layout == 'per-antenna':
+                with pytest.raises(ValueError, match='sim time'):
+                    graph.process_groups(planned, layout)
+                continue
+            placed = [e for g in graph.process_groups(planned, layout) for e in g.entries]
+            assert sorted(e.label for e in placed) == sorted(e.label for e in planned)
 
 
 def test_launch_file_uses_the_graph_description():

@@ -32,6 +32,6 @@ def test_yaml_builds_the_dataclass_defaults():
             assert value == pytest.approx(default[key], rel=1e-4, abs=1e-15), key
         else:
             assert value == default[key], key
-    assert node['publish_rate_hz'] == 50.0
+    assert 'publish_rate_hz' not in node       # readings follow the plant's truth samples
     # report Sec. III pole targets, written as numbers in the YAML
     assert flat['controller.w2_rad_s'] == pytest.approx(2 * math.pi * 500.0, rel=1e-9)

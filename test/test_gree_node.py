@@ -16,7 +16,6 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
     import rclpy
 
     node = GreeNode(context=ros_context, parameter_overrides=[
-        Parameter('publish_rate_hz', value=50.0),
         Parameter('stale_timeout_s', value=0.3),
         Parameter('model.accel.noise_rms_rad', value=0.0)])
     peer = rclpy.create_node('gree_test_peer', context=ros_context)
@@ -28,6 +27,7 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
     peer.create_subscription(GreeReading, 'gree/reading', got.append, READING)
     el = 0.7
     state = {'t': 100.0}
+    sent = []
 
     def send():
         state['t'] += 0.01
@@ -36,6 +36,7 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
         msg.header.stamp.sec = sec
         msg.header.stamp.nanosec = int(round((state['t'] - sec) * 1e9))
         msg.el_boresight_rad = el
+        sent.append((msg.header.stamp.sec, msg.header.stamp.nanosec))
         pub.publish(msg)
 
     timer = peer.create_timer(0.01, send)
@@ -44,6 +45,9 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
                                           for r in got) >= 5, 10.0)
         ok = [r for r in got if r.status == GreeReading.STATUS_NULLED]
         assert all(abs(r.elevation_rad - el) < math.radians(1e-3) for r in ok)
+        # one reading per truth sample, stamped with it (no reading timer of its own)
+        assert {(r.header.stamp.sec, r.header.stamp.nanosec) for r in ok} <= set(sent)
+        assert len({(r.header.stamp.sec, r.header.stamp.nanosec) for r in ok}) == len(ok)
         # a NaN sample is refused without crashing the executor
         bad = PlantTruth()
         bad.el_boresight_rad = math.nan

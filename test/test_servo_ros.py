@@ -46,6 +46,9 @@ def test_supervisor_and_servo(ros_context):
                 m.header.stamp = probe.get_clock().now().to_msg()
                 m.axis = 0 if a == 'az' else 1
                 m.encoder_angle_rad = 0.0 if a == 'az' else math.radians(45.0)
+                if a == 'el' and drives:
+                    # as the plant does: the sample the drive's last command answered
+                    m.drive_command_stamp = drives[-1].header.stamp
                 pub.publish(m)
         probe.create_timer(0.02, tick)
         set_mode = probe.create_client(SetMode, 'set_mode')
@@ -59,6 +62,15 @@ def test_supervisor_and_servo(ros_context):
                                                 requester=0))
         assert not r.success and 'pre-standby' in r.message and 'stale' in r.message
         assert r.el_mode == AxisStatus.MODE_PRE_STANDBY
+
+        # run-time parameter change: an unstable compensation is refused with the reason.
+        # Before the sensors start: the design check takes seconds in this one executor,
+        # and a servo that answers no sample for 0.5 s is (rightly) found silent.
+        res = servo.set_parameters([Parameter('lead_ratio', value=1.01)])[0]
+        assert not res.successful and 'unstable' in res.reason
+        assert servo.params.lead_ratio == 2.5
+        res = servo.set_parameters([Parameter('ff_accel_gain', value=0.5)])[0]
+        assert res.successful and servo.params.ff_accel_gain == 0.5
 
         sending[0] = True                 # sensors arrive: interlock clears -> standby
         assert spin_until(ex, lambda: status[-1].el_mode == AxisStatus.MODE_STANDBY, 5.0)
@@ -75,13 +87,6 @@ def test_supervisor_and_servo(ros_context):
         assert spin_until(ex, lambda: servo.reference.at(
             servo.get_clock().now().nanoseconds * 1e-9, 0.0).stale, 1.0)
 
-        # run-time parameter change: an unstable compensation is refused with the reason
-        res = servo.set_parameters([Parameter('lead_ratio', value=1.01)])[0]
-        assert not res.successful and 'unstable' in res.reason
-        assert servo.params.lead_ratio == 2.5
-        res = servo.set_parameters([Parameter('ff_accel_gain', value=0.5)])[0]
-        assert res.successful and servo.params.ff_accel_gain == 0.5
-
         r = _call(ex, authority, CommandAuthority.Request(requester=1, take=True))
         assert r.success and r.authority == AntennaStatus.AUTHORITY_LOCAL
         r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,
@@ -90,7 +95,8 @@ def test_supervisor_and_servo(ros_context):
         assert spin_until(ex, lambda: drives and not drives[-1].brakes_released, 5.0)
 
         # The el servo goes silent while the sensors go on: the supervisor finds it by the
-        # stamps (servo_timeout_s 0.5 s) and holds el in pre-standby with the interlock bit.
+        # drive's stamps (the sample stamp runs 0.5 s past drive_command_stamp) and holds el
+        # in pre-standby with the interlock bit.
         r = _call(ex, authority, CommandAuthority.Request(requester=1, take=False))
         assert r.success
         r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,

@@ -12,6 +12,7 @@
   <exec_depend>vla_servo</exec_depend>
   <exec_depend>vla_plant</exec_depend>
   <exec_depend>vla_gree</exec_depend>
+  <exec_depend>vla_common</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>python3-pytest</test_depend>

@@ -3,7 +3,6 @@
 # SI units; mdeg conversions: 1 mdeg = 1.745329e-5 rad.
 /**/gree:
   ros__parameters:
-    publish_rate_hz: 50.0          # [Hz] gree/reading rate (position-loop rate)
     stale_timeout_s: 0.5           # [s] plant/truth older than this -> STATUS_FAULT
     seed: 0                        # noise / drift / vibration phases
     model:

@@ -1,11 +1,13 @@
 """Launch one or more antenna graphs on a full ROS 2 Jazzy install.
 
     ros2 launch vla_bringup antenna.launch.py namespace:=/ea01 use_sim_time:=false
-    ros2 launch vla_bringup antenna.launch.py antennas:=8 one_process:=true
+    ros2 launch vla_bringup antenna.launch.py antennas:=8 layout:=per-antenna
 
-The nodes and parameter files come from vla_bringup.graph (``plan``), the same description
-the pip-only runner (python -m vla_bringup.runner) uses. ``one_process:=true`` runs every
-node of every antenna in one ``antenna_container`` process (the recorder in its own).
+The nodes, parameter files and processes come from vla_bringup.graph (``plan``,
+``process_groups``), the same description the pip-only runner (python -m
+vla_bringup.runner) uses. ``layout:=per-antenna`` runs each antenna's nodes in one
+``antenna_container`` process, ``layout:=one-process`` (or ``one_process:=true``) every node
+of every antenna in one (the recorder and sim_clock always in their own).
 """
 
 import json
@@ -15,14 +17,14 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from vla_bringup.graph import (CONTAINER, NODES, RECORDER, antenna_namespaces,
-                               default_param_files, plan, sim_time_parameters)
+from vla_bringup.graph import (CONTAINER, LAYOUTS, NODES, antenna_namespaces, container_entries,
+                               default_param_files, plan, process_groups, sim_time_parameters)
 
 
 def _nodes(context):
     value = (lambda name: LaunchConfiguration(name).perform(context))
     sim_time = value('use_sim_time').lower() == 'true'
-    one_process = value('one_process').lower() == 'true'
+    layout = 'one-process' if value('one_process').lower() == 'true' else value('layout')
     record = value('record')
     namespaces = antenna_namespaces(int(value('antennas')), value('namespace'))
     param_files = default_param_files()
@@ -33,16 +35,14 @@ def _nodes(context):
                    {'bag_path': record} if record else None)
     files = [str(p) for p in param_files]
     actions = []
-    composed = [e for e in entries if one_process and e.spec.name != RECORDER.name]
-    if composed:
-        payload = json.dumps([{'node_class': e.spec.node_class, 'args': list(e.args)}
-                              for e in composed])
-        actions.append(Node(package=CONTAINER.package, executable=CONTAINER.executable,
-                            arguments=['--entries-json', payload], output='screen',
-                            emulate_tty=True))
-    for e in entries:
-        if e in composed:
+    for group in process_groups(entries, layout):
+        if group.composed:
+            payload = json.dumps(container_entries(group.entries))
+            actions.append(Node(package=CONTAINER.package, executable=CONTAINER.executable,
+                                arguments=['--entries-json', payload], output='screen',
+                                emulate_tty=True))
             continue
+        e = group.entries[0]
         actions.append(Node(
             package=e.spec.package, executable=e.spec.executable, name=e.spec.name,
             namespace=e.namespace or None, parameters=files + [e.params], output='screen',
@@ -57,8 +57,11 @@ def generate_launch_description():
                               description='namespace of the antenna, e.g. /ea01 (one antenna)'),
         DeclareLaunchArgument('antennas', default_value='1',
                               description='number of antennas: namespaces /ea01 .. /eaNN'),
+        DeclareLaunchArgument('layout', default_value='per-node', choices=list(LAYOUTS),
+                              description='processes: one per node, one per antenna '
+                              '(composed), or one for all'),
         DeclareLaunchArgument('one_process', default_value='false',
-                              description='every node of every antenna in one process'),
+                              description='true: same as layout:=one-process'),
         DeclareLaunchArgument('use_sim_time', default_value='false',
                               description='lockstep simulated time, one /clock for all '
                               'antennas'),

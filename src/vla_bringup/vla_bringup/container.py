@@ -7,8 +7,9 @@ them), spun by one EventsExecutor (:func:`vla_common.spin.run_nodes`)::
     ros2 run vla_bringup antenna_container --antennas 8
     tools/vla-env python -m vla_bringup.container --antennas 2 --sim-time
 
-The runner (``--one-process``) and the launch file (``one_process:=true``) start it with
-the nodes they planned (``--entries-json``, from :func:`vla_bringup.graph.plan`).
+The runner (``--layout per-antenna|one-process``) and the launch file (``layout:=...``)
+start it with the nodes they planned (``--entries-json``, :func:`vla_bringup.graph.plan`,
+grouped by :func:`vla_bringup.graph.process_groups`).
 """
 
 import argparse
@@ -18,6 +19,8 @@ import sys
 from typing import Callable, List, Optional, Sequence
 
 from vla_common.spin import run_nodes
+
+from vla_bringup.graph import container_entries
 
 
 def _factory(node_class: str, args: Sequence[str]) -> Callable:
@@ -47,8 +50,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         entries = json.loads(args.entries_json)
     else:
         try:
-            entries = [{'node_class': e.spec.node_class, 'args': list(e.args)}
-                       for e in runner.plan_from_args(args)]
+            entries = container_entries(runner.plan_from_args(args))
         except ValueError as exc:
             print(f'antenna_container: {exc}', file=sys.stderr)
             return 2

@@ -19,7 +19,7 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from vla_bringup.graph import NODES, default_param_files, plan, sim_time_parameters
+from vla_bringup.graph import LAYOUTS, NODES, default_param_files, plan, sim_time_parameters
 from vla_bringup.runner import GraphProcesses
 
 SETTLE_S = 10.0  # [s] after the ephemeris reports TRACKING, before errors count
@@ -69,8 +69,12 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
                         help='give up acquiring after this long [s]')
     parser.add_argument('--live', action='store_true',
                         help='run on the wall clock instead of the plant\'s simulated clock')
-    parser.add_argument('--one-process', action='store_true',
-                        help='every node of the antenna in one process (composed)')
+    parser.add_argument('--layout', choices=LAYOUTS, default='one-process',
+                        help='processes: every node of the antenna in one (composed, the '
+                        'default), or one per node as ros2 run starts them')
+    parser.add_argument('--real-time-factor', type=float, default=3.0,
+                        help='simulated s per wall s of the lockstep run (0: free-running; '
+                        'measured here: 5.1 composed, 3.7 per node, with nothing else running)')
     return parser.parse_args(argv)
 
 
@@ -101,15 +105,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     if not args.live:
         # Lockstep: the plant steps when both servos have answered, so the loops see the
         # same samples however loaded the machine is (node-graph.md, Time).
-        overrides, plant, _ = sim_time_parameters(1.0, time.time(), [args.ns])
+        overrides, plant, _ = sim_time_parameters(args.real_time_factor, time.time(),
+                                                  [args.ns])
         per_node['plant'].update(plant)
     recorder = None if args.no_record else {'bag_path': str(bag)}
     entries = plan(NODES, [args.ns], default_param_files(), overrides, per_node,
                    recorder=recorder)
-    graph = GraphProcesses(entries, log_dir=run_dir / 'logs', one_process=args.one_process)
-    print(f'demo: starting {len(entries)} nodes in {args.ns}'
-          f'{" in one process" if args.one_process else ""}; logs in {run_dir / "logs"}',
-          flush=True)
+    graph = GraphProcesses(entries, log_dir=run_dir / 'logs', layout=args.layout)
+    print(f'demo: starting {len(entries)} nodes in {args.ns} ({args.layout}, '
+          f'{"live" if args.live else f"sim time x{args.real_time_factor:g}"}); '
+          f'logs in {run_dir / "logs"}', flush=True)
     graph.start()
     status = 1
     try:

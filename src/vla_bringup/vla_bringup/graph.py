@@ -235,6 +235,61 @@ def plan(specs: Sequence[NodeSpec], namespaces: Sequence[str] = ('',),
     return out
 
 
+LAYOUTS = ('per-node', 'per-antenna', 'one-process')
+# Outside the antenna's container in the per-antenna layout (see process_groups).
+PER_ANTENNA_OWN_PROCESS = ('ephemeris',)
+
+
+@dataclass(frozen=True)
+class ProcessGroup:
+    """The nodes one process runs: one node as ``ros2 run`` starts it, or a container."""
+
+    label: str
+    entries: Tuple[NodeLaunch, ...]
+    composed: bool
+
+
+def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
+                   ) -> List[ProcessGroup]:
+    """Group planned nodes into processes, as the runner and the launch file start them.
+
+    ``per-node``: one process per node (the default, what ``ros2 run`` does).
+    ``per-antenna``: one ``antenna_container`` per namespace with the antenna's real-time
+    nodes (plant, servos, supervisor, GREE), so their 50 Hz messages stay inside the process
+    (FastDDS intra-process delivery) while the antennas use every core; the ephemeris (the
+    VLA's central computer) keeps its own process, since planning a source takes a third of
+    a second of CPU in one callback, which would stall the antenna's loops beside it.
+    ``one-process``: one container for every node of every antenna and the sim_clock. In
+    every layout the recorder keeps its own process (a fault in the graph cannot lose the
+    recording). Sim time with several antennas (a sim_clock) runs per-node or one-process:
+    with the plants in per-antenna containers the sim_clock, in its own process, gets their
+    answers late (measured: 2 ticks/s instead of 50, cause not found), so that is refused.
+    """
+    if layout not in LAYOUTS:
+        raise ValueError(f'layout {layout!r} is not one of {LAYOUTS}')
+    if layout == 'per-antenna' and any(e.spec.name == SIM_CLOCK.name for e in entries):
+        raise ValueError('layout per-antenna runs live time or one antenna in sim time; '
+                         'several antennas in sim time: per-node or one-process')
+    own = {RECORDER.name} | (set(PER_ANTENNA_OWN_PROCESS)
+                             if layout == 'per-antenna' else set())
+    alone = [e for e in entries if layout == 'per-node' or e.spec.name in own]
+    groups: Dict[str, List[NodeLaunch]] = {}
+    for e in entries:
+        if e not in alone:
+            ns = e.namespace.strip('/')
+            key = f'/{ns}/{CONTAINER.name}' if layout == 'per-antenna' and ns else \
+                CONTAINER.name
+            groups.setdefault(key, []).append(e)
+    out = [ProcessGroup(label, tuple(group), True) for label, group in groups.items()]
+    return out + [ProcessGroup(e.label, (e,), False) for e in alone]
+
+
+def container_entries(entries: Sequence[NodeLaunch]) -> List[Dict[str, object]]:
+    """The ``--entries-json`` payload of :mod:`vla_bringup.container` for ``entries``."""
+    return [{'node_class': e.spec.node_class, 'label': e.label, 'args': list(e.args)}
+            for e in entries]
+
+
 def _param_literal(value: object) -> str:
     if isinstance(value, bool):
         return 'true' if value else 'false'

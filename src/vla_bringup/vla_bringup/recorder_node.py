@@ -32,12 +32,13 @@ import time
 import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType)
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from vla_bringup import recorder as core
+from vla_common.spin import make_executor, spin_slice
 
 
 def import_message_class(msgtype: str):
@@ -175,10 +176,10 @@ def main(args=None):
     node = None
     try:
         node = RecorderNode()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         while not stop.is_set() and rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            spin_slice(executor, 0.1)
         if rclpy.ok():
             node.drain(executor)
     except (KeyboardInterrupt, ExternalShutdownException):

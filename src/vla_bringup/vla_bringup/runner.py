@@ -5,12 +5,14 @@ Usage::
     tools/vla-env python -m vla_bringup.runner                 # whole graph, live time
     tools/vla-env python -m vla_bringup.runner --ns /ea01 --record out/bag1
     tools/vla-env python -m vla_bringup.runner --nodes plant,supervisor,az_servo,el_servo
-    tools/vla-env python -m vla_bringup.runner --antennas 8 [--one-process]
+    tools/vla-env python -m vla_bringup.runner --antennas 8 --layout per-antenna
 
 Every node gets the same YAML parameter files as the launch file
 (``vla_bringup/config/*.yaml``) and runs as its own process, exactly as ``ros2 run``
-would start it; with ``--one-process`` every node of every antenna runs in one process on
-one executor (:mod:`vla_bringup.container`), the recorder still in its own. SIGINT or
+would start it; ``--layout per-antenna`` runs each antenna's nodes in one process on one
+executor (:mod:`vla_bringup.container`), ``--layout one-process`` (or ``--one-process``)
+every node of every antenna in one, the recorder always in its own
+(:func:`vla_bringup.graph.process_groups`). SIGINT or
 SIGTERM stops the children (SIGINT first, so they shut down cleanly and the recorder
 flushes its bag), and the runner exits once all are gone.
 """
@@ -25,8 +27,9 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
-from vla_bringup.graph import (RECORDER, NodeLaunch, antenna_namespaces, default_param_files,
-                               plan, select_nodes, sim_time_parameters)
+from vla_bringup.graph import (LAYOUTS, RECORDER, NodeLaunch, antenna_namespaces,
+                               container_entries, default_param_files, plan, process_groups,
+                               select_nodes, sim_time_parameters)
 
 
 def node_command(entry: NodeLaunch) -> List[str]:
@@ -39,8 +42,7 @@ def node_command(entry: NodeLaunch) -> List[str]:
 def container_command(entries: Sequence[NodeLaunch]) -> List[str]:
     """Return the command line that runs all ``entries`` in one process (composed)."""
     code = 'import sys; from vla_bringup.container import main as m; sys.exit(m())'
-    payload = json.dumps([{'node_class': e.spec.node_class, 'label': e.label,
-                           'args': list(e.args)} for e in entries])
+    payload = json.dumps(container_entries(entries))
     return [sys.executable, '-c', code, '--entries-json', payload]
 
 
@@ -54,28 +56,23 @@ class GraphProcesses:
     log_dir : Path, optional
         If given, each process's output goes to ``<log_dir>/<label>.log`` instead of the
         runner's own stdout.
-    one_process : bool
-        Run every node but the recorder in one process (composed); the recorder keeps its
-        own, so a fault in the graph cannot lose the recording.
+    layout : str
+        One of :data:`vla_bringup.graph.LAYOUTS`: ``per-node`` (default), ``per-antenna``
+        or ``one-process`` (:func:`vla_bringup.graph.process_groups`).
     """
 
     def __init__(self, entries: Sequence[NodeLaunch], log_dir: Optional[Path] = None,
-                 one_process: bool = False):
+                 layout: str = 'per-node'):
         self.entries = list(entries)
         self.log_dir = Path(log_dir) if log_dir else None
-        self.one_process = one_process
+        self.groups = process_groups(self.entries, layout)
         self.processes: Dict[str, subprocess.Popen] = {}
         self._logs = []
 
     def commands(self) -> Dict[str, List[str]]:
         """Return ``{process label: command line}`` of the layout."""
-        if not self.one_process:
-            return {e.label: node_command(e) for e in self.entries}
-        composed = [e for e in self.entries if e.spec.name != RECORDER.name]
-        out = {'antenna_container': container_command(composed)} if composed else {}
-        out.update({e.label: node_command(e) for e in self.entries
-                    if e.spec.name == RECORDER.name})
-        return out
+        return {g.label: container_command(g.entries) if g.composed
+                else node_command(g.entries[0]) for g in self.groups}
 
     def start(self) -> None:
         """Start every process."""
@@ -167,8 +164,11 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='vla_bringup.runner', description='Start the VLA antenna node graph.')
     add_graph_arguments(parser)
-    parser.add_argument('--one-process', action='store_true',
-                        help='every node of every antenna in one process, one executor')
+    parser.add_argument('--layout', choices=LAYOUTS, default='per-node',
+                        help='processes: one per node (as ros2 run), one per antenna, or '
+                        'one for all (each container: one executor)')
+    parser.add_argument('--one-process', action='store_const', const='one-process',
+                        dest='layout', help='same as --layout one-process')
     parser.add_argument('--record', type=Path, default=None,
                         help='also run the recorder into this (new) bag directory')
     parser.add_argument('--log-dir', type=Path, default=None,
@@ -187,10 +187,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     recorder = None if args.record is None else {'bag_path': str(args.record)}
     try:
         entries = plan_from_args(args, recorder=recorder)
+        graph = GraphProcesses(entries, args.log_dir, args.layout)
     except ValueError as exc:
         print(f'runner: {exc}', file=sys.stderr)
         return 2
-    graph = GraphProcesses(entries, args.log_dir, args.one_process)
 
     stop_requested = []
     for sig in (signal.SIGINT, signal.SIGTERM):

@@ -10,12 +10,14 @@ several nodes (of one antenna or of several) in one process on one executor: the
 layout of the runner and the launch file.
 """
 
+import gc
 import os
 from typing import Callable, Optional, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.task import Future
 
 EXECUTOR_ENV = 'VLA_EXECUTOR'
 EXECUTORS = ('events', 'single')
@@ -44,6 +46,18 @@ def make_executor(kind: Optional[str] = None, context=None):
     return SingleThreadedExecutor(context=context)
 
 
+def spin_slice(executor, duration_s: float) -> None:
+    """Serve the executor's events for ``duration_s`` [s] of wall time, then return.
+
+    The EventsExecutor serves them all inside one C++ call; the SingleThreadedExecutor
+    serves one (its ``spin_once``).
+    """
+    if isinstance(executor, SingleThreadedExecutor):
+        executor.spin_once(timeout_sec=duration_s)
+    else:
+        executor.spin_until_future_complete(Future(), timeout_sec=duration_s)
+
+
 def run_nodes(factories: Sequence[Callable[[], Node]],
               args: Optional[Sequence[str]] = None) -> int:
     """Init rclpy, build every node with its factory, spin them on one executor; return 0.
@@ -61,12 +75,19 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
         for factory in factories:
             nodes.append(factory())
             executor.add_node(nodes[-1])
-        # spin_once in a Python loop, not spin(): the wheel's EventsExecutor.spin() runs no
-        # timer and holds off SIGINT (measured here); the loop also lets Python's signal
-        # handling run between events.
+        # A Python loop of bounded spins, not spin(): the wheel's EventsExecutor.spin() runs
+        # no timer and holds off SIGINT (measured here); returning every 0.25 s lets Python's
+        # signal handling run. Each spin waits on a future that never completes, so it
+        # serves every event of the 0.25 s inside C++: 27 % less CPU per message than one
+        # spin_once per event (measured here, 500 Hz AxisSensors, both sides).
+        # The start-up heap (numpy, scipy, numba, control, the models) never becomes
+        # garbage: freeze it so the collector stops rescanning it (seen as the top entry of
+        # a composed antenna's profile).
+        gc.collect()
+        gc.freeze()
         context = nodes[0].context if nodes else None
         while rclpy.ok(context=context):
-            executor.spin_once(timeout_sec=0.25)
+            spin_slice(executor, 0.25)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:

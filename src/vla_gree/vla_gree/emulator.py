@@ -76,6 +76,7 @@ and rate, the acceleration linear.
 
 from dataclasses import dataclass
 import enum
+import functools
 import math
 
 import numpy as np
@@ -207,7 +208,8 @@ class GreeEmulator:
         self._lin = lin
         self._lin_args = tuple(np.ascontiguousarray(lin[k], dtype=float)
                                for k in ('a', 'b', 'cv', 'dv', 'cu', 'du', 'g'))
-        self._ops_cache, self._plan_cache = {}, {}
+        self._ops_for = functools.lru_cache(maxsize=256)(self._compute_ops)
+        self._plan_for = functools.lru_cache(maxsize=256)(self._compute_plan)
         self._clipping = False
         mu = self._step_map_radius(self.h)
         self.step_map_eigenvalues = mu
@@ -350,10 +352,9 @@ class GreeEmulator:
         loop opened at the clip (A_o = A - g Cv), with the clipped drive as one more input.
         Returns (Phi_c, G0c, G1c, Phi_o, G0o, G1o) (kernels.expo_step).
         """
-        key = round(dlt, 15)
-        ops = self._ops_cache.get(key)
-        if ops is not None:
-            return ops
+        return self._ops_for(round(dlt, 15))
+
+    def _compute_ops(self, dlt):
         lin = self._lin
         nx = self._nx
         a, b, g = lin['a'], lin['b'], lin['g']
@@ -361,11 +362,7 @@ class GreeEmulator:
         a_o = a - np.outer(g, lin['cv'])
         b_o = np.hstack([b - np.outer(g, lin['dv']), np.eye(nx), g[:, None]])
         phi_o, g0o, g1o = _foh(a_o, b_o, dlt)
-        ops = tuple(np.ascontiguousarray(m) for m in (phi_c, g0c, g1c, phi_o, g0o, g1o))
-        if len(self._ops_cache) > 32:
-            self._ops_cache.clear()
-        self._ops_cache[key] = ops
-        return ops
+        return tuple(np.ascontiguousarray(m) for m in (phi_c, g0c, g1c, phi_o, g0o, g1o))
 
     def _step_map_radius(self, h):
         """Spectral radius of one linearised exponential step (friction as the Eq. 9 spring).
@@ -396,21 +393,19 @@ class GreeEmulator:
         """Per call length ``dt_s`` [s]: steps, samples and the kernel's constant arguments.
 
         (n_h steps of m_s samples, the sample interval's noise (Phi, chol Q), and the tuple
-        of constant kernel arguments), cached: the node calls with (nearly) one length.
+        of constant kernel arguments), cached: the node calls with a few lengths (whole
+        plant steps; a loaded machine spreads them), so the cache holds 256 (LRU) and never
+        recomputes in a loop.
         """
-        key = round(dt_s, 12)
-        plan = self._plan_cache.get(key)
-        if plan is None:
-            n_h = max(1, int(math.ceil(dt_s / self.h - 1e-9)))
-            m_s = max(1, int(math.ceil(dt_s / n_h / self.p.dt_sample_s - 1e-9)))
-            dlt = dt_s / (n_h * m_s)
-            phi, chol_q = self.noise._discrete(dlt)
-            plan = (n_h, m_s, phi, chol_q,
-                    self._kernel_args + self._lin_args + self._expo_ops(dlt))
-            if len(self._plan_cache) > 16:
-                self._plan_cache.clear()
-            self._plan_cache[key] = plan
-        return plan
+        return self._plan_for(round(dt_s, 12))
+
+    def _compute_plan(self, dt_s):
+        n_h = max(1, int(math.ceil(dt_s / self.h - 1e-9)))
+        m_s = max(1, int(math.ceil(dt_s / n_h / self.p.dt_sample_s - 1e-9)))
+        dlt = dt_s / (n_h * m_s)
+        phi, chol_q = self.noise._discrete(dlt)
+        return (n_h, m_s, phi, chol_q,
+                self._kernel_args + self._lin_args + self._expo_ops(dlt))
 
     def _step_expo(self, dt_s, e1, r1, a1):
         """Advance by ``dt_s`` with the exponential integrator (module docstring)."""

@@ -4,8 +4,9 @@ Subscribes ``plant/truth`` (PlantTruth: el_boresight_rad, el_rate_rad_s, el_acce
 and steps the emulator from one truth sample to the next (``model.integrator``, steps of at
 most ``model.dt_internal_s``, inputs sampled at ``model.dt_sample_s``, the elevation
 interpolated; emulator.py); publishes ``gree/reading``
-(GreeReading) at ``publish_rate_hz``, with STATUS_FAULT while the truth is older than
-``stale_timeout_s`` (or never arrived).  Model parameters are ``model.<group>.<field>``
+(GreeReading) after every step, so at the plant's truth rate (50 Hz) and on its clock, and
+STATUS_FAULT readings at 10 Hz while the truth is older than ``stale_timeout_s`` (or never
+arrived).  Model parameters are ``model.<group>.<field>``
 (the fields of vla_gree.params, SI units in their names) and are read-only.
 """
 
@@ -14,6 +15,7 @@ import math
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.node import Node
+from rclpy.duration import Duration
 from rclpy.time import Time
 from vla_common.spin import run_node
 from vla_interfaces.msg import GreeReading, PlantTruth
@@ -36,15 +38,15 @@ def _unit(name: str) -> str:
     return '-'
 
 
+FAULT_PERIOD_S = 0.1    # [s] stale-truth check: FAULT readings at 10 Hz while stale
+
+
 class GreeNode(Node):
     """The ``gree`` node."""
 
     def __init__(self, **kwargs):
         """Declare parameters, build the emulator, then pub, sub and the publish timer."""
         super().__init__('gree', **kwargs)
-        self.declare_parameter('publish_rate_hz', 50.0, ParameterDescriptor(
-            description='gree/reading publication rate [Hz]', read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=1.0, to_value=1000.0)]))
         self.declare_parameter('stale_timeout_s', 0.5, ParameterDescriptor(
             description='truth older than this puts the reading in STATUS_FAULT [s]',
             floating_point_range=[FloatingPointRange(from_value=0.01, to_value=60.0)]))
@@ -71,10 +73,12 @@ class GreeNode(Node):
         self.add_on_set_parameters_callback(self._on_set)
         self._last_truth_wall = None
         self._last_stamp_ns = None     # integer ns: exact sample intervals (cache keys)
+        self._next_status_log = self.get_clock().now()
         self.pub = self.create_publisher(GreeReading, 'gree/reading', READING)
         self.sub = self.create_subscription(PlantTruth, 'plant/truth', self._on_truth, TRUTH)
-        rate = float(self.get_parameter('publish_rate_hz').value)
-        self.timer = self.create_timer(1.0 / rate, self._on_timer)
+        # Readings follow the truth samples (no timer per reading); this timer only notices
+        # a truth stream that stopped.
+        self.timer = self.create_timer(FAULT_PERIOD_S, self._on_timer)
 
     def _on_set(self, params):
         for p in params:
@@ -112,14 +116,23 @@ class GreeNode(Node):
             self.emulator.reset(el, rate, acc, time_s=t)
         self._last_stamp_ns = t_ns
         self._last_truth_wall = self.get_clock().now()
+        self._publish(self._last_truth_wall)
 
     def _on_timer(self):
-        """Publish the latest reading, or FAULT when the truth is stale."""
-        out = GreeReading()
+        """Publish a FAULT reading while the truth is stale (or never came)."""
         now = self.get_clock().now()
+        if self._stale(now):
+            self._publish(now)
+
+    def _stale(self, now) -> bool:
+        return (self._last_truth_wall is None or self.emulator.reading is None
+                or (now - self._last_truth_wall).nanoseconds * 1e-9 > self.stale_timeout_s)
+
+    def _publish(self, now):
+        """Publish the latest reading, FAULT when the truth is stale."""
+        out = GreeReading()
         r = self.emulator.reading
-        stale = (self._last_truth_wall is None or r is None
-                 or (now - self._last_truth_wall).nanoseconds * 1e-9 > self.stale_timeout_s)
+        stale = self._stale(now)
         if r is not None:
             out.header.stamp = Time(nanoseconds=int(round(r.time_s * 1e9))).to_msg()
             out.elevation_rad = r.elevation_rad
@@ -130,9 +143,11 @@ class GreeNode(Node):
             out.header.stamp = now.to_msg()
             out.elevation_rad = math.nan
         out.status = GreeReading.STATUS_FAULT if stale else int(r.status)
-        if not stale and r.status != GreeStatus.NULLED:
+        if not stale and r.status != GreeStatus.NULLED and now >= self._next_status_log:
+            # our own throttle: rclpy's inspects the caller's frame on every call (~0.1 ms)
+            self._next_status_log = now + Duration(seconds=5.0)
             self.get_logger().info(f'GREE status {r.status.name}, null error '
-                                   f'{r.null_error_rad:.3e} rad', throttle_duration_sec=5.0)
+                                   f'{r.null_error_rad:.3e} rad')
         self.pub.publish(out)
 
 

@@ -12,6 +12,7 @@ after removing a linear trend over 27 days its expected 3 sigma is the report's 
 (test_gree_noise.py computes the exact expectation).
 """
 
+import functools
 import math
 
 import numpy as np
@@ -45,7 +46,7 @@ class AccelNoise:
         b = np.array([[0.0], [w * w]])
         q = 4.0 * sigma * sigma / w                 # white intensity: var(n) = q w / 4
         self._qc = q * (b @ b.T)
-        self._cache = {}
+        self._discrete_for = functools.lru_cache(maxsize=256)(self._compute_discrete)
         self.dt_s = dt_s
         self.phi, self.chol_q = self._discrete(dt_s)
         self.p_stat = solve_continuous_lyapunov(self._a, -self._qc)
@@ -53,18 +54,16 @@ class AccelNoise:
 
     def _discrete(self, dt_s):
         """(Phi, chol(Qd)) for step ``dt_s`` [s] (Van Loan), cached per step."""
-        key = round(dt_s, 12)
-        if key not in self._cache:
-            m = np.zeros((4, 4))
-            m[:2, :2] = -self._a
-            m[:2, 2:] = self._qc
-            m[2:, 2:] = self._a.T
-            e = expm(m * dt_s)
-            phi = np.ascontiguousarray(e[2:, 2:].T)
-            if len(self._cache) > 64:
-                self._cache.clear()
-            self._cache[key] = (phi, _chol(phi @ e[:2, 2:]))
-        return self._cache[key]
+        return self._discrete_for(round(dt_s, 12))
+
+    def _compute_discrete(self, dt_s):
+        m = np.zeros((4, 4))
+        m[:2, :2] = -self._a
+        m[:2, 2:] = self._qc
+        m[2:, 2:] = self._a.T
+        e = expm(m * dt_s)
+        phi = np.ascontiguousarray(e[2:, 2:].T)
+        return phi, _chol(phi @ e[:2, 2:])
 
     def innovations(self, n: int, dt_s: float = None):
         """(Phi, chol(Qd), z) for ``n`` steps of ``dt_s`` [s]: z (n, 2) standard normals.

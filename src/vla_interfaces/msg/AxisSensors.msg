@@ -19,6 +19,10 @@ bool[2] motor_overload           # thermal overload signal per motor (spec 3.2.4
 bool[2] brake_set                # per-motor brake state (true: set, holding)
 bool drive_power_on              # power present at the amplifiers
 bool current_limited             # the drive's current limit is clipping a motor (spec 3.2.7.1.1)
+# The stamp of the last drive command this axis' drive took (the sensor sample that command
+# answered); zero: none yet. The supervisor judges the servo alive on it (no servo_status
+# subscription): sample stamp - drive_command_stamp > its servo_timeout_s = servo silent.
+builtin_interfaces/Time drive_command_stamp
 # Redundant limit switches (spec 3.2.1.4, 3.2.3.1), true = tripped. "upper" is
 # az +270 deg / el +125 deg, "lower" is az -270 deg / el +5 deg.
 bool[2] limit_upper

@@ -351,6 +351,8 @@ class PlantNode(Node):
             m.limit_upper = list(r.limit_upper)
             m.limit_lower = list(r.limit_lower)
             m.stow_pin_engaged = r.stow_pin_engaged
+            if math.isfinite(self._last_stamp[axis]):
+                m.drive_command_stamp = to_time_msg(self._last_stamp[axis])
             self._pub_sensors[axis].publish(m)
         self._ticks += 1
         if (self._ticks - 1) % self._divider:

@@ -1,17 +1,19 @@
 """Axis servo node (az_servo / el_servo): thin ROS adapter around vla_servo.axis_loop.
 
 Subscribes ``<axis>/sensors`` (runs one position-loop sample per message, 50 Hz),
-``pointing_command``, ``local_command``, ``antenna_status`` and, for el, ``gree/reading``;
-publishes ``<axis>/drive_command`` (a rate command and current feedforward for the drive's
-analog rate loop) and ``<axis>/servo_status``, both every sample. The mode comes from the
-supervisor's latched antenna_status; until one arrives the axis stays powered off with the
-brakes set.
+``pointing_command``, ``local_command``, ``antenna_status`` and, for el with
+``position_source`` gree or blend, ``gree/reading``; publishes ``<axis>/drive_command`` (a
+rate command and current feedforward for the drive's analog rate loop) and
+``<axis>/servo_status``, both every sample, and its own ``/diagnostics`` status once per
+second of sample time. The mode comes from the supervisor's latched antenna_status; until
+one arrives the axis stays powered off with the brakes set.
 """
 
 from dataclasses import fields, replace
 import math
 import warnings
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.node import Node
@@ -24,6 +26,7 @@ from vla_servo.axis_loop import (AxisLoop, AxisLoopParams, MODE_LOCAL_POSITION,
                                  MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
                                  MODE_REMOTE_POSITION, OPERATING_MODES, drive_saturation)
 from vla_servo.design import check_design
+from vla_servo.diagnostics import diagnostic_hardware_id
 from vla_servo.reference import CommandReference, PositionBlender
 
 # name: (description with unit, min, max); all from AxisLoopParams (see its comments).
@@ -133,7 +136,10 @@ class ServoNode(Node):
         self.create_subscription(LocalCommand, 'local_command', self._on_local, qos.COMMAND)
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna,
                                  qos.LATCHED)
-        if a == 'el':
+        self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.STATUS)
+        self._diag_s = -math.inf      # sample time of the last diagnostics [s]
+        if a == 'el' and self.blender.source != 'encoder':
+            # only a GREE-based position takes the readings (position_source is read-only)
             self.create_subscription(GreeReading, 'gree/reading', self._on_gree, qos.COMMAND)
 
     # ---- parameters -----------------------------------------------------------------
@@ -302,6 +308,25 @@ class ServoNode(Node):
         s.override_active = bool(self.override)
         s.gree_minus_encoder_rad = float(self.blender.gree_minus_encoder_rad)
         self.pub_status.publish(s)
+        t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
+        if t - self._diag_s >= 1.0 or t < self._diag_s:
+            self._diag_s = t
+            self._publish_diagnostics(s)
+
+    def _publish_diagnostics(self, s: AxisStatus) -> None:
+        st = DiagnosticStatus(name=f'{self.get_fully_qualified_name()}: {self.axis} servo',
+                              hardware_id=diagnostic_hardware_id(self.get_namespace(),
+                                                                 self.axis))
+        remote = s.mode == MODE_REMOTE_POSITION
+        st.level = DiagnosticStatus.WARN if remote and s.command_stale else DiagnosticStatus.OK
+        st.message = ('remote command stale: holding position' if remote and s.command_stale
+                      else 'ok')
+        vals = {'mode': str(s.mode), 'error_rad': f'{s.error_rad:.3e}',
+                'command_stale': str(bool(s.command_stale)),
+                'current_limited': str(bool(s.current_limited)),
+                'position_source': self.blender.source}
+        st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
+        self.pub_diag.publish(DiagnosticArray(header=s.header, status=[st]))
 
 
 def _servo_for_axis() -> 'ServoNode':

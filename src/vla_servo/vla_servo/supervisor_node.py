@@ -1,9 +1,11 @@
 """Supervisor node: thin ROS adapter around vla_servo.modes (spec 3.2.1-3.2.3).
 
-Subscribes az/sensors, el/sensors (interlocks evaluated on every message), az/servo_status,
-el/servo_status; services set_mode, set_override, command_authority; publishes
-antenna_status (latched, on every change and at 1 Hz, with the last sensed axis positions
-and rates for the ephemeris' planning) and /diagnostics (1 Hz).
+Subscribes az/sensors, el/sensors (interlocks evaluated on every message; a servo is alive
+while the drive reports its commands: AxisSensors.drive_command_stamp within
+``servo_timeout_s`` of the sample); services set_mode, set_override, command_authority;
+publishes antenna_status (latched, on every change and at 1 Hz, with the last sensed axis
+positions and rates for the ephemeris' planning) and /diagnostics (1 Hz, mode and
+interlocks per axis; each servo publishes its own).
 """
 
 import math
@@ -12,10 +14,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from vla_common.spin import run_node
-from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus
+from vla_interfaces.msg import AntennaStatus, AxisSensors
 from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
 
 from vla_servo import qos
+from vla_servo.diagnostics import diagnostic_hardware_id
 from vla_servo.modes import (AXES, INTERLOCK_MOTOR_THERMAL, INTERLOCK_SENSOR_STALE,
                              InterlockMonitor, MODE_NAMES, ModeMachine, ModeParams,
                              interlock_text)
@@ -36,7 +39,9 @@ _FLOATS = {
     'travel_check_margin_rad': ('encoder beyond a limit by more than this [rad]: limit '
                                 'interlock and switch fault', 1e-5, 0.1),
 }
-_SERVO_TIMEOUT = ('no servo_status for this long [s]: the axis may not operate', 0.05, 60.0)
+_SERVO_TIMEOUT = ('no drive command taken by the drive for this long [s] (the sample stamp '
+                  'minus AxisSensors.drive_command_stamp): the axis may not operate',
+                  0.05, 60.0)
 
 
 def _stamp_s(stamp) -> float:
@@ -72,12 +77,8 @@ class SupervisorNode(Node):
         self.monitors = {a: InterlockMonitor(self.mparams, a) for a in AXES}
         self._last_sensor = {a: None for a in AXES}
         self._sensor_bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
-        self._servo = {a: None for a in AXES}
-        self._servo_t = {a: None for a in AXES}      # stamp of the last servo_status [s]
-        self._sensor_stamp = {a: None for a in AXES}  # stamp of the last AxisSensors [s]
         self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
         self._quiet_ticks = {a: 0 for a in AXES}
-        self._servo_quiet_ticks = {a: 0 for a in AXES}
         self._servo_alive = {a: False for a in AXES}
         self._servo_timeout = self.get_parameter('servo_timeout_s').value
         self._snap = None
@@ -89,8 +90,6 @@ class SupervisorNode(Node):
         for a in AXES:
             self.create_subscription(AxisSensors, f'{a}/sensors',
                                      lambda m, a=a: self._on_sensors(a, m), qos.SENSORS)
-            self.create_subscription(AxisStatus, f'{a}/servo_status',
-                                     lambda m, a=a: self._on_servo(a, m), qos.STATUS)
         self.create_service(SetMode, 'set_mode', self._on_set_mode)
         self.create_service(SetOverride, 'set_override', self._on_set_override)
         self.create_service(CommandAuthority, 'command_authority', self._on_authority)
@@ -105,39 +104,21 @@ class SupervisorNode(Node):
     def _on_sensors(self, axis: str, m: AxisSensors) -> None:
         t = self._now()
         self._last_sensor[axis] = t
-        self._sensor_stamp[axis] = _stamp_s(m.header.stamp)
         self._sensed[axis] = (m.header.stamp, m.encoder_angle_rad, m.tach_rate_rad_s)
+        # Judged on the producers' stamps, both in this one message: the drive's sample time
+        # against the sample its last drive command answered. A dead servo stops commanding
+        # while the plant's samples go on; a descheduled supervisor cannot misjudge it.
+        answered = _stamp_s(m.drive_command_stamp)
+        self._servo_alive[axis] = (answered > 0.0 and _stamp_s(m.header.stamp) - answered
+                                   <= self._servo_timeout)
         self._quiet_ticks[axis] = 0
         self._sensor_bits[axis] = self.monitors[axis].update(
             t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
             list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged, m.encoder_angle_rad)
         self._apply(t, {axis: self._sensor_bits[axis]}, {axis: m.tach_rate_rad_s})
 
-    def _on_servo(self, axis: str, m: AxisStatus) -> None:
-        self._servo[axis] = m
-        self._servo_t[axis] = _stamp_s(m.header.stamp)
-        self._servo_quiet_ticks[axis] = 0
-        self._servo_alive[axis] = True
-
-    def _judge_servos(self) -> None:
-        # Judged on the producers' stamps (servo status against the sensor samples it
-        # answers), not on this node's receipt time, and only when the gap persists over two
-        # timer ticks with no servo_status taken: a descheduled supervisor that drains its
-        # sensor queue before its servo_status queue must not find a live servo silent.
-        # A dead servo stops stamping while the plant's stamps go on.
-        for a in AXES:
-            if self._servo_t[a] is None:
-                self._servo_alive[a] = False
-                continue
-            ref = self._sensor_stamp[a] if self._sensor_stamp[a] is not None else self._now()
-            if ref - self._servo_t[a] > self._servo_timeout:
-                self._servo_quiet_ticks[a] += 1
-                if self._servo_quiet_ticks[a] >= 2:
-                    self._servo_alive[a] = False
-
     def _on_timer(self) -> None:
         t = self._now()
-        self._judge_servos()
         bits = {}
         for a in AXES:
             last = self._last_sensor[a]
@@ -222,25 +203,19 @@ class SupervisorNode(Node):
         mc = self.machine
         for a in AXES:
             st = DiagnosticStatus()
-            st.name = f'{self.get_name()}: {a} axis'
-            st.hardware_id = f'{a}_drive'
+            st.name = f'{self.get_fully_qualified_name()}: {a} axis'
+            st.hardware_id = diagnostic_hardware_id(self.get_namespace(), a)
             bits = mc.interlocks(a)
-            servo = self._servo[a]
-            stale = bool(servo is not None and servo.command_stale)
             thermal = bool(bits & INTERLOCK_MOTOR_THERMAL)
-            st.level = (DiagnosticStatus.ERROR if bits else
-                        DiagnosticStatus.WARN if stale else DiagnosticStatus.OK)
+            st.level = DiagnosticStatus.ERROR if bits else DiagnosticStatus.OK
             text = f'{MODE_NAMES[mc.mode(a)]}; interlocks: {interlock_text(bits)}'
             if thermal:
                 text += '; MOTOR THERMAL OVERLOAD (spec 3.2.4.1.3)'
-            if stale:
-                text += '; remote command stale: holding position'
             st.message = text
             vals = {'mode': str(mc.mode(a)), 'interlocks': str(bits),
                     'override': str(mc.override(a)), 'brakes_set': str(mc.brakes_set(a)),
-                    'thermal_overload': str(thermal), 'command_stale': str(stale)}
-            if servo is not None:
-                vals['error_rad'] = f'{servo.error_rad:.3e}'
+                    'thermal_overload': str(thermal),
+                    'servo_alive': str(self._servo_alive[a])}
             st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
             arr.status.append(st)
         self.pub_diag.publish(arr)
