@@ -37,6 +37,7 @@ from vla_ephemeris.tracker import FRAME_HADEC, STATE_TRACKING, SourceSpec, Track
 from vla_plant.params import PlantParams, WindParams
 from vla_plant.plant import AntennaPlant, DriveInput, PlantBank
 from vla_servo.axis_loop import AxisLoop, AxisLoopParams, drive_saturation
+from vla_servo.axis_servo import AxisServo
 from vla_servo.reference import CommandReference
 
 LAT = math.radians(34.0784)
@@ -144,8 +145,7 @@ def servo_share(config):
     stream = B._command_stream(config, None, n, dt, every)
     calls = []
     run = B._Run(config, stream)
-    run.loops = {a: _Recorder(calls, run.loops[a], ('loop', a)) for a in B.AXES}
-    run.refs = {a: _Recorder(calls, run.refs[a], ('ref', a)) for a in B.AXES}
+    run.servos = {a: _Recorder(calls, run.servos[a], a) for a in B.AXES}
     run.tick = run._make_tick()
     readings = run.plant.readings()
     for k in range(n):
@@ -158,10 +158,7 @@ def servo_share(config):
             rd = exchange(dt, *tick(k, rd))
 
     def replay():
-        objs = {}
-        for a in B.AXES:
-            objs[('loop', a)] = AxisLoop(AxisLoopParams.for_axis(a))
-            objs[('ref', a)] = CommandReference()
+        objs = {a: AxisServo(AxisLoopParams.for_axis(a), axis=a) for a in B.AXES}
         prepared = [(getattr(objs[o], m), a, k) for o, m, a, k in calls]
         t0 = time.process_time()
         for f, a, k in prepared:
@@ -203,7 +200,7 @@ def main():
     print(f'    loop                             {t_loop:7.3f} CPU s  {SIM_S / t_loop:8.0f}x  '
           f'({t_loop / n * 1e6:.1f} us per 20 ms sample)')
     print(f'    servo cores in it (replayed)     {t_servo:7.3f} CPU s  {SIM_S / t_servo:8.0f}x  '
-          f'({t_servo / t_loop:.0%} of the loop: AxisLoop.step, CommandReference)')
+          f'({t_servo / t_loop:.0%} of the loop: AxisServo.step, .pointing, .set_mode)')
 
     n_mc, mc_s = 16, 20.0
     cfgs = [B.BatchConfig(SOURCE, T0, mc_s, plant=PLANT, seed=s) for s in range(n_mc)]

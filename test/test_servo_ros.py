@@ -84,7 +84,7 @@ def test_supervisor_and_servo(ros_context):
         assert r.success, r.message
         assert spin_until(ex, lambda: drives and drives[-1].brakes_released, 5.0)
         # no pointing stream: the servo holds position and says so
-        assert spin_until(ex, lambda: servo.reference.at(
+        assert spin_until(ex, lambda: servo.core.reference.at(
             servo.get_clock().now().nanoseconds * 1e-9, 0.0).stale, 1.0)
 
         r = _call(ex, authority, CommandAuthority.Request(requester=1, take=True))

@@ -46,12 +46,12 @@ def test_emergency_off_is_never_refused(axis, requester):
     (0.0, 0.0, 1.0, 'acceleration'),
 ], ids=['past-limit', 'too-fast', 'wild-accel'])
 def test_pointing_command_outside_the_drive_is_refused(pos, rate, acc, word):
-    from vla_servo.servo_node import _command_out_of_range
+    from vla_servo.axis_servo import command_out_of_range
     p = AxisLoopParams.for_axis('az')
-    assert word in _command_out_of_range(p, pos, rate, acc)
+    assert word in command_out_of_range(p, pos, rate, acc)
     # a real trajectory sample (20 deg/min, 15 deg/min^2, inside travel) passes
-    assert _command_out_of_range(p, math.radians(269.0), p.rate_limit_rad_s,
-                                 p.local_rate_accel_rad_s2) == ''
+    assert command_out_of_range(p, math.radians(269.0), p.rate_limit_rad_s,
+                                p.local_rate_accel_rad_s2) == ''
 
 
 def test_servo_sets_brakes_when_the_supervisor_goes_silent(ros_context):
@@ -87,6 +87,54 @@ def test_servo_sets_brakes_when_the_supervisor_goes_silent(ros_context):
         assert spin_until(ex, lambda: drives and drives[-1].brakes_released, 5.0)
         assert spin_until(ex, lambda: not drives[-1].brakes_released
                           and not drives[-1].power_on, 5.0)
+    finally:
+        ex.shutdown()
+        for n in (servo, probe):
+            n.destroy_node()
+
+
+def test_an_elevation_local_command_leaves_azimuth_still(ros_context):
+    # Review finding: fields left at 0.0 counted as commands, so an elevation-only command
+    # sent the azimuth, holding at 1.0 rad in local position, to 0.0 rad.
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus, LocalCommand
+
+    from vla_servo import qos
+    from vla_servo.servo_node import ServoNode
+
+    servo = ServoNode(axis='az', context=ros_context)
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (servo, probe):
+        ex.add_node(n)
+    try:
+        status = []
+        probe.create_subscription(AxisStatus, 'az/servo_status', status.append, qos.STATUS)
+        mode = probe.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+        local = probe.create_publisher(LocalCommand, 'local_command', qos.COMMAND)
+        sensors = probe.create_publisher(AxisSensors, 'az/sensors', qos.SENSORS)
+
+        def tick():
+            m = AxisSensors(encoder_angle_rad=1.0)
+            m.header.stamp = probe.get_clock().now().to_msg()
+            sensors.publish(m)
+        probe.create_timer(0.02, tick)
+        mode.publish(AntennaStatus(az_mode=AxisStatus.MODE_LOCAL_POSITION,
+                                   el_mode=AxisStatus.MODE_LOCAL_POSITION))
+        assert spin_until(ex, lambda: status and status[-1].command_rad == 1.0, 5.0)
+        for msg in (LocalCommand(axis=LocalCommand.AXIS_EL, command=LocalCommand.COMMAND_POSITION,
+                                 position_rad=0.0),
+                    LocalCommand(command=LocalCommand.COMMAND_POSITION),    # no axis: refused
+                    LocalCommand(axis=LocalCommand.AXIS_AZ)):               # no command kind
+            local.publish(msg)
+        n = len(status)
+        assert spin_until(ex, lambda: len(status) > n + 25, 5.0)
+        assert all(s.command_rad == 1.0 for s in status)
+        # the same command addressed to azimuth moves it
+        local.publish(LocalCommand(axis=LocalCommand.AXIS_AZ,
+                                   command=LocalCommand.COMMAND_POSITION, position_rad=0.5))
+        assert spin_until(ex, lambda: status[-1].command_rad == 0.5, 5.0)
     finally:
         ex.shutdown()
         for n in (servo, probe):

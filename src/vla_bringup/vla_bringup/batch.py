@@ -2,15 +2,16 @@
 
 The loop wires the same objects the nodes wrap, in the order the node graph runs them:
 
-    ephemeris Tracker --(pointing_hz)--> CommandReference --> AxisLoop (rate_hz, per axis:
-        the digital position loop) --> drive input (rate command, current feedforward)
+    ephemeris Tracker --(pointing_hz)--> AxisServo (rate_hz, per axis: the servo node's
+        core: command checks, CommandReference, the digital position loop AxisLoop)
+        --> drive input (rate command, current feedforward)
         --> AntennaPlant.exchange(1/rate_hz) (the drive's analog rate loop at every internal
-        step) --> AxisSensorReading --> AxisLoop
+        step) --> AxisSensorReading --> AxisServo
 
 so an hour of tracking, a Monte Carlo study or a regression of the closed loop runs the code
-that runs on the antenna. There is no supervisor in the loop: both axes run in the mode of
-``BatchConfig.mode`` (remote position by default) from the first sample; interlocks are
-the supervisor's business and tested there.
+that runs on the antenna. There is no supervisor in the loop: its word (once a second, as
+its antenna_status) is the mode of ``BatchConfig.mode`` (remote position by default) from
+the first sample; interlocks are the supervisor's business and tested there.
 
 Speed (bench/bench_batch.py): the plant's internal steps run in its compiled kernel
 (vla_plant.kernel, numba), the same one the plant node runs; one loop sample costs one
@@ -34,9 +35,8 @@ from vla_plant.kernel import R_ANGLE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1,
     R_UP0, R_UP1
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, PlantBank
-from vla_servo.axis_loop import (MODE_REMOTE_POSITION, AxisLoop, AxisLoopParams,
-                                 drive_saturation)
-from vla_servo.reference import CommandReference
+from vla_servo.axis_loop import MODE_REMOTE_POSITION, AxisLoopParams
+from vla_servo.axis_servo import AxisServo
 
 AXES = ('az', 'el')
 
@@ -173,16 +173,15 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
 
 
 class _Run:
-    """One antenna of a batch: plant, loops, references, the recording."""
+    """One antenna of a batch: plant, axis servos, the recording."""
 
     def __init__(self, config: BatchConfig, stream: _Stream):
         self.config = config
         self.stream = stream
         self.plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=stream.az0_rad,
                                   el0_rad=stream.el0_rad)
-        self.loops = {a: AxisLoop(config.loops.get(a) or AxisLoopParams.for_axis(a))
-                      for a in AXES}
-        self.refs = {a: CommandReference() for a in AXES}
+        self.servos = {a: AxisServo(config.loops.get(a) or AxisLoopParams.for_axis(a),
+                                    axis=a) for a in AXES}
         self.rows: List[tuple] = []
         self.tick = self._make_tick()
 
@@ -190,7 +189,8 @@ class _Run:
         """The loop body of sample k, as a closure over locals.
 
         ``tick(k, readings)`` takes both axes' sensor readings at sample k (plant
-        ``readings()`` rows), runs the references and position loops, records, and returns
+        ``readings()`` rows), runs both AxisServo cores (the servo nodes' code), records,
+        and returns
         the two drive inputs for ``AntennaPlant.exchange``.
         """
         config = self.config
@@ -200,34 +200,37 @@ class _Run:
         mode = config.mode
         commands = self.stream.commands
         truth = self.plant.truth_values
-        ref_az, ref_el = self.refs['az'], self.refs['el']
-        set_az, set_el = ref_az.set, ref_el.set
-        at_az, at_el = ref_az.at, ref_el.at
-        loop_az, loop_el = self.loops['az'].step, self.loops['el'].step
+        servo_az, servo_el = self.servos['az'], self.servos['el']
+        # the supervisor's word (antenna_status, 1 Hz): the mode of BatchConfig
+        word_every = max(1, int(round(config.rate_hz)))
+        words = (servo_az.set_mode, servo_el.set_mode)
+        point_az, point_el = servo_az.pointing, servo_el.pointing
+        step_az, step_el = servo_az.step, servo_el.step
         append = self.rows.append
-        saturation = drive_saturation
         i_angle, i_tach, i_cur0, i_cur1, i_limited = R_ANGLE, R_TACH, R_CUR0, R_CUR1, R_LIMITED
         i_up0, i_up1, i_low0, i_low1 = R_UP0, R_UP1, R_LOW0, R_LOW1
 
-        def axis(s, at, loop, t_s):
+        def axis(s, step, t_s):
             enc = s[i_angle]
             cur = (s[i_cur0], s[i_cur1])
-            r = at(t_s, enc)
-            out = loop(mode, r.position_rad, r.rate_rad_s, r.accel_rad_s2, enc, s[i_tach],
-                       dt_s, limit_upper=s[i_up0] != 0.0 or s[i_up1] != 0.0,
-                       limit_lower=s[i_low0] != 0.0 or s[i_low1] != 0.0,
-                       drive_saturation=saturation(s[i_limited] != 0.0, cur))
+            r = step(t_s, t_s, enc, s[i_tach], s[i_up0] != 0.0 or s[i_up1] != 0.0,
+                     s[i_low0] != 0.0 or s[i_low1] != 0.0, s[i_limited] != 0.0, cur)
+            out = r.loop
             return ((out.power_on, out.brakes_released, out.rate_command_rad_s,
-                     out.current_feedforward_a), (r.position_rad, enc, out.error_rad, sum(cur)))
+                     out.current_feedforward_a),
+                    (r.reference_rad, enc, out.error_rad, cur[0] + cur[1]))
 
         def tick(k, readings):
             t_s = k * dt_s
+            if k % word_every == 0:
+                for word in words:
+                    word(mode, False, t_s)
             if k % pointing_every == 0:
                 cmd = commands[k // pointing_every]
-                set_az(t_s, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
-                set_el(t_s, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
-            drive_az, rec_az = axis(readings[0], at_az, loop_az, t_s)
-            drive_el, rec_el = axis(readings[1], at_el, loop_el, t_s)
+                point_az(t_s, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
+                point_el(t_s, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
+            drive_az, rec_az = axis(readings[0], step_az, t_s)
+            drive_el, rec_el = axis(readings[1], step_el, t_s)
             if k % record_every == 0:
                 tv = truth()
                 append((t_s, tv[3], tv[4], tv[9], tv[10]) + rec_az + rec_el)

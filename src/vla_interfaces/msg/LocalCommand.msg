@@ -1,8 +1,17 @@
-# Inputs from the local control unit (spec 3.2.2.1-3.2.2.2) on `local_command`.
-# Rates are used in MODE_LOCAL_RATE, positions in MODE_LOCAL_POSITION.
+# A command from the local control unit (spec 3.2.2.1-3.2.2.2) on `local_command`, for one
+# axis only: a command for one axis never moves the other. `axis` and `command` are
+# required (their zero defaults are refused), so no field left at its default commands;
+# hence the axes are numbered from 1 here (AxisStatus numbers them from 0).
+
+uint8 AXIS_NONE = 0
+uint8 AXIS_AZ = 1
+uint8 AXIS_EL = 2
+uint8 COMMAND_NONE = 0
+uint8 COMMAND_RATE = 1               # rate_rad_s: used in MODE_LOCAL_RATE
+uint8 COMMAND_POSITION = 2           # position_rad: used in MODE_LOCAL_POSITION
 
 std_msgs/Header header
-float64 az_rate_rad_s            # [rad/s] |rate| <= 20 deg/min
-float64 el_rate_rad_s            # [rad/s]
-float64 az_rad                   # [rad] position command, within travel
-float64 el_rad                   # [rad]
+uint8 axis                           # AXIS_AZ or AXIS_EL
+uint8 command                        # COMMAND_RATE or COMMAND_POSITION
+float64 rate_rad_s                   # [rad/s] |rate| <= 20 deg/min
+float64 position_rad                 # [rad] unwrapped axis angle, within travel

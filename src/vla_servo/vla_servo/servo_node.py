@@ -22,12 +22,10 @@ from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCom
                                 GreeReading, LocalCommand, PointingCommand)
 
 from vla_servo import qos
-from vla_servo.axis_loop import (AxisLoop, AxisLoopParams, MODE_LOCAL_POSITION,
-                                 MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
-                                 MODE_REMOTE_POSITION, OPERATING_MODES, drive_saturation)
+from vla_servo.axis_loop import AxisLoopParams, MODE_REMOTE_POSITION
+from vla_servo.axis_servo import AxisServo, AxisServoConfig
 from vla_servo.design import check_design
 from vla_servo.diagnostics import diagnostic_hardware_id
-from vla_servo.reference import CommandReference, PositionBlender
 
 # name: (description with unit, min, max); all from AxisLoopParams (see its comments).
 _FLOAT_PARAMS = {
@@ -58,22 +56,6 @@ _FLOAT_PARAMS = {
     'upper_limit_rad': ('upper travel limit [rad]', -10.0, 10.0),
 }
 _RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s')
-
-
-def _command_out_of_range(p: AxisLoopParams, pos: float, rate: float, acc: float) -> str:
-    """Return why a pointing sample is refused ('' if acceptable)."""
-    if not all(map(math.isfinite, (pos, rate, acc))):
-        return ''    # CommandReference.set refuses non-finite values with its own reason
-    if not p.lower_limit_rad <= pos <= p.upper_limit_rad:
-        return (f'position {pos:.6f} rad outside the travel {p.lower_limit_rad:.4f}..'
-                f'{p.upper_limit_rad:.4f} rad')
-    if abs(rate) > 1.05 * p.rate_limit_rad_s:
-        return f'rate {rate:.4e} rad/s above the drive limit {p.rate_limit_rad_s:.4e} rad/s'
-    # The ephemeris plans within 15 deg/min^2; ten times that is no trajectory of its.
-    if abs(acc) > 10.0 * p.local_rate_accel_rad_s2:
-        return (f'acceleration {acc:.3e} rad/s^2 above 10 x the planning limit '
-                f'{p.local_rate_accel_rad_s2:.3e} rad/s^2')
-    return ''
 
 
 class ServoNode(Node):
@@ -113,17 +95,11 @@ class ServoNode(Node):
 
         self.params = self._params_from_ros()
         self._check(self.params)
-        self.loop = AxisLoop(self.params)
-        self.reference = CommandReference(self.get_parameter('command_timeout_s').value)
-        self.blender = PositionBlender(self.get_parameter('position_source').value,
-                                       self.get_parameter('blend_tau_s').value)
-        self.mode = MODE_POWER_OFF
-        self._antenna_t = -math.inf   # receipt time of the last antenna_status [s]
-        self._antenna_timeout_s = self.get_parameter('antenna_status_timeout_s').value
-        self.override = False
-        self._local = None            # (t_s, rate, position)
-        self._local_hold = None
-        self._t_prev = None
+        self.core = AxisServo(self.params, AxisServoConfig(**{
+            name: self.get_parameter(name).value for name in (
+                'command_timeout_s', 'local_command_timeout_s', 'antenna_status_timeout_s',
+                'position_source', 'blend_tau_s')}), self.axis)
+        self._local_axis = LocalCommand.AXIS_AZ if self.axis == 'az' else LocalCommand.AXIS_EL
         self.cycle_times = []         # sensor stamps of processed samples (bench)
         self.add_on_set_parameters_callback(self._on_set)
 
@@ -138,7 +114,7 @@ class ServoNode(Node):
                                  qos.LATCHED)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.STATUS)
         self._diag_s = -math.inf      # sample time of the last diagnostics [s]
-        if a == 'el' and self.blender.source != 'encoder':
+        if a == 'el' and self.core.blender.source != 'encoder':
             # only a GREE-based position takes the readings (position_source is read-only)
             self.create_subscription(GreeReading, 'gree/reading', self._on_gree, qos.COMMAND)
 
@@ -170,113 +146,63 @@ class ServoNode(Node):
             return SetParametersResult(successful=False, reason=str(exc))
         if changes:
             self.params = new
-            self.loop = AxisLoop(new)     # re-engages bumplessly at the next sample
+            self.core.retune(new)         # re-engages bumplessly at the next sample
         for p in params:
             if p.name == 'command_timeout_s':
-                self.reference.timeout_s = float(p.value)
+                self.core.set_command_timeout(float(p.value))
         return SetParametersResult(successful=True)
 
     # ---- inputs ---------------------------------------------------------------------
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
     def _on_antenna(self, msg: AntennaStatus) -> None:
-        mode = msg.az_mode if self.axis == 'az' else msg.el_mode
-        if mode != self.mode:
-            self.reference.clear_hold()
-            self._local_hold = None
-            self._local = None       # a local command from before the switch is not a command
-        self.mode = mode
-        self._antenna_t = self.get_clock().now().nanoseconds * 1e-9
-        self.override = msg.az_override if self.axis == 'az' else msg.el_override
+        az = self.axis == 'az'
+        self.core.set_mode(msg.az_mode if az else msg.el_mode,
+                           msg.az_override if az else msg.el_override, self._now_s())
 
     def _on_pointing(self, msg: PointingCommand) -> None:
         c = msg.current
         t = c.stamp.sec + 1e-9 * c.stamp.nanosec
         if t == 0.0:
             t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        pos, rate, acc = ((c.az_rad, c.az_rate_rad_s, c.az_accel_rad_s2) if self.axis == 'az'
-                          else (c.el_rad, c.el_rate_rad_s, c.el_accel_rad_s2))
-        why = _command_out_of_range(self.params, pos, rate, acc)
+        why = self.core.pointing(t, *((c.az_rad, c.az_rate_rad_s, c.az_accel_rad_s2)
+                                      if self.axis == 'az' else
+                                      (c.el_rad, c.el_rate_rad_s, c.el_accel_rad_s2)))
         if why:
-            self.get_logger().warning(f'{self.axis} pointing command refused: {why}',
-                                      throttle_duration_sec=5.0)
-            return
-        try:
-            self.reference.set(t, pos, rate, acc)
-        except ValueError as exc:
-            self.get_logger().warning(str(exc), throttle_duration_sec=5.0)
+            self.get_logger().warning(why, throttle_duration_sec=5.0)
 
     def _on_local(self, msg: LocalCommand) -> None:
-        rate, pos = ((msg.az_rate_rad_s, msg.az_rad) if self.axis == 'az'
-                     else (msg.el_rate_rad_s, msg.el_rad))
-        p = self.params
-        if not (math.isfinite(rate) and abs(rate) <= p.rate_limit_rad_s * (1 + 1e-9)):
-            self.get_logger().warning(f'local rate {rate!r} rad/s refused: |rate| must be <= '
-                                      f'{p.rate_limit_rad_s:.4e} rad/s (20 deg/min)')
-            return
-        if not (math.isfinite(pos) and p.lower_limit_rad <= pos <= p.upper_limit_rad):
-            if self.mode == MODE_LOCAL_POSITION:
-                self.get_logger().warning(
-                    f'local position {pos!r} rad refused: outside the travel '
-                    f'{p.lower_limit_rad:.4f}..{p.upper_limit_rad:.4f} rad; holding',
-                    throttle_duration_sec=5.0)
-            pos = math.nan     # position outside travel is refused; the rate still counts
-        t = self.get_clock().now().nanoseconds * 1e-9
-        self._local = (t, rate, pos)
+        if msg.axis not in (LocalCommand.AXIS_AZ, LocalCommand.AXIS_EL):
+            why = f'local command refused: axis {msg.axis} is not AXIS_AZ (1) or AXIS_EL (2)'
+        elif msg.axis != self._local_axis:
+            return                   # the other axis' command
+        elif msg.command == LocalCommand.COMMAND_RATE:
+            why = self.core.local_rate(self._now_s(), msg.rate_rad_s)
+        elif msg.command == LocalCommand.COMMAND_POSITION:
+            why = self.core.local_position(msg.position_rad)
+        else:
+            why = (f'{self.axis} local command refused: command {msg.command} is not '
+                   'COMMAND_RATE (1) or COMMAND_POSITION (2)')
+        if why:
+            self.get_logger().warning(why, throttle_duration_sec=1.0)
 
     def _on_gree(self, msg: GreeReading) -> None:
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        self.blender.set_gree(t, msg.elevation_rad, msg.status == GreeReading.STATUS_NULLED)
+        self.core.gree(t, msg.elevation_rad, msg.status == GreeReading.STATUS_NULLED)
 
     # ---- the loop -------------------------------------------------------------------
     def _on_sensors(self, msg: AxisSensors) -> None:
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-        p = self.params
-        dt = t - self._t_prev if self._t_prev is not None else p.position_period_s
-        if not dt > 0.0:
-            dt = p.position_period_s
-        self._t_prev = t
-        enc = msg.encoder_angle_rad
-        pos = self.blender.position(t, enc, dt) if math.isfinite(enc) else math.nan
-        mode = self.mode
-        now = self.get_clock().now().nanoseconds * 1e-9
-        if mode in OPERATING_MODES and now - self._antenna_t > self._antenna_timeout_s:
-            # No word from the supervisor: nobody enforces the interlocks, so do not drive.
-            self.get_logger().error(
-                f'{self.axis}: no antenna_status for {now - self._antenna_t:.1f} s '
-                f'(> {self._antenna_timeout_s:.1f} s): brakes set until the supervisor is back',
-                throttle_duration_sec=5.0)
-            mode = MODE_PRE_STANDBY
-        ref, rate, acc, stale = math.nan, 0.0, 0.0, False
-        if mode == MODE_REMOTE_POSITION:
-            r = self.reference.at(t, pos)
-            ref, rate, acc, stale = r.position_rad, r.rate_rad_s, r.accel_rad_s2, r.stale
-        elif mode in (MODE_LOCAL_POSITION, MODE_LOCAL_RATE):
-            now = self.get_clock().now().nanoseconds * 1e-9
-            fresh = (self._local is not None
-                     and now - self._local[0] <= self.get_parameter(
-                         'local_command_timeout_s').value)
-            if mode == MODE_LOCAL_RATE:
-                rate = self._local[1] if fresh else 0.0
-            else:
-                if self._local_hold is None and math.isfinite(pos):
-                    self._local_hold = pos
-                if self._local is not None and math.isfinite(self._local[2]):
-                    self._local_hold = self._local[2]
-                ref = self._local_hold if self._local_hold is not None else math.nan
-        try:
-            out = self.loop.step(mode, ref, rate, acc, pos, msg.tach_rate_rad_s, dt,
-                                 limit_upper=any(msg.limit_upper),
-                                 limit_lower=any(msg.limit_lower),
-                                 drive_saturation=drive_saturation(
-                                     msg.current_limited, msg.motor_current_a))
-        except ValueError as exc:
-            # Bad measurement: safe state (brakes, no current) for this sample, say why.
-            self.get_logger().error(f'{self.axis} loop sample refused: {exc}; brakes set',
-                                    throttle_duration_sec=1.0)
-            self.loop.reset()
-            out = self.loop.step(MODE_POWER_OFF, 0.0, 0.0, 0.0, 0.0, 0.0, dt)
+        r = self.core.step(t, self._now_s(), msg.encoder_angle_rad, msg.tach_rate_rad_s,
+                           any(msg.limit_upper), any(msg.limit_lower), msg.current_limited,
+                           msg.motor_current_a)
+        if r.fault:
+            self.get_logger().error(r.fault, throttle_duration_sec=5.0)
         self.cycle_times.append(t)
         if len(self.cycle_times) > 100000:
             del self.cycle_times[:50000]
+        out = r.loop
         d = DriveCommand()
         d.header.stamp = msg.header.stamp
         d.axis = msg.axis
@@ -285,28 +211,30 @@ class ServoNode(Node):
         d.rate_command_rad_s = float(out.rate_command_rad_s)
         d.current_feedforward_a = float(out.current_feedforward_a)
         self.pub_drive.publish(d)
-        self._publish_status(msg, mode, ref, pos, out, stale)
+        self._publish_status(msg, r)
 
-    def _publish_status(self, msg, mode, ref, pos, out, stale) -> None:
+    def _publish_status(self, msg: AxisSensors, r) -> None:
+        out = r.loop
+        source = self.core.blender.source
         s = AxisStatus()
         s.header.stamp = msg.header.stamp
         s.axis = AxisStatus.AXIS_AZ if self.axis == 'az' else AxisStatus.AXIS_EL
-        s.mode = int(mode)
+        s.mode = int(r.mode)
         s.interlocks = 0     # the supervisor owns interlocks; see antenna_status
         s.position_source = {'encoder': AxisStatus.POSITION_SOURCE_ENCODER,
                              'gree': AxisStatus.POSITION_SOURCE_GREE,
-                             'blend': AxisStatus.POSITION_SOURCE_BLEND}[self.blender.source]
-        s.command_rad = float(ref)
-        s.position_rad = float(pos)
+                             'blend': AxisStatus.POSITION_SOURCE_BLEND}[source]
+        s.command_rad = float(r.reference_rad)
+        s.position_rad = float(r.position_rad)
         s.error_rad = float(out.error_rad)
         s.rate_command_rad_s = float(out.rate_command_rad_s)
         s.rate_rad_s = float(msg.tach_rate_rad_s)
         s.motor_current_a = [float(msg.motor_current_a[0]), float(msg.motor_current_a[1])]
         s.current_limited = bool(out.current_limited)
         s.brakes_set = not out.brakes_released
-        s.command_stale = bool(stale)
-        s.override_active = bool(self.override)
-        s.gree_minus_encoder_rad = float(self.blender.gree_minus_encoder_rad)
+        s.command_stale = bool(r.stale)
+        s.override_active = self.core.override
+        s.gree_minus_encoder_rad = float(self.core.blender.gree_minus_encoder_rad)
         self.pub_status.publish(s)
         t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
         if t - self._diag_s >= 1.0 or t < self._diag_s:
@@ -324,7 +252,7 @@ class ServoNode(Node):
         vals = {'mode': str(s.mode), 'error_rad': f'{s.error_rad:.3e}',
                 'command_stale': str(bool(s.command_stale)),
                 'current_limited': str(bool(s.current_limited)),
-                'position_source': self.blender.source}
+                'position_source': self.core.blender.source}
         st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
         self.pub_diag.publish(DiagnosticArray(header=s.header, status=[st]))
 

@@ -1,0 +1,249 @@
+"""One axis servo's per-sample decisions: the pure core the servo node and the batch run.
+
+No rclpy, no clock of its own: every input carries its time. :class:`AxisServo` holds what
+an axis servo decides on each encoder sample (spec 3.2.1-3.2.4):
+
+- the mode in force: the supervisor's latest word (``set_mode``); with no word for
+  ``antenna_status_timeout_s`` an operating axis sets its brakes (nobody enforces the
+  interlocks);
+- the reference: the remote pointing stream (``CommandReference``: interpolated, held when
+  stale) in remote position; the local control unit's rate or position (``local``) in the
+  local modes, each for this axis only;
+- the range checks of every command (travel, rate, acceleration, finite values), each
+  refusal returned with its reason and nothing changed;
+- the measured position (``PositionBlender``: encoder, GREE or blend);
+- the position loop (``AxisLoop``), and the safe state (brakes set, no current) for a sample
+  whose measurements the loop refuses.
+
+The node converts messages into these calls and the result back into messages.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import NamedTuple, Optional
+
+from vla_servo.axis_loop import (AxisLoop, AxisLoopOutput, AxisLoopParams,
+                                 MODE_LOCAL_POSITION, MODE_LOCAL_RATE, MODE_POWER_OFF,
+                                 MODE_PRE_STANDBY, MODE_REMOTE_POSITION, OPERATING_MODES,
+                                 drive_saturation)
+from vla_servo.reference import CommandReference, PositionBlender
+
+
+@dataclass(frozen=True)
+class AxisServoConfig:
+    """Timeouts and the position source of one axis servo (node parameters of the same name).
+
+    Attributes
+    ----------
+    command_timeout_s : float
+        [s] a remote command older than this (by its stamp) is stale: hold position.
+    local_command_timeout_s : float
+        [s] a local rate command older than this (by receipt) counts as zero.
+    antenna_status_timeout_s : float
+        [s] no word from the supervisor for this long: an operating axis sets its brakes.
+    position_source : str
+        Elevation position: 'encoder', 'gree' or 'blend' (``PositionBlender.SOURCES``).
+    blend_tau_s : float
+        [s] GREE blend time constant.
+    """
+
+    command_timeout_s: float = 0.5
+    local_command_timeout_s: float = 1.0
+    antenna_status_timeout_s: float = 3.0
+    position_source: str = 'encoder'
+    blend_tau_s: float = 10.0
+
+    def __post_init__(self):
+        """Refuse non-positive or non-finite times (the source is checked by the blender)."""
+        for name in ('command_timeout_s', 'local_command_timeout_s',
+                     'antenna_status_timeout_s', 'blend_tau_s'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f'{name}={value!r} must be finite and > 0')
+
+
+class AxisServoOutput(NamedTuple):
+    """What one sample decided (a NamedTuple: one per sample, cheap to build).
+
+    Attributes
+    ----------
+    mode : int
+        Mode the loop ran in (PRE_STANDBY when the supervisor is silent).
+    reference_rad : float
+        [rad] position reference (NaN in local rate and the non-operating modes).
+    position_rad : float
+        [rad] measured position the loop used (encoder, GREE or blend).
+    stale : bool
+        Remote position without a fresh command: holding position.
+    loop : AxisLoopOutput
+        The drive input (rate command, current feedforward, power, brakes) and loop flags.
+    fault : str
+        Why the sample ran in the safe state or the mode was overruled ('' if neither).
+    """
+
+    mode: int
+    reference_rad: float
+    position_rad: float
+    stale: bool
+    loop: AxisLoopOutput
+    fault: str
+
+
+def command_out_of_range(p: AxisLoopParams, pos: float, rate: float, acc: float) -> str:
+    """Return why a remote pointing sample is refused ('' if acceptable)."""
+    if not all(map(math.isfinite, (pos, rate, acc))):
+        return f'pointing command {(pos, rate, acc)!r} has a non-finite value'
+    if not p.lower_limit_rad <= pos <= p.upper_limit_rad:
+        return (f'position {pos:.6f} rad outside the travel {p.lower_limit_rad:.4f}..'
+                f'{p.upper_limit_rad:.4f} rad')
+    if abs(rate) > 1.05 * p.rate_limit_rad_s:
+        return f'rate {rate:.4e} rad/s above the drive limit {p.rate_limit_rad_s:.4e} rad/s'
+    # The ephemeris plans within 15 deg/min^2; ten times that is no trajectory of its.
+    if abs(acc) > 10.0 * p.local_rate_accel_rad_s2:
+        return (f'acceleration {acc:.3e} rad/s^2 above 10 x the planning limit '
+                f'{p.local_rate_accel_rad_s2:.3e} rad/s^2')
+    return ''
+
+
+class AxisServo:
+    """Every per-sample decision of one axis servo (see the module docstring).
+
+    Parameters
+    ----------
+    params : AxisLoopParams
+        The position loop's design.
+    config : AxisServoConfig
+        Timeouts and position source.
+    axis : str
+        'az' or 'el' (named in the refusal reasons).
+    """
+
+    def __init__(self, params: AxisLoopParams, config: AxisServoConfig = AxisServoConfig(),
+                 axis: str = 'az'):
+        """Build powered off with the brakes set, with no command and no supervisor word."""
+        self.axis = axis
+        self.params = params
+        self.config = config
+        self.loop = AxisLoop(params)
+        self.reference = CommandReference(config.command_timeout_s)
+        self.blender = PositionBlender(config.position_source, config.blend_tau_s)
+        self.mode = MODE_POWER_OFF
+        self.override = False
+        self._supervisor_t = -math.inf    # receipt time of the supervisor's last word [s]
+        self._local_rate: Optional[tuple] = None    # (receipt t [s], rate [rad/s])
+        self._local_target: Optional[float] = None  # [rad] local position target
+        self._local_hold: Optional[float] = None    # [rad] position held in local position
+        self._t_prev: Optional[float] = None
+
+    # ---- inputs -------------------------------------------------------------------------
+    def set_mode(self, mode: int, override: bool, now_s: float) -> None:
+        """Take the supervisor's mode for this axis, received at ``now_s`` [s].
+
+        A mode change forgets every hold and local command: a command given for the old
+        mode is no command for the new one.
+        """
+        if mode != self.mode:
+            self.reference.clear_hold()
+            self._local_rate = None
+            self._local_target = None
+            self._local_hold = None
+        self.mode = int(mode)
+        self.override = bool(override)
+        self._supervisor_t = now_s
+
+    def pointing(self, t_s: float, position_rad: float, rate_rad_s: float,
+                 accel_rad_s2: float) -> str:
+        """Take a remote pointing sample valid at ``t_s``; return why refused ('' if taken)."""
+        why = command_out_of_range(self.params, position_rad, rate_rad_s, accel_rad_s2)
+        if why:
+            return f'{self.axis} pointing command refused: {why}'
+        try:
+            self.reference.set(t_s, position_rad, rate_rad_s, accel_rad_s2)
+        except ValueError as exc:
+            return f'{self.axis} pointing command refused: {exc}'
+        return ''
+
+    def local_rate(self, now_s: float, rate_rad_s: float) -> str:
+        """Take a local rate command for this axis (used in local rate); return the refusal."""
+        p = self.params
+        if not (math.isfinite(rate_rad_s) and abs(rate_rad_s) <= p.rate_limit_rad_s * (1 + 1e-9)):
+            return (f'{self.axis} local rate {rate_rad_s!r} rad/s refused: |rate| must be <= '
+                    f'{p.rate_limit_rad_s:.4e} rad/s (20 deg/min)')
+        self._local_rate = (now_s, float(rate_rad_s))
+        return ''
+
+    def local_position(self, position_rad: float) -> str:
+        """Take a local position target for this axis (used in local position)."""
+        p = self.params
+        if not (math.isfinite(position_rad)
+                and p.lower_limit_rad <= position_rad <= p.upper_limit_rad):
+            return (f'{self.axis} local position {position_rad!r} rad refused: outside the '
+                    f'travel {p.lower_limit_rad:.4f}..{p.upper_limit_rad:.4f} rad')
+        self._local_target = float(position_rad)
+        return ''
+
+    def gree(self, t_s: float, elevation_rad: float, nulled: bool) -> None:
+        """Take a GREE reading at ``t_s`` [s] (``nulled``: the instrument is nulled)."""
+        self.blender.set_gree(t_s, elevation_rad, nulled)
+
+    def retune(self, params: AxisLoopParams) -> None:
+        """Use a new loop design; it re-engages bumplessly at the next sample."""
+        self.params = params
+        self.loop = AxisLoop(params)
+
+    def set_command_timeout(self, timeout_s: float) -> None:
+        """Change the remote command's stale timeout [s]."""
+        if not (math.isfinite(timeout_s) and timeout_s > 0.0):
+            raise ValueError(f'command_timeout_s={timeout_s!r} must be finite and > 0')
+        self.reference.timeout_s = float(timeout_s)
+
+    # ---- the sample ---------------------------------------------------------------------
+    def step(self, t_s: float, now_s: float, encoder_rad: float, tach_rate_rad_s: float,
+             limit_upper: bool, limit_lower: bool, current_limited: bool,
+             motor_current_a) -> AxisServoOutput:
+        """Run one position-loop sample stamped ``t_s`` [s], received at ``now_s`` [s].
+
+        ``encoder_rad``, ``tach_rate_rad_s``, the limit switches (any of the pair tripped),
+        the drive's current-limit flag and its two motor currents [A] are the drive's
+        sensor sample. Never raises on bad measurements: the sample then runs powered off
+        with the brakes set and ``fault`` says why.
+        """
+        p = self.params
+        dt = t_s - self._t_prev if self._t_prev is not None else p.position_period_s
+        if not dt > 0.0:
+            dt = p.position_period_s
+        self._t_prev = t_s
+        pos = (self.blender.position(t_s, encoder_rad, dt) if math.isfinite(encoder_rad)
+               else math.nan)
+        mode, fault = self.mode, ''
+        silent_s = now_s - self._supervisor_t
+        if mode in OPERATING_MODES and silent_s > self.config.antenna_status_timeout_s:
+            fault = (f'{self.axis}: no antenna_status for {silent_s:.1f} s '
+                     f'(> {self.config.antenna_status_timeout_s:.1f} s): brakes set until '
+                     'the supervisor is back')
+            mode = MODE_PRE_STANDBY
+        ref, rate, acc, stale = math.nan, 0.0, 0.0, False
+        if mode == MODE_REMOTE_POSITION:
+            r = self.reference.at(t_s, pos)
+            ref, rate, acc, stale = r.position_rad, r.rate_rad_s, r.accel_rad_s2, r.stale
+        elif mode == MODE_LOCAL_RATE:
+            lr = self._local_rate
+            fresh = lr is not None and now_s - lr[0] <= self.config.local_command_timeout_s
+            rate = lr[1] if fresh else 0.0
+        elif mode == MODE_LOCAL_POSITION:
+            if self._local_target is not None:
+                self._local_hold = self._local_target
+            elif self._local_hold is None and math.isfinite(pos):
+                self._local_hold = pos    # entering local position: hold where it is
+            ref = self._local_hold if self._local_hold is not None else math.nan
+        try:
+            out = self.loop.step(mode, ref, rate, acc, pos, tach_rate_rad_s, dt,
+                                 limit_upper=limit_upper, limit_lower=limit_lower,
+                                 drive_saturation=drive_saturation(current_limited,
+                                                                   motor_current_a))
+        except ValueError as exc:
+            # Bad measurement: safe state (brakes, no current) for this sample, say why.
+            fault = f'{self.axis} loop sample refused: {exc}; brakes set'
+            self.loop.reset()
+            out = self.loop.step(MODE_POWER_OFF, 0.0, 0.0, 0.0, 0.0, 0.0, dt)
+        return AxisServoOutput(mode, ref, pos, stale, out, fault)

@@ -1,0 +1,148 @@
+"""The axis servo's per-sample decisions (vla_servo.axis_servo), through the pure core.
+
+Every mode x input combination is a table row: which reference the loop runs on, and that
+a refused input changes nothing.
+"""
+
+import itertools
+import math
+
+import pytest
+
+from vla_servo.axis_loop import (AxisLoopParams, MODE_EMERGENCY_OFF, MODE_LOCAL_POSITION,
+                                 MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
+                                 MODE_REMOTE_POSITION, MODE_STANDBY)
+from vla_servo.axis_servo import AxisServo, AxisServoConfig
+
+DT = 0.02
+ALL = (MODE_EMERGENCY_OFF, MODE_POWER_OFF, MODE_PRE_STANDBY, MODE_STANDBY, MODE_LOCAL_RATE,
+       MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
+RATE_LIMIT = math.radians(20.0) / 60.0     # spec 3.2.7.1: 20 deg/min
+
+
+def _servo(axis='az', **config):
+    return AxisServo(AxisLoopParams.for_axis(axis), AxisServoConfig(**config), axis)
+
+
+def _step(servo, t, enc=1.0, tach=0.0, now=None):
+    return servo.step(t, t if now is None else now, enc, tach, False, False, False, (0.0, 0.0))
+
+
+@pytest.mark.parametrize('mode,command', list(itertools.product(
+    ALL, ('none', 'pointing', 'local_rate', 'local_position'))))
+def test_each_mode_uses_only_its_own_command(mode, command):
+    s = _servo()
+    s.set_mode(mode, False, 0.0)
+    assert {'none': lambda: '',
+            'pointing': lambda: s.pointing(0.0, 1.2, 0.0, 0.0),
+            'local_rate': lambda: s.local_rate(0.0, 0.5 * RATE_LIMIT),
+            'local_position': lambda: s.local_position(1.3)}[command]() == ''
+    r = _step(s, 0.0, enc=1.0)
+    operating = mode in (MODE_LOCAL_RATE, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
+    assert r.mode == mode and r.fault == ''
+    assert r.loop.brakes_released == operating and r.loop.power_on == operating
+    expected_ref = {MODE_REMOTE_POSITION: 1.2 if command == 'pointing' else 1.0,   # or hold
+                    MODE_LOCAL_POSITION: 1.3 if command == 'local_position' else 1.0}
+    if mode in expected_ref:
+        assert r.reference_rad == pytest.approx(expected_ref[mode], abs=1e-12)
+        assert r.stale == (mode == MODE_REMOTE_POSITION and command != 'pointing')
+    else:
+        assert math.isnan(r.reference_rad)
+    if mode == MODE_LOCAL_RATE:
+        # slewed from the tachometer's 0 toward the commanded rate (or toward 0 without one)
+        want = 0.5 * RATE_LIMIT if command == 'local_rate' else 0.0
+        assert 0.0 <= r.loop.rate_command_rad_s <= want + 1e-15
+        assert (r.loop.rate_command_rad_s > 0.0) == (command == 'local_rate')
+    elif not operating:
+        assert r.loop.rate_command_rad_s == 0.0
+
+
+@pytest.mark.parametrize('call,why', [
+    (lambda s: s.pointing(0.0, math.nan, 0.0, 0.0), 'non-finite'),
+    (lambda s: s.pointing(0.0, math.radians(300.0), 0.0, 0.0), 'outside the travel'),
+    (lambda s: s.pointing(0.0, 1.0, 2.0 * RATE_LIMIT, 0.0), 'above the drive limit'),
+    (lambda s: s.pointing(0.0, 1.0, 0.0, 1.0), 'acceleration'),
+    (lambda s: s.pointing(math.inf, 1.0, 0.0, 0.0), 'non-finite'),
+    (lambda s: s.local_rate(0.0, 1.01 * RATE_LIMIT), '20 deg/min'),
+    (lambda s: s.local_rate(0.0, math.nan), 'refused'),
+    (lambda s: s.local_position(math.radians(-271.0)), 'outside the travel'),
+    (lambda s: s.local_position(math.inf), 'outside the travel'),
+], ids=['pos-nan', 'pos-travel', 'rate', 'accel', 'stamp-inf', 'local-rate',
+        'local-rate-nan', 'local-pos-travel', 'local-pos-inf'])
+def test_a_refused_command_says_why_and_changes_nothing(call, why):
+    s = _servo()
+    s.set_mode(MODE_REMOTE_POSITION, False, 0.0)
+    assert s.pointing(0.0, 1.1, 0.0, 0.0) == ''
+    assert s.local_rate(0.0, 0.2 * RATE_LIMIT) == ''
+    assert s.local_position(0.9) == ''
+    before = (s.reference._cmd, s._local_rate, s._local_target)
+    reason = call(s)
+    assert why in reason and reason.startswith('az ')
+    assert (s.reference._cmd, s._local_rate, s._local_target) == before
+
+
+def test_a_silent_supervisor_sets_the_brakes_and_says_why():
+    s = _servo(antenna_status_timeout_s=3.0)
+    s.set_mode(MODE_LOCAL_RATE, False, 0.0)
+    assert s.local_rate(0.0, RATE_LIMIT) == ''
+    assert _step(s, 2.9, now=2.9).loop.brakes_released
+    r = _step(s, 3.1, now=3.1)
+    assert r.mode == MODE_PRE_STANDBY and not r.loop.brakes_released and not r.loop.power_on
+    assert 'no antenna_status for 3.1 s' in r.fault
+    s.set_mode(MODE_LOCAL_RATE, False, 3.2)          # the supervisor is back
+    assert _step(s, 3.2, now=3.2).mode == MODE_LOCAL_RATE
+
+
+def test_a_stale_local_rate_counts_as_zero():
+    s = _servo(local_command_timeout_s=1.0)
+    s.set_mode(MODE_LOCAL_RATE, False, 0.0)
+    s.local_rate(0.0, RATE_LIMIT)
+    for k in range(40):                               # 0.8 s: slewing up
+        r = _step(s, k * DT, tach=0.0)
+    assert r.loop.rate_command_rad_s > 0.0
+    peak = r.loop.rate_command_rad_s
+    for k in range(40, 120):                          # command older than 1 s: slews to 0
+        r = _step(s, k * DT, tach=peak)
+    assert r.loop.rate_command_rad_s == 0.0
+
+
+def test_local_position_holds_where_it_entered_and_forgets_targets_on_a_mode_change():
+    s = _servo()
+    s.set_mode(MODE_LOCAL_POSITION, False, 0.0)
+    assert _step(s, 0.0, enc=0.7).reference_rad == 0.7
+    assert _step(s, DT, enc=0.71).reference_rad == 0.7   # holds the entry position
+    s.local_position(0.8)
+    assert _step(s, 2 * DT, enc=0.71).reference_rad == 0.8
+    s.set_mode(MODE_STANDBY, False, 0.1)
+    s.set_mode(MODE_LOCAL_POSITION, False, 0.2)
+    assert _step(s, 3 * DT, enc=0.75).reference_rad == 0.75  # the old target is forgotten
+
+
+@pytest.mark.parametrize('enc,tach', [(math.nan, 0.0), (1.0, math.nan), (1.0, math.inf)])
+def test_a_bad_measurement_runs_the_sample_in_the_safe_state(enc, tach):
+    s = _servo()
+    s.set_mode(MODE_LOCAL_POSITION, False, 0.0)
+    s.local_position(1.0)
+    assert _step(s, 0.0).loop.brakes_released
+    r = _step(s, DT, enc=enc, tach=tach)
+    assert not r.loop.brakes_released and not r.loop.power_on
+    assert r.loop.rate_command_rad_s == 0.0 and 'loop sample refused' in r.fault
+    assert _step(s, 2 * DT).loop.brakes_released       # next good sample: operating again
+
+
+def test_one_axis_core_never_sees_the_other_axis_commands():
+    # The node routes a LocalCommand by its axis field; the cores hold nothing shared.
+    az, el = _servo('az'), _servo('el')
+    for s in (az, el):
+        s.set_mode(MODE_LOCAL_POSITION, False, 0.0)
+        _step(s, 0.0, enc=1.0)
+    assert el.local_position(0.3) == ''
+    assert _step(az, DT, enc=1.0).reference_rad == 1.0
+    assert _step(el, DT, enc=1.0).reference_rad == 0.3
+
+
+def test_config_refuses_non_positive_times():
+    with pytest.raises(ValueError, match='command_timeout_s'):
+        AxisServoConfig(command_timeout_s=0.0)
+    with pytest.raises(ValueError, match='position_source'):
+        AxisServo(AxisLoopParams.for_axis('el'), AxisServoConfig(position_source='x'))
