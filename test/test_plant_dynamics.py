@@ -32,11 +32,13 @@ BIAS_A = 1.218          # 10% of rated current (brief: anti-backlash torque bias
 
 
 def frictionless(fidelity, **extra):
-    """Nominal plant without friction and wind (the linear part alone)."""
+    """Nominal plant without friction and wind (the linear part alone); the open-loop
+    current steps here outrun the drive's overspeed trip, which is tested on its own."""
     d = {'fidelity': fidelity, 'wind.preset': 'calm'}
     for ax in ('az', 'el'):
         d[f'{ax}.breakout_torque_n_m'] = 0.0
         d[f'{ax}.coulomb_torque_n_m'] = 0.0
+        d[f'{ax}.overspeed_trip_rad_s'] = 1.0
     d.update(extra)
     return PlantParams.from_dict(d)
 

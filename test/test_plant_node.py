@@ -5,7 +5,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
+from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
 from conftest import spin_until
 from vla_plant.plant_node import PlantNode
@@ -16,6 +16,18 @@ from vla_plant.sim_clock_node import SimClockNode
 def make(ros_context, **params):
     overrides = [Parameter(k, value=v) for k, v in params.items()]
     return PlantNode(context=ros_context, parameter_overrides=overrides)
+
+
+def enable_both(node, period_s=0.1, ns=''):
+    """Stand in for the supervisor's interlock chain: both axes enabled at 10 Hz."""
+    pub = node.create_publisher(DriveEnable, f'{ns}drive_enable', COMMAND_QOS)
+    state = {'on': True}
+
+    def tick():
+        if state['on']:
+            pub.publish(DriveEnable(az_enabled=True, el_enabled=True))
+    node.create_timer(period_s, tick)
+    return state
 
 
 def test_live_topics_watchdog_and_parameters(ros_context):
@@ -33,6 +45,7 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         probe.create_subscription(JointState, 'joint_states',
                                   lambda m: got['joints'].append(m), TELEMETRY_QOS)
         pub = probe.create_publisher(DriveCommand, 'az/drive_command', COMMAND_QOS)
+        enable_both(probe)
         ex.add_node(plant)
         ex.add_node(probe)
         assert spin_until(ex, lambda: all(len(v) >= 3 for v in got.values()), 10.0)
@@ -81,6 +94,56 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         probe.destroy_node()
 
 
+def test_emergency_off_and_a_silent_supervisor_beat_a_rogue_drive_publisher(ros_context):
+    """Review finding: a second publisher on az/drive_command (power on, brakes released)
+    moved the azimuth while the supervisor showed emergency off. The drive now obeys the
+    interlock chain: emergency off removes power and sets the brakes at once, and an
+    enable not heard for enable_timeout_s (0.3 s) does the same."""
+    plant = make(ros_context, **{'wind.preset': 'calm', 'az0_rad': 1.0})
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    got = []
+    try:
+        probe.create_subscription(AxisSensors, 'az/sensors', got.append, SENSOR_QOS)
+        rogue = probe.create_publisher(DriveCommand, 'az/drive_command', COMMAND_QOS)
+        enable = probe.create_publisher(DriveEnable, 'drive_enable', COMMAND_QOS)
+
+        def drive():
+            m = DriveCommand(axis=DriveCommand.AXIS_AZ, power_on=True, brakes_released=True,
+                             rate_command_rad_s=1e-3)
+            m.header.stamp = probe.get_clock().now().to_msg()
+            rogue.publish(m)
+        probe.create_timer(0.02, drive)            # keeps commanding throughout
+        state = {'msg': DriveEnable(az_enabled=True, el_enabled=True), 'on': True}
+        probe.create_timer(0.1, lambda: state['on'] and enable.publish(state['msg']))
+        ex.add_node(plant)
+        ex.add_node(probe)
+        assert spin_until(ex, lambda: got and got[-1].drive_power_on, 10.0)
+        # emergency off: applied at the plant's next internal step once taken, so every
+        # sample after the next 20 ms exchange shows it (the timer may run first)
+        state['msg'] = DriveEnable(emergency_off=True, az_enabled=True, el_enabled=True)
+        enable.publish(state['msg'])
+        t_off = plant._live_t0 + plant._plant.time_s
+
+        def stamp(m):
+            return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+        assert spin_until(ex, lambda: stamp(got[-1]) >= t_off + 0.1, 5.0)
+        late = [m for m in got if stamp(m) >= t_off + 0.04 - 1e-6]
+        assert late and all(not m.drive_power_on and all(m.brake_set) for m in late)
+        # enabled again, then the supervisor goes silent: brakes within 0.5 s
+        state['msg'] = DriveEnable(az_enabled=True, el_enabled=True)
+        assert spin_until(ex, lambda: got[-1].drive_power_on, 5.0)
+        state['on'] = False
+        t_silent = plant._plant.time_s
+        assert spin_until(ex, lambda: not got[-1].drive_power_on, 5.0)
+        assert plant._plant.time_s - t_silent < 0.5
+        assert all(got[-1].brake_set)
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        probe.destroy_node()
+
+
 def test_sim_time_clock_and_lockstep(ros_context):
     start = 1.7e9
     plant = make(ros_context, **{'sim_time': True, 'sim_start_unix_s': start,
@@ -103,6 +166,7 @@ def test_sim_time_clock_and_lockstep(ros_context):
         pubs[axis].publish(m)
         brakes.append(msg.brake_set[0])
     try:
+        enable_both(servo)
         servo.create_subscription(Clock, '/clock', lambda m: clocks.append(m), 10)
         for a in ('az', 'el'):
             servo.create_subscription(AxisSensors, f'{a}/sensors',

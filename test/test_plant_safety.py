@@ -90,7 +90,8 @@ def test_brakes_release_only_with_power_and_release():
 
 
 def test_watchdog_sets_the_brakes_and_removes_power():
-    p = params('rigid', **{'az.breakout_torque_n_m': 0.0, 'az.coulomb_torque_n_m': 0.0})
+    p = params('rigid', **{'az.breakout_torque_n_m': 0.0, 'az.coulomb_torque_n_m': 0.0,
+                           'az.overspeed_trip_rad_s': 1.0})
     plant = AntennaPlant(p, seed=0)
     plant.step(0.5, az=DriveInput(True, True, (10.0, 10.0)))
     assert plant.truth().az_rate_rad_s > 0
@@ -129,43 +130,121 @@ LIMITS = [('az', 'upper', 270.0, +1), ('az', 'lower', -270.0, -1),
           ('el', 'upper', 125.0, +1), ('el', 'lower', 5.0, -1)]
 
 
-@pytest.mark.parametrize('axis,side,limit_deg,sign', LIMITS,
-                         ids=[f'{a}_{s}' for a, s, _, _ in LIMITS])
-def test_limit_switches_trip_at_their_angle_and_hard_stop_holds(axis, side, limit_deg, sign):
-    """Drive through the limit: both switches trip at the limit angle (within one step's
-    travel), a stuck-open switch stays open (detectable disagreement), and the axis stops
-    at the hard stop 3 deg beyond."""
+def _drive_into_limit(axis, side, limit_deg, sign, faults, steps=3000):
+    """Open-loop 200 % current toward a limit from 0.05 deg inside it (overspeed trip off);
+    return the plant, the angle the first switch of the pair tripped at, and one step's
+    travel there."""
     start = math.radians(limit_deg - sign * 0.05)
     kw = {'az0_rad': start} if axis == 'az' else {'el0_rad': start}
-    plant = AntennaPlant(params('rigid'), seed=0, **kw)
-    plant.set_switch_fault(axis, side, 1, 'stuck_open')
-    other = 'lower' if side == 'upper' else 'upper'
-    plant.set_switch_fault(axis, other, 0, 'stuck_closed')
+    plant = AntennaPlant(params('rigid', **{f'{axis}.overspeed_trip_rad_s': 1.0}), seed=0,
+                         **kw)
+    for index, mode in faults:
+        plant.set_switch_fault(axis, side, index, mode)
     drive = DriveInput(True, True, (sign * 24.0, sign * 24.0))
     limit = math.radians(limit_deg)
-    trip_angle = None
+    trip_angle, travel = None, None
     prev = getattr(plant.truth(), f'{axis}_axis_rad')
-    for _ in range(3000):
+    for _ in range(steps):
         plant.step(0.001, **{axis: drive})
         ang = getattr(plant.truth(), f'{axis}_axis_rad')
         sw = getattr(plant.sensors(axis), f'limit_{side}')
-        assert sw[1] is False                              # stuck open
-        assert getattr(plant.sensors(axis), f'limit_{other}')[0] is True   # stuck closed
-        if sw[0] and trip_angle is None:
+        if any(sw) and trip_angle is None:
             trip_angle, travel = ang, abs(ang - prev)
             assert sign * (prev - limit) < 0               # not tripped before the limit
-        if trip_angle is None:
-            assert sw[0] is False
         prev = ang
+    return plant, trip_angle, travel
+
+
+@pytest.mark.parametrize('axis,side,limit_deg,sign', LIMITS,
+                         ids=[f'{a}_{s}' for a, s, _, _ in LIMITS])
+def test_limit_switches_trip_at_their_angle_and_cut_the_drive_toward_them(
+        axis, side, limit_deg, sign):
+    """Drive through the limit with one switch of the pair stuck open: the other trips at
+    the limit angle (within one step's travel), and the drive's hardwired cut (the pair
+    in series) removes the torque toward it: the axis coasts to rest short of the hard
+    stop; torque away from the limit still drives it out."""
+    plant, trip_angle, travel = _drive_into_limit(axis, side, limit_deg, sign,
+                                                  [(1, 'stuck_open')])
+    limit = math.radians(limit_deg)
     assert trip_angle is not None
     assert sign * (trip_angle - limit) >= 0 and abs(trip_angle - limit) <= travel
-    stop = limit + sign * math.radians(3.0)
-    assert sign * (prev - stop) <= 1e-12
-    assert prev == pytest.approx(stop, abs=1e-9)           # resting on the hard stop
-    # pulling back off the stop needs only the breakout torque
+    s = plant.sensors(axis)
+    assert getattr(s, f'limit_{side}') == (True, False)   # the stuck-open one disagrees
+    assert abs(sum(s.motor_current_a)) < 0.1                # no net torque into the limit
+    rest = getattr(plant.truth(), f'{axis}_axis_rad')
+    assert getattr(plant.truth(), f'{axis}_rate_rad_s') == 0.0
+    assert 0.0 <= sign * (rest - limit) < math.radians(3.0)  # short of the hard stop
+    back = DriveInput(True, True, (-sign * 24.0, -sign * 24.0))
+    plant.step(0.5, **{axis: back})
+    assert sign * (getattr(plant.truth(), f'{axis}_axis_rad') - rest) < 0
+
+
+@pytest.mark.parametrize('axis,side,limit_deg,sign', LIMITS,
+                         ids=[f'{a}_{s}' for a, s, _, _ in LIMITS])
+def test_hard_stop_holds_when_both_switches_fail_open(axis, side, limit_deg, sign):
+    """With both switches of the pair stuck open nothing cuts the drive: the axis stops
+    on the hard stop 3 deg beyond the limit, and pulls back off it."""
+    plant, trip_angle, _ = _drive_into_limit(axis, side, limit_deg, sign,
+                                             [(0, 'stuck_open'), (1, 'stuck_open')])
+    assert trip_angle is None
+    stop = math.radians(limit_deg) + sign * math.radians(3.0)
+    at = getattr(plant.truth(), f'{axis}_axis_rad')
+    assert at == pytest.approx(stop, abs=1e-9)             # resting on the hard stop
     back = DriveInput(True, True, (-sign * 24.0, -sign * 24.0))
     plant.step(0.2, **{axis: back})
     assert sign * (getattr(plant.truth(), f'{axis}_axis_rad') - stop) < 0
+
+
+def test_a_stuck_closed_switch_cuts_only_its_own_side():
+    plant = AntennaPlant(params('rigid', **{'az.overspeed_trip_rad_s': 1.0}), seed=0,
+                         az0_rad=0.0)
+    plant.set_switch_fault('az', 'lower', 0, 'stuck_closed')
+    plant.step(0.2, az=DriveInput(True, True, (-10.0, -10.0)))
+    assert plant.truth().az_axis_rad == 0.0                   # no torque toward lower
+    plant.step(0.2, az=DriveInput(True, True, (10.0, 10.0)))
+    assert plant.truth().az_axis_rad > 0.0                    # away from it: free
+
+
+def test_overspeed_trips_the_drive_until_power_is_commanded_off():
+    p = params('rigid', **{'az.breakout_torque_n_m': 0.0, 'az.coulomb_torque_n_m': 0.0})
+    trip = p.az.overspeed_trip_rad_s
+    assert trip == pytest.approx(1.5 * math.radians(20.0) / 60.0)   # 150 % of 20 deg/min
+    plant = AntennaPlant(p, seed=0, az0_rad=0.0)
+    fast = DriveInput(True, True, (10.0, 10.0))
+    peak = 0.0
+    for _ in range(3000):
+        plant.step(0.001, az=fast)
+        peak = max(peak, plant.truth().az_rate_rad_s)
+        if plant.overspeed_tripped('az'):
+            break
+    assert plant.overspeed_tripped('az')
+    # tripped within one 1 ms step of the threshold (the tach reads the drive body)
+    assert trip < peak < trip * 1.01
+    plant.step(2.0, az=fast)                 # the command still says power: stays tripped
+    s = plant.sensors('az')
+    assert not s.drive_power_on and s.brake_set == (True, True)
+    assert plant.truth().az_rate_rad_s == 0.0
+    plant.step(0.01, az=DriveInput(False, False))      # power off resets the trip
+    assert not plant.overspeed_tripped('az')
+    plant.step(0.01, az=fast)
+    assert plant.sensors('az').drive_power_on
+
+
+def test_the_interlock_chain_inhibit_overrides_any_drive_command():
+    p = params('rigid', **{'az.breakout_torque_n_m': 0.0, 'az.coulomb_torque_n_m': 0.0})
+    plant = AntennaPlant(p, seed=0, az0_rad=0.0)
+    plant.step(0.3, az=DriveInput(True, True, (5.0, 5.0)))
+    assert plant.truth().az_rate_rad_s > 0.0
+    plant.set_drive_inhibit('az', True)
+    assert plant.drive_inhibited('az') and not plant.drive_inhibited('el')
+    plant.step(0.002, az=DriveInput(True, True, (5.0, 5.0)))   # within two plant steps
+    s = plant.sensors('az')
+    assert not s.drive_power_on and s.brake_set == (True, True)
+    plant.step(1.0, az=DriveInput(True, True, (5.0, 5.0)))
+    assert plant.truth().az_rate_rad_s == 0.0
+    plant.set_drive_inhibit('az', False)
+    plant.step(0.01, az=DriveInput(True, True, (5.0, 5.0)))
+    assert plant.sensors('az').drive_power_on
 
 
 def test_drive_input_and_plant_refuse_bad_values():

@@ -80,8 +80,8 @@ def test_200_percent_not_oftener_than_once_a_minute(period_s, trips):
 def test_plant_raises_the_overload_signal_per_motor():
     """In the plant the signal follows the motor's own current (failed motor: none)."""
     p = PlantParams.from_dict({'fidelity': 'rigid', 'wind.preset': 'calm',
-                               'az.failed_motor': 2})
-    plant = AntennaPlant(p, seed=0)
+                               'az.failed_motor': 2, 'az.overspeed_trip_rad_s': 1.0})
+    plant = AntennaPlant(p, seed=0)       # (open loop at 200 %: past the overspeed trip)
     plant.motor_thermal('az').reset(1.0)
     drive = DriveInput(True, True, (2.0 * IR, 2.0 * IR))
     plant.step(0.45, az=drive)

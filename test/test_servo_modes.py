@@ -248,9 +248,11 @@ def test_mode_numbers_match_the_interface():
         assert name in (s.INTERLOCK_LIMIT_UPPER, s.INTERLOCK_LIMIT_LOWER, s.INTERLOCK_OVERSPEED,
                         s.INTERLOCK_OVERLOAD, s.INTERLOCK_MOTOR_THERMAL, s.INTERLOCK_STOW,
                         s.INTERLOCK_LIMIT_SWITCH_FAULT, s.INTERLOCK_EMERGENCY_OFF,
-                        s.INTERLOCK_SENSOR_STALE, s.INTERLOCK_SERVO_STALE)
+                        s.INTERLOCK_SENSOR_STALE, s.INTERLOCK_SERVO_STALE,
+                        s.INTERLOCK_DRIVE_FEEDBACK)
     for name in ('LIMIT_UPPER', 'LIMIT_LOWER', 'OVERSPEED', 'OVERLOAD', 'MOTOR_THERMAL', 'STOW',
-                 'LIMIT_SWITCH_FAULT', 'EMERGENCY_OFF', 'SENSOR_STALE', 'SERVO_STALE'):
+                 'LIMIT_SWITCH_FAULT', 'EMERGENCY_OFF', 'SENSOR_STALE', 'SERVO_STALE',
+                 'DRIVE_FEEDBACK'):
         assert getattr(md, 'INTERLOCK_' + name) == getattr(s, 'INTERLOCK_' + name), name
 
 

@@ -15,7 +15,8 @@ def test_supervisor_and_servo(ros_context):
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus, DriveCommand
+    from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCommand,
+                                    DriveEnable)
     from vla_interfaces.srv import CommandAuthority, SetMode
 
     from vla_servo import qos
@@ -30,8 +31,10 @@ def test_supervisor_and_servo(ros_context):
     for n in (sup, servo, probe):
         ex.add_node(n)
     try:
-        status, drives = [], []
+        status, drives, enables = [], [], []
         probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
+        probe.create_subscription(DriveEnable, 'drive_enable', enables.append, qos.COMMAND)
+        az_brake_released = [False]     # a failed az brake (the feedback check's case)
         probe.create_subscription(DriveCommand, 'el/drive_command', drives.append,
                                   qos.COMMAND)
         pubs = {a: probe.create_publisher(AxisSensors, f'{a}/sensors', qos.SENSORS)
@@ -47,8 +50,13 @@ def test_supervisor_and_servo(ros_context):
                 m.axis = 0 if a == 'az' else 1
                 m.encoder_angle_rad = 0.0 if a == 'az' else math.radians(45.0)
                 if a == 'el' and drives:
-                    # as the plant does: the sample the drive's last command answered
+                    # as the plant does: the sample the drive's last command answered,
+                    # and the drive's power and brakes as last commanded
                     m.drive_command_stamp = drives[-1].header.stamp
+                    m.drive_power_on = drives[-1].power_on
+                    m.brake_set = [not drives[-1].brakes_released] * 2
+                else:
+                    m.brake_set = [not (a == 'az' and az_brake_released[0])] * 2
                 pub.publish(m)
         probe.create_timer(0.02, tick)
         set_mode = probe.create_client(SetMode, 'set_mode')
@@ -83,6 +91,9 @@ def test_supervisor_and_servo(ros_context):
                                                 requester=0))
         assert r.success, r.message
         assert spin_until(ex, lambda: drives and drives[-1].brakes_released, 5.0)
+        # the interlock chain to the drive: el enabled, az (pre-standby) not
+        assert spin_until(ex, lambda: enables and enables[-1].el_enabled, 1.0)
+        assert not enables[-1].az_enabled and not enables[-1].emergency_off
         # no pointing stream: the servo holds position and says so
         assert spin_until(ex, lambda: servo.core.reference.at(
             servo.get_clock().now().nanoseconds * 1e-9, 0.0).stale, 1.0)
@@ -102,10 +113,22 @@ def test_supervisor_and_servo(ros_context):
         r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,
                                                 requester=0))
         assert r.success, r.message
+        assert spin_until(ex, lambda: drives[-1].brakes_released, 2.0)
         ex.remove_node(servo)
         assert spin_until(ex, lambda: status[-1].el_mode == AxisStatus.MODE_PRE_STANDBY, 5.0)
         assert status[-1].el_interlocks & AxisStatus.INTERLOCK_SERVO_STALE
         assert 'el servo is not reporting' in status[-1].message
+        # a brake reported released on a disabled axis for feedback_grace_s: interlock
+        assert not status[-1].az_interlocks & AxisStatus.INTERLOCK_DRIVE_FEEDBACK
+        az_brake_released[0] = True
+        assert spin_until(ex, lambda: status[-1].az_interlocks
+                          & AxisStatus.INTERLOCK_DRIVE_FEEDBACK, 3.0)
+        # emergency off reaches the drive's enable at once
+        r = _call(ex, set_mode, SetMode.Request(axis=2, mode=AxisStatus.MODE_EMERGENCY_OFF,
+                                                requester=0))
+        assert r.success
+        assert spin_until(ex, lambda: enables[-1].emergency_off, 1.0)
+        assert not enables[-1].az_enabled and not enables[-1].el_enabled
     finally:
         ex.shutdown()
         for n in (sup, servo, probe):

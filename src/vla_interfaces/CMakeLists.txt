@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PointingSample.msg"
   "msg/PointingCommand.msg"
   "msg/DriveCommand.msg"
+  "msg/DriveEnable.msg"
   "msg/AxisSensors.msg"
   "msg/AxisStatus.msg"
   "msg/AntennaStatus.msg"

@@ -94,11 +94,16 @@ def tracker_params_from(values):
 
 
 def spec_from_msg(msg, t_now_s):
-    """SourceSpec from a vla_interfaces/Source; a zero stamp means the time of receipt."""
-    stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    """SourceSpec from a vla_interfaces/Source; the zero stamp (sec 0, nanosec 0) means the
+    time of receipt. Any other stamp is a time, validated as one by the tracker: a negative
+    one (an int32 seconds field that wrapped) or one more than a day away is refused, not
+    taken as now."""
+    st = msg.header.stamp
+    zero = st.sec == 0 and st.nanosec == 0
     return SourceSpec(name=msg.name, frame=int(msg.frame), ha_rad=msg.ha_rad,
                       ra_rad=msg.ra_rad, dec_rad=msg.dec_rad, az_rad=msg.az_rad,
-                      el_rad=msg.el_rad, epoch_unix_s=stamp if stamp > 0.0 else t_now_s,
+                      el_rad=msg.el_rad,
+                      epoch_unix_s=t_now_s if zero else st.sec + 1e-9 * st.nanosec,
                       duration_s=msg.duration_s)
 
 

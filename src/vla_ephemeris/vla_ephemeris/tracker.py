@@ -293,6 +293,8 @@ class Tracker:
     def validate(self, spec, t_unix_s):
         """Return None if ``spec`` is acceptable, else the reason in words."""
         p = self.params
+        if not isinstance(spec.name, str) or not spec.name.strip():
+            return f'name {spec.name!r} is empty: a source needs a name (status and bags)'
         if not isinstance(spec.frame, int) or spec.frame not in FRAMES:
             return (f'unknown frame {spec.frame!r} (expected 0 HADEC, 1 RADEC_J2000, '
                     '2 AZEL)')

@@ -91,7 +91,9 @@ I_AZIMUTH = 20              # azimuth encoder (overlap bits)
 I_GUST = 21                 # gust on (beta > 0)
 I_SPOS = 22                 # next unread sensor draw in snoise[k]
 I_SWITCH = 23               # switch modes upper 1, upper 2, lower 1, lower 2 (SWITCH_OK...)
-NI = 27
+I_INHIBIT = 27              # drive power removed by the interlock chain (e-stop / enable)
+I_TRIPPED = 28              # the drive's overspeed trip (latched until power is commanded off)
+NI = 29
 
 SWITCH_OK = 0
 SWITCH_STUCK_OPEN = 1
@@ -127,7 +129,8 @@ P_SPOS = 29                 # shaft angle map (NX)
 P_SVEL = 34                 # tachometer map (NX)
 P_TACH_NOISE = 39           # [rad/s] tach noise rms per sample
 P_CURRENT_NOISE = 40        # [A] current sense noise rms
-NP = 41
+P_OVERSPEED = 41            # [rad/s] the drive's hardwired overspeed trip on the tach rate
+NP = 42
 
 # ---- one sensor reading, as floats (exchange); AxisSensorReading field order ---------
 R_COUNTS, R_ANGLE, R_OVERLAP, R_TACH, R_CUR0, R_CUR1, R_TEMP0, R_TEMP1, R_OVL0, R_OVL1, \
@@ -243,9 +246,19 @@ def _axis_run(f, p, iv, s, nz, steps):
     i_pos = iv[I_IPOS]
     i_vel = iv[I_IVEL]
     i_bvel = iv[I_IBVEL]
-    # drive section: a lost command is the fail-safe input (no power, brakes set)
-    power = iv[I_POWER_CMD] != 0 and iv[I_LOST] == 0
+    # drive section: a lost command, the interlock chain's inhibit (e-stop, the supervisor's
+    # enable) and the drive's own overspeed trip all remove power and set the brakes,
+    # whatever the command says; the trip resets when the command itself is power off
+    if iv[I_POWER_CMD] == 0:
+        iv[I_TRIPPED] = 0
+    power = (iv[I_POWER_CMD] != 0 and iv[I_LOST] == 0 and iv[I_INHIBIT] == 0
+             and iv[I_TRIPPED] == 0)
     brakes_set = not (power and iv[I_RELEASE_CMD] != 0)
+    overspeed = p[P_OVERSPEED]
+    sw_up0, sw_up1 = iv[I_SWITCH], iv[I_SWITCH + 1]
+    sw_lo0, sw_lo1 = iv[I_SWITCH + 2], iv[I_SWITCH + 3]
+    upper = p[P_UPPER]
+    lower = p[P_LOWER]
     current_mode = iv[I_CURRENT_MODE] != 0
     failed = iv[I_FAILED]
     lim = p[P_LIM]
@@ -296,7 +309,33 @@ def _axis_run(f, p, iv, s, nz, steps):
     stop_side = iv[I_STOP_SIDE]
     accel = f[F_ACCEL]
     xn = np.empty(NX)
+    w_tach = 0.0
+    cut_up = False
+    cut_low = False
+    cut = False
+    was_cut = False
     for _ in range(steps):
+        # 0. the drive's hardwired protections, on the tach rate and shaft angle at the
+        # start of the step: an overspeed trips the drive (power off, brakes set, latched);
+        # a tripped limit switch (either of the pair: they are wired in series) opens the
+        # drive toward its side: while the demand pushes that way the drive has no power
+        # and the brakes set, while it pulls away the drive runs (moving out of a limit)
+        cut = False
+        if power:
+            w_tach = 0.0
+            ang = 0.0
+            for j in range(n):
+                w_tach += p[P_SVEL + j] * f[X0 + j]
+                ang += p[P_SPOS + j] * f[X0 + j]
+            if abs(w_tach) > overspeed:
+                power = False
+                brakes_set = True
+                iv[I_TRIPPED] = 1
+                brake_cap = 2.0 * p[P_BRAKE]
+                cap_s = math.inf if iv[I_STOW] else p[P_BREAKOUT] + brake_cap
+                kinetic = p[P_COULOMB] + brake_cap
+            cut_up = _switch(ang >= upper, sw_up0) or _switch(ang >= upper, sw_up1)
+            cut_low = _switch(ang <= lower, sw_lo0) or _switch(ang <= lower, sw_lo1)
         # 1. amplifiers: the analog rate loop on the tach rate at the start of the step
         if not power:
             rate_int = 0.0
@@ -306,21 +345,33 @@ def _axis_run(f, p, iv, s, nz, steps):
         elif current_mode:
             r0 = f[F_ICMD]
             r1 = f[F_ICMD + 1]
-            limited = 1 if (abs(r0) >= lim or abs(r1) >= lim) else 0
-            c0 = min(max(r0, -lim), lim)
-            c1 = min(max(r1, -lim), lim)
+            net = r0 + r1
+            cut = (cut_up and net > 0.0) or (cut_low and net < 0.0)
+            limited = 1 if (abs(r0) >= lim or abs(r1) >= lim) and not cut else 0
+            c0 = 0.0 if cut else min(max(r0, -lim), lim)
+            c1 = 0.0 if cut else min(max(r1, -lim), lim)
         else:
-            w_tach = 0.0
-            for j in range(n):
-                w_tach += p[P_SVEL + j] * f[X0 + j]
             rate_err = w_cmd - w_tach
             demand = kr2 * (rate_err + ki * rate_int) + i_ff
-            c0 = min(max(0.5 * demand + bias, -lim), lim)
-            c1 = min(max(0.5 * demand - bias, -lim), lim)
-            lim_now = abs(c0 + c1 - demand) > 1e-9 * max(1.0, abs(demand))
-            limited = 1 if lim_now else 0
-            if ki > 0.0 and not (lim_now and demand * rate_err > 0.0):
-                rate_int += rate_err * h
+            cut = (cut_up and demand > 0.0) or (cut_low and demand < 0.0)
+            if cut:
+                rate_int = 0.0
+                limited = 0
+                c0 = 0.0
+                c1 = 0.0
+            else:
+                c0 = min(max(0.5 * demand + bias, -lim), lim)
+                c1 = min(max(0.5 * demand - bias, -lim), lim)
+                lim_now = abs(c0 + c1 - demand) > 1e-9 * max(1.0, abs(demand))
+                limited = 1 if lim_now else 0
+                if ki > 0.0 and not (lim_now and demand * rate_err > 0.0):
+                    rate_int += rate_err * h
+        if cut != was_cut:
+            # the limit circuit switches the brakes with the drive
+            was_cut = cut
+            brake_cap = 2.0 * p[P_BRAKE] if (brakes_set or cut) else 0.0
+            cap_s = math.inf if iv[I_STOW] else p[P_BREAKOUT] + brake_cap
+            kinetic = p[P_COULOMB] + brake_cap
         if failed == 1:
             c0 = 0.0
         elif failed == 2:
@@ -420,8 +471,8 @@ def _axis_run(f, p, iv, s, nz, steps):
             gust = g
             npos += 1
         wind = mean_wind + wind_sign * g
-    iv[I_POWER_ON] = 1 if power else 0
-    iv[I_BRAKES_SET] = 1 if brakes_set else 0
+    iv[I_POWER_ON] = 1 if (power and not cut) else 0
+    iv[I_BRAKES_SET] = 1 if (brakes_set or cut) else 0
     f[F_RATE_INT] = rate_int
     f[F_CUR] = c0
     f[F_CUR + 1] = c1

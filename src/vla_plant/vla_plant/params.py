@@ -95,6 +95,10 @@ class AxisParams:
     lower_limit_rad: float = _f(math.radians(-270.0), 'rad', 'spec 3.2.1.4: -270 deg')
     upper_limit_rad: float = _f(math.radians(270.0), 'rad', 'spec 3.2.1.4: +270 deg')
     override_travel_rad: float = _f(math.radians(2.0), 'rad', 'brief: 2 deg beyond', 0.0)
+    overspeed_trip_rad_s: float = _f(
+        1.5 * math.radians(20.0) / 60.0, 'rad/s', "chosen: the drive's hardwired overspeed "
+        'trip, 150 % of the 20 deg/min slew (spec 3.2.7.1), behind the supervisor 125 %',
+        1e-5, 1.0)
     hard_stop_margin_rad: float = _f(math.radians(3.0), 'rad', 'brief: 3 deg beyond', 0.0)
     stow_angle_rad: float = _f(0.0, 'rad', 'spec 3.2.7.5: az reference / el zenith')
     stow_tolerance_rad: float = _f(

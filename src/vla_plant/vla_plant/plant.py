@@ -10,6 +10,11 @@ the nonlinear parts act between steps:
   1.16), run at every internal step from the held rate command and current feedforward
   of the servo's digital position loop; each motor current clipped to ``current_limit_a``
   (spec 3.2.7.1.1), zero without power, zero for a failed motor;
+- the drive's own protections, whatever its commands say: no power and the brakes set while
+  the interlock chain inhibits the axis (``set_drive_inhibit``: the supervisor's enable,
+  emergency off) or the command watchdog fires; an overspeed trip on the tach rate
+  (``overspeed_trip_rad_s``, latched until the command is power off); a tripped limit switch
+  (either of the pair) removes power and sets the brakes while the demand pushes toward it;
 - gear backlash per pinion train (spec 3.2.4, 3.2.7.1): a train transmits its motor's
   torque only while in contact on the side its torque pushes; on a torque reversal it
   crosses the gap ``backlash_rad`` driven by its own motor's torque on its own rotor
@@ -236,6 +241,7 @@ class _Axis:
         par[K.P_WIND_SIGN] = sign
         par[K.P_UPPER] = p.upper_limit_rad
         par[K.P_LOWER] = p.lower_limit_rad
+        par[K.P_OVERSPEED] = p.overspeed_trip_rad_s
         par[K.P_AMBIENT] = p.ambient_temperature_k
         par[K.P_RISE] = p.rated_temperature_rise_k
         th = self.thermal
@@ -442,6 +448,20 @@ class AntennaPlant:
     def command_lost(self, axis: str) -> bool:
         """True while the watchdog holds ``axis`` fail-safe."""
         return bool(self._axis(axis).iv[K.I_LOST])
+
+    def set_drive_inhibit(self, axis: str, inhibit: bool) -> None:
+        """The interlock chain (e-stop, the supervisor's enable): while ``inhibit``, the axis
+        drive has no power and its brakes are set, whatever its commands say."""
+        self._axis(axis).iv[K.I_INHIBIT] = 1 if inhibit else 0
+
+    def drive_inhibited(self, axis: str) -> bool:
+        """True while the interlock chain removes the drive power of ``axis``."""
+        return bool(self._axis(axis).iv[K.I_INHIBIT])
+
+    def overspeed_tripped(self, axis: str) -> bool:
+        """True while the drive's own overspeed trip holds ``axis`` off (it resets when
+        the drive command is power off)."""
+        return bool(self._axis(axis).iv[K.I_TRIPPED])
 
     def set_failed_motor(self, axis: str, motor: int) -> None:
         """Fail motor 1 or 2 (its current is zero; 0 restores both), spec 3.2.7.1."""

@@ -2,10 +2,12 @@
 
 Subscribes ``az/drive_command``, ``el/drive_command`` (DriveCommand: rate command and
 current feedforward, held by the drive's analog rate loop, which runs at every internal
-step); publishes ``az/sensors``, ``el/sensors`` (AxisSensors) at ``publish_rate_hz`` (50 Hz,
-the position-loop rate), ``joint_states``
-(names 'azimuth', 'elevation', true shaft angles and rates), ``plant/truth`` (PlantTruth)
-and, with ``sim_time: true``, ``/clock``.
+step) and ``drive_enable`` (DriveEnable: the supervisor's interlock chain; an axis whose
+enable is clear or older than ``enable_timeout_s`` has no drive power and its brakes set,
+whatever its drive commands say); publishes ``az/sensors``, ``el/sensors`` (AxisSensors)
+at ``publish_rate_hz`` (50 Hz, the position-loop rate), ``joint_states`` (names 'azimuth',
+'elevation', true shaft angles and rates), ``plant/truth`` (PlantTruth) and, with
+``sim_time: true``, ``/clock``.
 
 Live mode: a wall timer steps the plant by the elapsed ROS (system) time. Sim-time mode,
 ``clock_source: self`` (one antenna): the plant is the clock; it publishes /clock and the
@@ -31,7 +33,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from vla_common.spin import run_node
-from vla_interfaces.msg import AxisSensors, DriveCommand, PlantTruth
+from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
@@ -103,6 +105,9 @@ class PlantNode(Node):
         self._declare('watchdog_timeout_s', 0.1,
                       '[s] drive-command age that sets the brakes (fail-safe)', (0.001, 10.0),
                       read_only=False)
+        self._declare('enable_timeout_s', 0.3,
+                      "[s] age of the supervisor's drive_enable that removes drive power and "
+                      'sets the brakes (a silent supervisor)', (0.05, 10.0))
         self._declare('lockstep_timeout_s', 0.05,
                       '[s] wall time to wait for drive commands in sim time', (0.0, 10.0),
                       read_only=False)
@@ -136,6 +141,8 @@ class PlantNode(Node):
         self._period = 1.0 / gp('publish_rate_hz').value
         self._divider = gp('truth_divider').value
         self._watchdog_s = gp('watchdog_timeout_s').value
+        self._enable_timeout_s = gp('enable_timeout_s').value
+        self._enable = None            # (receipt t plant time [s], monotonic [s], DriveEnable)
         self._lockstep_s = gp('lockstep_timeout_s').value
         self._max_rtf = gp('max_real_time_factor').value
         self._last_cmd_t = {a: -math.inf for a in AXES}     # arrival, plant time base [s]
@@ -152,6 +159,9 @@ class PlantNode(Node):
         for axis in AXES:
             self.create_subscription(DriveCommand, f'{axis}/drive_command',
                                      lambda msg, a=axis: self._on_drive(a, msg), COMMAND_QOS)
+        self.create_subscription(DriveEnable, 'drive_enable', self._on_enable, COMMAND_QOS)
+        for axis in AXES:
+            self._plant.set_drive_inhibit(axis, True)    # no enable heard yet
         if self._follower:
             self._await_t = None          # sensor stamp awaiting both drive commands [s]
             self._pub_ready = self.create_publisher(Header, READY_TOPIC, READY_QOS)
@@ -237,7 +247,31 @@ class PlantNode(Node):
             # step as soon as the handshake completes, not on the next timer tick
             self._on_sim_tick()
 
+    def _on_enable(self, msg: DriveEnable) -> None:
+        """The supervisor's interlock chain: applied at once (the next internal step)."""
+        self._enable = (self._now_s(), time.monotonic(), msg)
+        self._apply_enable(self._now_s())
+
+    def _apply_enable(self, now_s: float) -> None:
+        e = self._enable
+        timeout = self._enable_timeout_s
+        # In sim time the supervisor runs outside the lockstep: its enable is stale only
+        # when it is old in simulated and in wall time (a dead supervisor is both; one a
+        # little behind a fast simulation is not). Live, the two are the same clock.
+        fresh = e is not None and (now_s - e[0] <= timeout or (
+            self._sim and time.monotonic() - e[1] <= timeout))
+        for axis in AXES:
+            enabled = fresh and not e[2].emergency_off and (
+                e[2].az_enabled if axis == 'az' else e[2].el_enabled)
+            if not enabled and not self._plant.drive_inhibited(axis) and not fresh:
+                self.get_logger().error(
+                    f'{axis}: no drive_enable from the supervisor for more than '
+                    f'{self._enable_timeout_s:.2f} s: drive power off, brakes set',
+                    throttle_duration_sec=5.0)
+            self._plant.set_drive_inhibit(axis, not enabled)
+
     def _watchdog(self, now_s: float) -> None:
+        self._apply_enable(now_s)
         for axis in AXES:
             lost = now_s - self._last_cmd_t[axis] > self._watchdog_s
             if lost and not self._plant.command_lost(axis):

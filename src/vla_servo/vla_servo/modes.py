@@ -45,6 +45,7 @@ INTERLOCK_LIMIT_SWITCH_FAULT = 64
 INTERLOCK_EMERGENCY_OFF = 128
 INTERLOCK_SENSOR_STALE = 256
 INTERLOCK_SERVO_STALE = 512
+INTERLOCK_DRIVE_FEEDBACK = 1024
 LIMIT_BITS = INTERLOCK_LIMIT_UPPER | INTERLOCK_LIMIT_LOWER
 INTERLOCK_NAMES = {
     INTERLOCK_LIMIT_UPPER: 'upper limit', INTERLOCK_LIMIT_LOWER: 'lower limit',
@@ -53,6 +54,7 @@ INTERLOCK_NAMES = {
     INTERLOCK_LIMIT_SWITCH_FAULT: 'redundant limit switches disagree',
     INTERLOCK_EMERGENCY_OFF: 'emergency off', INTERLOCK_SENSOR_STALE: 'sensor data stale',
     INTERLOCK_SERVO_STALE: 'servo not reporting',
+    INTERLOCK_DRIVE_FEEDBACK: 'drive brake/power feedback disagrees with the mode',
 }
 
 REQUESTER_REMOTE = 0
@@ -90,6 +92,7 @@ class ModeParams:
     overload_current_a: float = 24.0   # [A] per motor: at the 200 % current limit
     overload_time_s: float = 0.5       # [s] 200 % allowed 0.5 s, spec 3.2.7.1.1
     sensor_timeout_s: float = 0.1      # [s] no sensor message -> INTERLOCK_SENSOR_STALE
+    feedback_grace_s: float = 0.5      # [s] brake/power feedback may lag the mode this long
     # Travel of the encoder check, a second line behind the limit switches (spec 3.2.1.4,
     # 3.2.1.6): an encoder beyond a limit by more than the margin trips that limit even when
     # both switches of the pair have failed, and says the switches are faulty.
@@ -102,7 +105,8 @@ class ModeParams:
     def __post_init__(self):
         """Validate; raise ValueError naming the value and its valid range."""
         for name in ('startup_hold_s', 'override_creep_rad_s', 'overspeed_rad_s',
-                     'overload_current_a', 'overload_time_s', 'sensor_timeout_s'):
+                     'overload_current_a', 'overload_time_s', 'sensor_timeout_s',
+                     'feedback_grace_s'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0) or (name != 'startup_hold_s' and v == 0):
                 raise ValueError(f'{name}={v!r} must be finite and > 0 (startup_hold_s >= 0)')
@@ -187,6 +191,42 @@ class InterlockMonitor:
         return bits
 
 
+class DriveFeedbackCheck:
+    """One axis' drive feedback (power, both brakes) against the mode in force.
+
+    In a non-operating mode the drive must be unpowered with both brakes set; in an
+    operating mode both brakes must be released. A mismatch that lasts ``feedback_grace_s``
+    (the brakes' actuation and the drive_enable round trip) is INTERLOCK_DRIVE_FEEDBACK: a
+    drive powered against the interlock chain, a brake that fails to set or to release.
+    """
+
+    def __init__(self, params: ModeParams):
+        """Build with no mismatch seen."""
+        self.params = params
+        self._since: Optional[float] = None
+        self.reason = ''
+
+    def update(self, t_s: float, enabled: bool, drive_power_on: bool,
+               brake_set: Sequence[bool]) -> int:
+        """Return INTERLOCK_DRIVE_FEEDBACK or 0 for a sample at ``t_s`` [s]; ``reason``
+        says what disagrees."""
+        if enabled:
+            why = '' if not any(brake_set) else 'brake set in an operating mode'
+        elif drive_power_on:
+            why = 'drive powered in a non-operating mode'
+        else:
+            why = '' if all(brake_set) else 'brake released in a non-operating mode'
+        if not why:
+            self._since, self.reason = None, ''
+            return 0
+        if self._since is None:
+            self._since = t_s
+        if t_s - self._since < self.params.feedback_grace_s:
+            return 0
+        self.reason = why
+        return INTERLOCK_DRIVE_FEEDBACK
+
+
 def _axes_of(axis: int) -> Tuple[str, ...]:
     return {AXIS_AZ: ('az',), AXIS_EL: ('el',), AXIS_BOTH: AXES}[axis]
 
@@ -243,6 +283,10 @@ class ModeMachine:
     def brakes_set(self, axis: str) -> bool:
         """Brakes are set in every non-operating mode (spec 3.2.1)."""
         return self._mode[axis] not in OPERATING_MODES
+
+    def drive_enabled(self, axis: str) -> bool:
+        """The interlock chain lets the drive power ``axis``: an operating mode only."""
+        return self._mode[axis] in OPERATING_MODES
 
     def snapshot(self) -> tuple:
         """Return a hashable snapshot of the whole state (to detect changes)."""

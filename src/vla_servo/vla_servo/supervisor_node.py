@@ -3,7 +3,9 @@
 Subscribes az/sensors, el/sensors (interlocks evaluated on every message; a servo is alive
 while the drive reports its commands: AxisSensors.drive_command_stamp within
 ``servo_timeout_s`` of the sample); services set_mode, set_override, command_authority;
-publishes antenna_status (latched, on every change and at 1 Hz, with the last sensed axis
+publishes drive_enable (DriveEnable, the interlock chain to the drive: on every change and at
+10 Hz; the plant removes drive power and sets the brakes of an axis not enabled, or when it
+stops hearing it), antenna_status (latched, on every change and at 1 Hz, with the last sensed axis
 positions and rates for the ephemeris' planning) and /diagnostics (1 Hz, mode and
 interlocks per axis; each servo publishes its own).
 """
@@ -14,14 +16,15 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from vla_common.spin import run_node
-from vla_interfaces.msg import AntennaStatus, AxisSensors
+from vla_interfaces.msg import AntennaStatus, AxisSensors, DriveEnable
 from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
 
 from vla_servo import qos
 from vla_servo.diagnostics import diagnostic_hardware_id
-from vla_servo.modes import (AXES, INTERLOCK_MOTOR_THERMAL, INTERLOCK_SENSOR_STALE,
-                             InterlockMonitor, MODE_NAMES, ModeMachine, ModeParams,
-                             interlock_text)
+from vla_servo.modes import (AXES, DriveFeedbackCheck, INTERLOCK_DRIVE_FEEDBACK,
+                             INTERLOCK_MOTOR_THERMAL, INTERLOCK_SENSOR_STALE,
+                             InterlockMonitor, MODE_EMERGENCY_OFF, MODE_NAMES, ModeMachine,
+                             ModeParams, interlock_text)
 
 _FLOATS = {
     'startup_hold_s': ('pre-standby start-up hold [s], spec 3.2.1.3', 0.0, 600.0),
@@ -38,7 +41,10 @@ _FLOATS = {
     'el_upper_limit_rad': ('encoder travel check: elevation upper limit [rad]', 1.5, 3.2),
     'travel_check_margin_rad': ('encoder beyond a limit by more than this [rad]: limit '
                                 'interlock and switch fault', 1e-5, 0.1),
+    'feedback_grace_s': ('brake/power feedback may disagree with the mode this long [s] '
+                         'before the drive-feedback interlock', 0.05, 10.0),
 }
+ENABLE_PERIOD_TICKS = 2      # drive_enable every 2nd 20 Hz tick: 10 Hz, 3 per plant timeout
 _SERVO_TIMEOUT = ('no drive command taken by the drive for this long [s] (the sample stamp '
                   'minus AxisSensors.drive_command_stamp): the axis may not operate',
                   0.05, 60.0)
@@ -75,6 +81,9 @@ class SupervisorNode(Node):
         self.mparams = ModeParams(**kw)
         self.machine = ModeMachine(self.mparams, self._now())
         self.monitors = {a: InterlockMonitor(self.mparams, a) for a in AXES}
+        self.feedback = {a: DriveFeedbackCheck(self.mparams) for a in AXES}
+        self._ticks = 0
+        self._enable_sent = None
         self._last_sensor = {a: None for a in AXES}
         self._sensor_bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
         self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
@@ -85,6 +94,7 @@ class SupervisorNode(Node):
         self._last_pub = -math.inf
         self._period = self.get_parameter('status_period_s').value
 
+        self.pub_enable = self.create_publisher(DriveEnable, 'drive_enable', qos.COMMAND)
         self.pub_status = self.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.STATUS)
         for a in AXES:
@@ -112,7 +122,12 @@ class SupervisorNode(Node):
         self._servo_alive[axis] = (answered > 0.0 and _stamp_s(m.header.stamp) - answered
                                    <= self._servo_timeout)
         self._quiet_ticks[axis] = 0
-        self._sensor_bits[axis] = self.monitors[axis].update(
+        fb = self.feedback[axis]
+        fb_bits = fb.update(_stamp_s(m.header.stamp), self.machine.drive_enabled(axis),
+                            m.drive_power_on, list(m.brake_set))
+        if fb_bits and not self.machine.interlocks(axis) & INTERLOCK_DRIVE_FEEDBACK:
+            self.get_logger().error(f'{axis} drive feedback: {fb.reason}')
+        self._sensor_bits[axis] = fb_bits | self.monitors[axis].update(
             t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
             list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged, m.encoder_angle_rad)
         self._apply(t, {axis: self._sensor_bits[axis]}, {axis: m.tach_rate_rad_s})
@@ -129,6 +144,9 @@ class SupervisorNode(Node):
                 if last is None or self._quiet_ticks[a] >= 2:
                     bits[a] = self._sensor_bits[a] | INTERLOCK_SENSOR_STALE
         self._apply(t, bits, None)
+        self._ticks += 1
+        if self._ticks % ENABLE_PERIOD_TICKS == 0:
+            self._publish_enable(force=True)
         if t - self._last_pub >= self._period:
             self._publish(force=True)
 
@@ -169,7 +187,19 @@ class SupervisorNode(Node):
             self.get_logger().warning(f'refused: {d.message}')
 
     # ---- outputs --------------------------------------------------------------------
+    def _publish_enable(self, force: bool = False) -> None:
+        mc = self.machine
+        e = (mc.mode('az') == MODE_EMERGENCY_OFF, mc.drive_enabled('az'),
+             mc.drive_enabled('el'))
+        if not force and e == self._enable_sent:
+            return
+        self._enable_sent = e
+        msg = DriveEnable(emergency_off=e[0], az_enabled=e[1], el_enabled=e[2])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.pub_enable.publish(msg)
+
     def _publish(self, force: bool = False) -> None:
+        self._publish_enable()          # a mode change reaches the drive first
         snap = self.machine.snapshot()
         if not force and snap == self._snap:
             return
@@ -215,7 +245,8 @@ class SupervisorNode(Node):
             vals = {'mode': str(mc.mode(a)), 'interlocks': str(bits),
                     'override': str(mc.override(a)), 'brakes_set': str(mc.brakes_set(a)),
                     'thermal_overload': str(thermal),
-                    'servo_alive': str(self._servo_alive[a])}
+                    'servo_alive': str(self._servo_alive[a]),
+                    'drive_feedback': self.feedback[a].reason or 'ok'}
             st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
             arr.status.append(st)
         self.pub_diag.publish(arr)
