@@ -28,21 +28,27 @@ def _step(servo, t, enc=1.0, tach=0.0, now=None):
     return servo.step(t, t if now is None else now, enc, tach, False, False, False, (0.0, 0.0))
 
 
+ARCSEC = math.pi / 180.0 / 3600.0
+# within one encoder count of the axis at 1.0 rad: the reference shaper takes them as they
+# are (a farther target is shaped from the axis position: test_shaper.py)
+POINT, LOCAL = 1.0 + 5.0 * ARCSEC, 1.0 - 5.0 * ARCSEC
+
+
 @pytest.mark.parametrize('mode,command', list(itertools.product(
     ALL, ('none', 'pointing', 'local_rate', 'local_position'))))
 def test_each_mode_uses_only_its_own_command(mode, command):
     s = _servo()
     s.set_mode(mode, False, 0.0)
     assert {'none': lambda: '',
-            'pointing': lambda: s.pointing(0.0, 1.2, 0.0, 0.0),
+            'pointing': lambda: s.pointing(0.0, POINT, 0.0, 0.0),
             'local_rate': lambda: s.local_rate(0.0, 0.5 * RATE_LIMIT),
-            'local_position': lambda: s.local_position(1.3)}[command]() == ''
+            'local_position': lambda: s.local_position(LOCAL)}[command]() == ''
     r = _step(s, 0.0, enc=1.0)
     operating = mode in (MODE_LOCAL_RATE, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
     assert r.mode == mode and r.fault == ''
     assert r.loop.brakes_released == operating and r.loop.power_on == operating
-    expected_ref = {MODE_REMOTE_POSITION: 1.2 if command == 'pointing' else 1.0,   # or hold
-                    MODE_LOCAL_POSITION: 1.3 if command == 'local_position' else 1.0}
+    expected_ref = {MODE_REMOTE_POSITION: POINT if command == 'pointing' else 1.0,  # or hold
+                    MODE_LOCAL_POSITION: LOCAL if command == 'local_position' else 1.0}
     if mode in expected_ref:
         assert r.reference_rad == pytest.approx(expected_ref[mode], abs=1e-12)
         assert r.stale == (mode == MODE_REMOTE_POSITION and command != 'pointing')
@@ -110,9 +116,9 @@ def test_local_position_holds_where_it_entered_and_forgets_targets_on_a_mode_cha
     s = _servo()
     s.set_mode(MODE_LOCAL_POSITION, False, 0.0)
     assert _step(s, 0.0, enc=0.7).reference_rad == 0.7
-    assert _step(s, DT, enc=0.71).reference_rad == 0.7   # holds the entry position
-    s.local_position(0.8)
-    assert _step(s, 2 * DT, enc=0.71).reference_rad == 0.8
+    assert _step(s, DT, enc=0.7001).reference_rad == 0.7   # holds the entry position
+    s.local_position(0.8)                   # a target: the shaped reference moves to it
+    assert 0.7 < _step(s, 2 * DT, enc=0.7).reference_rad < 0.8
     s.set_mode(MODE_STANDBY, False, 0.1)
     s.set_mode(MODE_LOCAL_POSITION, False, 0.2)
     assert _step(s, 3 * DT, enc=0.75).reference_rad == 0.75  # the old target is forgotten
@@ -138,7 +144,7 @@ def test_one_axis_core_never_sees_the_other_axis_commands():
         _step(s, 0.0, enc=1.0)
     assert el.local_position(0.3) == ''
     assert _step(az, DT, enc=1.0).reference_rad == 1.0
-    assert _step(el, DT, enc=1.0).reference_rad == 0.3
+    assert 0.3 < _step(el, DT, enc=1.0).reference_rad < 1.0   # el moves toward it
 
 
 def test_config_refuses_non_positive_times():

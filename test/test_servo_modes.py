@@ -174,7 +174,8 @@ def test_interlock_in_operating_mode_drops_to_prestandby(mode, kind, axis):
     else:
         inp, bit = _sensor_case(kind)
         bits = mon.update(1.0, **inp)
-        if kind == 'overload':      # 200 % is allowed for 0.5 s (spec 3.2.7.1.1)
+        if kind in ('overload', 'switch_fault'):
+            # 200 % is allowed for 0.5 s (spec 3.2.7.1.1); a pair may disagree for 0.5 s
             assert not bits & bit
             bits = mon.update(1.6, **inp)
     assert bits & bit

@@ -131,10 +131,10 @@ def test_an_elevation_local_command_leaves_azimuth_still(ros_context):
         n = len(status)
         assert spin_until(ex, lambda: len(status) > n + 25, 5.0)
         assert all(s.command_rad == 1.0 for s in status)
-        # the same command addressed to azimuth moves it
+        # the same command addressed to azimuth moves it (shaped: toward 0.5 rad)
         local.publish(LocalCommand(axis=LocalCommand.AXIS_AZ,
                                    command=LocalCommand.COMMAND_POSITION, position_rad=0.5))
-        assert spin_until(ex, lambda: status[-1].command_rad == 0.5, 5.0)
+        assert spin_until(ex, lambda: status[-1].command_rad < 1.0 - 1e-6, 5.0)
     finally:
         ex.shutdown()
         for n in (servo, probe):
@@ -170,3 +170,39 @@ def test_encoder_travel_check_is_off_without_an_axis_or_a_position():
     assert az.update(0.0, 0.0, [0.0, 0.0], [False] * 2, [False] * 2, [False] * 2, False) == 0
     with pytest.raises(ValueError, match='axis'):
         md.InterlockMonitor(md.ModeParams(), 'x')
+
+
+SPREAD = math.radians(0.01)      # the plant's limit_switch_spread_rad
+
+
+@pytest.mark.parametrize('pos_deg,upper,dt,fault', [
+    (270.0 + 0.005, [True, False], 5.0, False),   # between the pair's two angles: fine
+    (269.5, [True, False], 0.4, False),           # outside the band, shorter than 0.5 s
+    (269.5, [True, False], 0.6, True),            # outside the band, lasting: a fault
+    (90.0, [True, False], 0.6, True),             # mid travel: a switch stuck closed
+    (90.0, [False, True], 0.4, False),
+], ids=['in-band', 'brief', 'lasting', 'mid-travel-stuck', 'mid-travel-brief'])
+def test_switch_pair_disagreement_window(pos_deg, upper, dt, fault):
+    mon = md.InterlockMonitor(md.ModeParams(), 'az')
+    args = ([0.0, 0.0], [False, False], upper, [False, False], False, math.radians(pos_deg))
+    assert not mon.update(0.0, 0.0, *args) & FAULT
+    bits = mon.update(dt, 0.0, *args)
+    assert bool(bits & FAULT) == fault
+
+
+def test_moving_out_of_a_limit_under_override_raises_no_switch_fault():
+    # the plant's pair trips at 270 deg and 270.01 deg: backing out at 20 deg/min passes
+    # the band where only the first is tripped, sample by sample at 50 Hz
+    p = md.ModeParams()
+    assert SPREAD < p.switch_window_rad < p.travel_check_margin_rad
+    mon = md.InterlockMonitor(p, 'az')
+    lim = math.radians(270.0)
+    rate = math.radians(20.0) / 60.0
+    pos, t = lim + math.radians(0.5), 0.0
+    while pos > lim - math.radians(0.1):
+        up = [pos >= lim, pos >= lim + SPREAD]
+        bits = mon.update(t, -rate, [1.0, -1.0], [False, False], up, [False, False], False,
+                          pos)
+        assert not bits & FAULT, math.degrees(pos)
+        pos -= rate * 0.02
+        t += 0.02

@@ -130,7 +130,8 @@ P_SVEL = 34                 # tachometer map (NX)
 P_TACH_NOISE = 39           # [rad/s] tach noise rms per sample
 P_CURRENT_NOISE = 40        # [A] current sense noise rms
 P_OVERSPEED = 41            # [rad/s] the drive's hardwired overspeed trip on the tach rate
-NP = 42
+P_SPREAD = 42               # [rad] the second switch of a pair trips this much further out
+NP = 43
 
 # ---- one sensor reading, as floats (exchange); AxisSensorReading field order ---------
 R_COUNTS, R_ANGLE, R_OVERLAP, R_TACH, R_CUR0, R_CUR1, R_TEMP0, R_TEMP1, R_OVL0, R_OVL1, \
@@ -259,6 +260,7 @@ def _axis_run(f, p, iv, s, nz, steps):
     sw_lo0, sw_lo1 = iv[I_SWITCH + 2], iv[I_SWITCH + 3]
     upper = p[P_UPPER]
     lower = p[P_LOWER]
+    spread = p[P_SPREAD]
     current_mode = iv[I_CURRENT_MODE] != 0
     failed = iv[I_FAILED]
     lim = p[P_LIM]
@@ -334,8 +336,10 @@ def _axis_run(f, p, iv, s, nz, steps):
                 brake_cap = 2.0 * p[P_BRAKE]
                 cap_s = math.inf if iv[I_STOW] else p[P_BREAKOUT] + brake_cap
                 kinetic = p[P_COULOMB] + brake_cap
-            cut_up = _switch(ang >= upper, sw_up0) or _switch(ang >= upper, sw_up1)
-            cut_low = _switch(ang <= lower, sw_lo0) or _switch(ang <= lower, sw_lo1)
+            cut_up = (_switch(ang >= upper, sw_up0)
+                      or _switch(ang >= upper + spread, sw_up1))
+            cut_low = (_switch(ang <= lower, sw_lo0)
+                       or _switch(ang <= lower - spread, sw_lo1))
         # 1. amplifiers: the analog rate loop on the tach rate at the start of the step
         if not power:
             rate_int = 0.0
@@ -548,13 +552,15 @@ def sensor_read(f, p, iv, sn):
     tr = p[P_TRIP_REPEAT]
     up = angle >= p[P_UPPER]
     low = angle <= p[P_LOWER]
+    up2 = angle >= p[P_UPPER] + p[P_SPREAD]
+    low2 = angle <= p[P_LOWER] - p[P_SPREAD]
     return (counts, decoded, bits, rate + p[P_TACH_NOISE] * sn[pos],
             (f[F_CUR] + cn * sn[pos + 1], f[F_CUR + 1] + cn * sn[pos + 2]),
             (thermal_temperature(th, 0, amb, rise), thermal_temperature(th, 1, amb, rise)),
             (thermal_overload(th, 0, ts, tf, tr), thermal_overload(th, 1, ts, tf, tr)),
             iv[I_BRAKES_SET] != 0, iv[I_POWER_ON] != 0, iv[I_LIMITED] != 0,
-            (_switch(up, iv[I_SWITCH]), _switch(up, iv[I_SWITCH + 1])),
-            (_switch(low, iv[I_SWITCH + 2]), _switch(low, iv[I_SWITCH + 3])),
+            (_switch(up, iv[I_SWITCH]), _switch(up2, iv[I_SWITCH + 1])),
+            (_switch(low, iv[I_SWITCH + 2]), _switch(low2, iv[I_SWITCH + 3])),
             iv[I_STOW] != 0)
 
 

@@ -95,6 +95,9 @@ class AxisParams:
     lower_limit_rad: float = _f(math.radians(-270.0), 'rad', 'spec 3.2.1.4: -270 deg')
     upper_limit_rad: float = _f(math.radians(270.0), 'rad', 'spec 3.2.1.4: +270 deg')
     override_travel_rad: float = _f(math.radians(2.0), 'rad', 'brief: 2 deg beyond', 0.0)
+    limit_switch_spread_rad: float = _f(
+        math.radians(0.01), 'rad', 'chosen: the second switch of each redundant pair trips '
+        'this much further out than the first (real pairs never trip together)', 0.0, 0.01)
     overspeed_trip_rad_s: float = _f(
         1.5 * math.radians(20.0) / 60.0, 'rad/s', "chosen: the drive's hardwired overspeed "
         'trip, 150 % of the 20 deg/min slew (spec 3.2.7.1), behind the supervisor 125 %',

@@ -242,6 +242,7 @@ class _Axis:
         par[K.P_UPPER] = p.upper_limit_rad
         par[K.P_LOWER] = p.lower_limit_rad
         par[K.P_OVERSPEED] = p.overspeed_trip_rad_s
+        par[K.P_SPREAD] = p.limit_switch_spread_rad
         par[K.P_AMBIENT] = p.ambient_temperature_k
         par[K.P_RISE] = p.rated_temperature_rise_k
         th = self.thermal

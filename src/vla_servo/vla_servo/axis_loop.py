@@ -35,7 +35,7 @@ Structure (memo Section I, spec 3.2.4-3.2.4.2, the split of node-graph.md):
 
 from dataclasses import dataclass, fields
 import math
-from typing import Mapping, Tuple
+from typing import Mapping, Optional, Tuple
 
 # Mode numbers: the single definition is AxisStatus.MODE_* in vla_interfaces; repeated here
 # as plain ints so the core needs no ROS import (test_servo_modes checks they agree).
@@ -133,6 +133,8 @@ class AxisLoopParams:
     ff_accel_gain: float = 1.0                    # [-] commanded-accel (torque) feedforward
     lower_limit_rad: float = -270.0 * DEG         # [rad] travel limit switch, spec 3.2.1.4
     upper_limit_rad: float = 270.0 * DEG          # [rad]
+    soft_limit_margin_rad: float = 0.05 * DEG     # [rad] the shaped reference stops this far
+    #   inside the switches (the ephemeris plans 0.1 deg inside: tracks never meet it)
 
     def __post_init__(self):
         """Validate every field; raise ValueError naming the value and its valid range."""
@@ -169,6 +171,10 @@ class AxisLoopParams:
                 and self.lower_limit_rad < self.upper_limit_rad):
             raise ValueError(f'limits [{self.lower_limit_rad!r}, {self.upper_limit_rad!r}] '
                              'must be finite with lower < upper')
+        if not (math.isfinite(self.soft_limit_margin_rad) and 0.0 <= self.soft_limit_margin_rad
+                < 0.5 * (self.upper_limit_rad - self.lower_limit_rad)):
+            raise ValueError(f'soft_limit_margin_rad={self.soft_limit_margin_rad!r} must be '
+                             '>= 0 and below half the travel')
         if self.rate_loop_tau_s < self.drive_step_s:
             raise ValueError(f'rate_loop_tau_s={self.rate_loop_tau_s!r} must be >= '
                              f'drive_step_s={self.drive_step_s!r}: a proportional loop '
@@ -336,7 +342,8 @@ class AxisLoop:
     def step(self, mode: int, ref_rad: float, ref_rate_rad_s: float, ref_accel_rad_s2: float,
              position_rad: float, tach_rate_rad_s: float, dt_s: float, *,
              limit_upper: bool = False, limit_lower: bool = False,
-             drive_saturation: int = 0) -> AxisLoopOutput:
+             drive_saturation: int = 0, encoder_rad: Optional[float] = None
+             ) -> AxisLoopOutput:
         """Run one position-loop sample.
 
         Parameters
@@ -363,6 +370,9 @@ class AxisLoop:
         drive_saturation : int
             +1 / -1 while the drive reports its current limit with a positive / negative
             demand, 0 otherwise (anti-windup).
+        encoder_rad : float, optional
+            [rad] the raw encoder angle, on which the travel limits are judged (default
+            ``position_rad``; differs when the position is GREE-based).
 
         Raises
         ------
@@ -412,8 +422,9 @@ class AxisLoop:
         rate_limited = abs(w_cmd) > p.rate_limit_rad_s
         w_cmd = max(-p.rate_limit_rad_s, min(p.rate_limit_rad_s, w_cmd))
         # Defence in depth: never further into a tripped switch or past the soft limit.
-        up = limit_upper or (math.isfinite(pos) and pos >= p.upper_limit_rad)
-        low = limit_lower or (math.isfinite(pos) and pos <= p.lower_limit_rad)
+        raw = pos if encoder_rad is None else encoder_rad
+        up = limit_upper or (math.isfinite(raw) and raw >= p.upper_limit_rad)
+        low = limit_lower or (math.isfinite(raw) and raw <= p.lower_limit_rad)
         clamped = (up and w_cmd > 0.0) or (low and w_cmd < 0.0)
         if up:
             w_cmd = min(w_cmd, 0.0)

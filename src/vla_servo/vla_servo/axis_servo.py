@@ -12,8 +12,12 @@ an axis servo decides on each encoder sample (spec 3.2.1-3.2.4):
 - the range checks of every command (travel, rate, acceleration, finite values), each
   refusal returned with its reason and nothing changed;
 - the measured position (``PositionBlender``: encoder, GREE or blend);
-- the position loop (``AxisLoop``), and the safe state (brakes set, no current) for a sample
-  whose measurements the loop refuses.
+- the shaping of every position reference into the spec's rate and acceleration
+  (``ReferenceShaper``: local position steps, remote commands far from the antenna,
+  recovery from a hold, re-entry after any stop or restart; a stop and a position hold at
+  the soft limits), tracks passing through unchanged;
+- the position loop (``AxisLoop``, its travel limits judged on the raw encoder), and the
+  safe state (brakes set, no current) for a sample whose measurements the loop refuses.
 
 The node converts messages into these calls and the result back into messages.
 """
@@ -27,6 +31,17 @@ from vla_servo.axis_loop import (AxisLoop, AxisLoopOutput, AxisLoopParams,
                                  MODE_PRE_STANDBY, MODE_REMOTE_POSITION, OPERATING_MODES,
                                  drive_saturation)
 from vla_servo.reference import CommandReference, PositionBlender
+from vla_servo.shaper import ReferenceShaper, ShaperLimits
+
+POSITION_MODES = (MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
+
+
+def shaper_limits(p: AxisLoopParams) -> ShaperLimits:
+    """The reference envelope of an axis: its rate and acceleration limits (spec 3.2.7.1)
+    and the soft limits ``soft_limit_margin_rad`` inside the limit switches."""
+    return ShaperLimits(p.rate_limit_rad_s, p.local_rate_accel_rad_s2,
+                        p.lower_limit_rad + p.soft_limit_margin_rad,
+                        p.upper_limit_rad - p.soft_limit_margin_rad)
 
 
 @dataclass(frozen=True)
@@ -70,7 +85,8 @@ class AxisServoOutput(NamedTuple):
     mode : int
         Mode the loop ran in (PRE_STANDBY when the supervisor is silent).
     reference_rad : float
-        [rad] position reference (NaN in local rate and the non-operating modes).
+        [rad] position reference after shaping (NaN in local rate and the non-operating
+        modes).
     position_rad : float
         [rad] measured position the loop used (encoder, GREE or blend).
     stale : bool
@@ -125,6 +141,7 @@ class AxisServo:
         self.params = params
         self.config = config
         self.loop = AxisLoop(params)
+        self.shaper = ReferenceShaper(shaper_limits(params))
         self.reference = CommandReference(config.command_timeout_s)
         self.blender = PositionBlender(config.position_source, config.blend_tau_s)
         self.mode = MODE_POWER_OFF
@@ -139,10 +156,12 @@ class AxisServo:
     def set_mode(self, mode: int, override: bool, now_s: float) -> None:
         """Take the supervisor's mode for this axis, received at ``now_s`` [s].
 
-        A mode change forgets every hold and local command: a command given for the old
-        mode is no command for the new one.
+        A mode change forgets every hold and local command (a command given for the old
+        mode is no command for the new one) and re-engages the reference shaper from the
+        axis.
         """
         if mode != self.mode:
+            self.shaper.reset()          # the new mode's reference starts from the axis
             self.reference.clear_hold()
             self._local_rate = None
             self._local_target = None
@@ -190,6 +209,7 @@ class AxisServo:
         """Use a new loop design; it re-engages bumplessly at the next sample."""
         self.params = params
         self.loop = AxisLoop(params)
+        self.shaper = ReferenceShaper(shaper_limits(params))
 
     def set_command_timeout(self, timeout_s: float) -> None:
         """Change the remote command's stale timeout [s]."""
@@ -236,11 +256,17 @@ class AxisServo:
             elif self._local_hold is None and math.isfinite(pos):
                 self._local_hold = pos    # entering local position: hold where it is
             ref = self._local_hold if self._local_hold is not None else math.nan
+        if mode in POSITION_MODES and math.isfinite(ref) and math.isfinite(pos) \
+                and math.isfinite(tach_rate_rad_s):
+            ref, rate, acc = self.shaper.step(ref, rate, acc, dt, pos, tach_rate_rad_s)
+        else:
+            self.shaper.reset()      # out of the position modes: re-engage from the axis
         try:
             out = self.loop.step(mode, ref, rate, acc, pos, tach_rate_rad_s, dt,
                                  limit_upper=limit_upper, limit_lower=limit_lower,
                                  drive_saturation=drive_saturation(current_limited,
-                                                                   motor_current_a))
+                                                                   motor_current_a),
+                                 encoder_rad=encoder_rad)
         except ValueError as exc:
             # Bad measurement: safe state (brakes, no current) for this sample, say why.
             fault = f'{self.axis} loop sample refused: {exc}; brakes set'

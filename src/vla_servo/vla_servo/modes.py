@@ -101,12 +101,18 @@ class ModeParams:
     el_lower_limit_rad: float = 5.0 * math.pi / 180.0      # [rad]
     el_upper_limit_rad: float = 125.0 * math.pi / 180.0    # [rad]
     travel_check_margin_rad: float = 0.02 * math.pi / 180.0  # [rad] ~7 encoder counts
+    # The two switches of a redundant pair never trip at the same angle (the plant spreads
+    # them by its limit_switch_spread_rad, 0.01 deg): within this band about a limit they
+    # may disagree; outside it (or without a position) a disagreement lasting
+    # switch_disagree_s is the switch-fault interlock.
+    switch_window_rad: float = 0.015 * math.pi / 180.0   # [rad]
+    switch_disagree_s: float = 0.5                        # [s]
 
     def __post_init__(self):
         """Validate; raise ValueError naming the value and its valid range."""
         for name in ('startup_hold_s', 'override_creep_rad_s', 'overspeed_rad_s',
                      'overload_current_a', 'overload_time_s', 'sensor_timeout_s',
-                     'feedback_grace_s'):
+                     'feedback_grace_s', 'switch_window_rad', 'switch_disagree_s'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0) or (name != 'startup_hold_s' and v == 0):
                 raise ValueError(f'{name}={v!r} must be finite and > 0 (startup_hold_s >= 0)')
@@ -124,7 +130,9 @@ class InterlockMonitor:
     """Raw interlock bits of one axis from its sensor readings (spec 3.2.1.4-3.2.1.6).
 
     Limit switches are fail-safe: either switch of a redundant pair tripped counts as the
-    limit tripped, and a disagreement between the two is itself an interlock (3.2.3.1).
+    limit tripped, and a disagreement between the two is itself an interlock (3.2.3.1)
+    outside the band where the pair's spread lets them disagree, once it lasts
+    ``switch_disagree_s``.
     """
 
     def __init__(self, params: ModeParams, axis: Optional[str] = None):
@@ -135,6 +143,7 @@ class InterlockMonitor:
         self._travel = None if axis is None else (
             getattr(params, f'{axis}_lower_limit_rad'), getattr(params, f'{axis}_upper_limit_rad'))
         self._overload_since: Optional[float] = None
+        self._disagree_since: Optional[float] = None
         self._last_t: Optional[float] = None
         self.thermal_reported = False
 
@@ -169,8 +178,21 @@ class InterlockMonitor:
             bits |= INTERLOCK_LIMIT_UPPER
         if any(low):
             bits |= INTERLOCK_LIMIT_LOWER
-        if up[0] != up[1] or low[0] != low[1] or (any(up) and any(low)):
-            bits |= INTERLOCK_LIMIT_SWITCH_FAULT
+        if any(up) and any(low):
+            bits |= INTERLOCK_LIMIT_SWITCH_FAULT       # both ends at once: never real
+        if up[0] != up[1] or low[0] != low[1]:
+            near = self._travel is not None and math.isfinite(position_rad) and min(
+                abs(position_rad - self._travel[0]),
+                abs(position_rad - self._travel[1])) <= p.switch_window_rad
+            if near:
+                self._disagree_since = None            # between the pair's two angles
+            else:
+                if self._disagree_since is None:
+                    self._disagree_since = t_s
+                if t_s - self._disagree_since >= p.switch_disagree_s:
+                    bits |= INTERLOCK_LIMIT_SWITCH_FAULT
+        else:
+            self._disagree_since = None
         if not math.isfinite(tach_rate_rad_s) or abs(tach_rate_rad_s) > p.overspeed_rad_s:
             bits |= INTERLOCK_OVERSPEED
         high = any((not math.isfinite(i)) or abs(i) >= p.overload_current_a

@@ -54,6 +54,8 @@ _FLOAT_PARAMS = {
     'ff_accel_gain': ('commanded-acceleration feedforward gain [-]', 0.0, 1.0),
     'lower_limit_rad': ('lower travel limit [rad]', -10.0, 10.0),
     'upper_limit_rad': ('upper travel limit [rad]', -10.0, 10.0),
+    'soft_limit_margin_rad': ('soft limit: the shaped reference stops this far inside the '
+                              'travel limits [rad]', 0.0, 0.1),
 }
 _RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s')
 
@@ -252,7 +254,8 @@ class ServoNode(Node):
         vals = {'mode': str(s.mode), 'error_rad': f'{s.error_rad:.3e}',
                 'command_stale': str(bool(s.command_stale)),
                 'current_limited': str(bool(s.current_limited)),
-                'position_source': self.core.blender.source}
+                'position_source': self.core.blender.source,
+                'reference_shaped': str(self.core.shaper.shaping)}
         st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
         self.pub_diag.publish(DiagnosticArray(header=s.header, status=[st]))
 

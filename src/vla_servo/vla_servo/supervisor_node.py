@@ -41,6 +41,10 @@ _FLOATS = {
     'el_upper_limit_rad': ('encoder travel check: elevation upper limit [rad]', 1.5, 3.2),
     'travel_check_margin_rad': ('encoder beyond a limit by more than this [rad]: limit '
                                 'interlock and switch fault', 1e-5, 0.1),
+    'switch_window_rad': ('band about a limit where the two switches of a pair may '
+                          'disagree (their spread) [rad]', 0.0, 0.01),
+    'switch_disagree_s': ('a disagreement of a switch pair outside that band lasting this '
+                          'long [s]: switch-fault interlock', 0.0, 10.0),
     'feedback_grace_s': ('brake/power feedback may disagree with the mode this long [s] '
                          'before the drive-feedback interlock', 0.05, 10.0),
 }

@@ -1,0 +1,161 @@
+"""Reference shaping (vla_servo.shaper) against closed forms of the bang-bang profile, and
+through the axis servo with the plant: a 10 deg local position step within the spec's
+acceleration, a re-entry after a restart within the limits, a full-speed approach that
+stops before the switch, and tracks passing through unchanged."""
+
+import math
+
+import pytest
+
+from vla_plant.params import PlantParams
+from vla_plant.plant import AntennaPlant, DriveInput
+from vla_servo.axis_loop import (AxisLoopParams, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
+from vla_servo.axis_servo import AxisServo, shaper_limits
+from vla_servo.shaper import ReferenceShaper, ShaperLimits
+
+DEG = math.pi / 180.0
+V = 20.0 * DEG / 60.0            # spec 3.2.7.1: 20 deg/min
+A = 15.0 * DEG / 3600.0          # spec 3.2.7.1: 15 deg/min^2
+DT = 0.02
+FIDELITY = 'flexible'
+LIM = ShaperLimits(V, A, -270.0 * DEG, 270.0 * DEG)
+
+
+def _run(shaper, target, n, x0=0.0, v0=0.0):
+    out = []
+    for _ in range(n):
+        out.append(shaper.step(target, 0.0, 0.0, DT, x0, v0))
+    return out
+
+
+@pytest.mark.parametrize('step_deg', [0.5, 10.0, 40.0, -25.0])
+def test_a_step_follows_the_minimum_time_profile_within_the_limits(step_deg):
+    d = step_deg * DEG
+    # closed form of the time-optimal rest-to-rest move: triangular when d < V^2 / A
+    t_opt = 2.0 * math.sqrt(abs(d) / A) if abs(d) < V * V / A else abs(d) / V + V / A
+    s = ReferenceShaper(LIM)
+    out = _run(s, d, int(1.3 * t_opt / DT) + 100)
+    xs = [o[0] for o in out]
+    vs = [o[1] for o in out]
+    assert max(abs(v) for v in vs) <= V * (1 + 1e-9)
+    accel = [(b - a) / DT for a, b in zip(vs, vs[1:])]
+    assert max(abs(a) for a in accel) <= A * (1 + 1e-6)
+    arrive = next(k for k, x in enumerate(xs) if abs(x - d) <= 0.5 / 3600 * DEG) * DT
+    # the last 0.5 arcsec take sqrt(2 x 0.5 arcsec / A) = 0.26 s of the optimum
+    assert t_opt - 0.3 <= arrive <= 1.03 * t_opt + 0.5
+    assert xs[-1] == d and vs[-1] == 0.0 and not s.shaping      # met: passes through
+
+
+def test_a_track_within_the_limits_passes_through_value_for_value():
+    s = ReferenceShaper(LIM)
+    for k in range(3000):
+        t = k * DT
+        x, v, a = 0.3 + 1e-4 * t + 0.5 * 2e-7 * t * t, 1e-4 + 2e-7 * t, 2e-7
+        assert s.step(x, v, a, DT, 0.3, 1e-4) == (x, v, a)
+
+
+def test_a_target_beyond_the_soft_limit_stops_at_it_from_full_speed():
+    lim = ShaperLimits(V, A, -0.5, 0.5)
+    s = ReferenceShaper(lim)
+    xs, vs = [], []
+    x0 = 0.5 - 30.0 * DEG                    # 30 deg away, well past the stopping distance
+    for _ in range(20000):
+        x, v, _a = s.step(2.0, 0.0, 0.0, DT, x0, V)
+        xs.append(x)
+        vs.append(v)
+    assert max(xs) <= 0.5 and xs[-1] == 0.5 and vs[-1] == 0.0
+    accel = [(b - a) / DT for a, b in zip(vs, vs[1:])]
+    assert max(abs(a) for a in accel) <= A * (1 + 1e-6)
+
+
+def test_limits_refuse_a_degenerate_envelope():
+    with pytest.raises(ValueError):
+        ShaperLimits(0.0, A, -1.0, 1.0)
+    with pytest.raises(ValueError):
+        ShaperLimits(V, A, 1.0, 1.0)
+
+
+def _closed_loop(axis, mode, command, seconds, start_rad, shaped=True):
+    """AxisServo + the flexible plant (calm), as the graph runs them at 50 Hz; return the
+    servo, the plant, the servo's references, and the boresight rate of every 1 ms step."""
+    plant = AntennaPlant(PlantParams.from_dict({'fidelity': FIDELITY,
+                                                'wind.preset': 'calm'}), seed=1,
+                         **{f'{axis}0_rad': start_rad})
+    servo = AxisServo(AxisLoopParams.for_axis(axis), axis=axis)
+    if not shaped:          # the servo as it was: the reference straight to the loop
+        servo.shaper.step = lambda x, v, a, dt, xm, vm: (x, v, a)
+    refs, rates = [], []
+    for k in range(int(seconds / DT)):
+        t = k * DT
+        servo.set_mode(mode, False, t)
+        command(servo, t)
+        s = plant.sensors(axis)
+        r = servo.step(t, t, s.encoder_angle_rad, s.tach_rate_rad_s, any(s.limit_upper),
+                       any(s.limit_lower), s.current_limited, s.motor_current_a)
+        refs.append(r.reference_rad)
+        o = r.loop
+        drive = DriveInput(o.power_on, o.brakes_released,
+                           rate_command_rad_s=o.rate_command_rad_s,
+                           current_feedforward_a=o.current_feedforward_a)
+        for _ in range(20):
+            plant.step(0.001, **{axis: drive})
+            rates.append(getattr(plant.truth(), f'{axis}_rate_rad_s'))
+    return servo, plant, refs, rates
+
+
+def _envelope(refs):
+    """(max |rate| / V, max |acceleration| / A) of a reference sampled at DT."""
+    v = [(b - a) / DT for a, b in zip(refs, refs[1:])]
+    acc = [(b - a) / DT for a, b in zip(v, v[1:])]
+    return max(map(abs, v)) / V, max(map(abs, acc)) / A
+
+
+def _mean_accel_peak(rates, window_s=0.5):
+    n = int(window_s / 0.001)
+    return max(abs(b - a) for a, b in zip(rates, rates[n:])) / window_s
+
+
+def test_a_10_deg_local_position_step_stays_in_the_envelope():
+    # review finding: 514x the acceleration and 1.45x the rate of spec 3.2.7.1
+    def command(servo, t):
+        if t == 1.0:
+            assert servo.local_position(1.0 + 10.0 * DEG) == ''
+    servo, plant, refs, rates = _closed_loop('az', MODE_LOCAL_POSITION, command, 110.0, 1.0)
+    v_ref, a_ref = _envelope(refs)
+    assert v_ref <= 1.0 + 1e-6 and a_ref <= 1.0 + 1e-3       # the reference: exactly
+    assert max(map(abs, rates)) <= 1.02 * V                    # the boresight rate
+    assert plant.truth().az_axis_rad == pytest.approx(1.0 + 10.0 * DEG, abs=5.0 / 3600 * DEG)
+    # The boresight acceleration (0.5 s means) against the unshaped servo in the same run:
+    # the flexible plant hunts at its 2 Hz mode after any move, shaped or not (README,
+    # "Where the models disagree"), so the 1.1x of the spec is not met at the boresight.
+    _, _, _, raw = _closed_loop('az', MODE_LOCAL_POSITION, command, 110.0, 1.0, shaped=False)
+    assert _mean_accel_peak(rates) * 50.0 < _mean_accel_peak(raw)
+
+
+def test_reentry_into_remote_after_a_restart_stays_within_the_limits():
+    # review finding: re-entering remote position after a stop stepped 2.9-13.7 deg to
+    # where the plan had moved on; a restarted servo now starts from the axis
+    def command(servo, t):
+        servo.pointing(t, 1.0 + 3.0 * DEG + 1e-4 * t, 1e-4, 0.0)   # the plan, 3 deg on
+    servo, plant, refs, rates = _closed_loop('az', MODE_REMOTE_POSITION, command, 150.0, 1.0)
+    v_ref, a_ref = _envelope(refs)
+    assert v_ref <= 1.0 + 1e-6 and a_ref <= 1.0 + 1e-3
+    assert max(map(abs, rates)) <= 1.02 * V
+    assert not servo.shaper.shaping                      # caught up: tracking the plan
+    assert refs[-1] == 1.0 + 3.0 * DEG + 1e-4 * (len(refs) - 1) * DT
+
+
+def test_a_full_speed_approach_stops_before_the_switch_and_holds():
+    # review finding: a full-speed approach tripped the switch and coasted 83 arcsec past
+    p = AxisLoopParams.for_axis('el')
+    soft = shaper_limits(p).upper_rad
+    assert soft == p.upper_limit_rad - 0.05 * DEG
+
+    def command(servo, t):
+        servo.local_position(p.upper_limit_rad)            # at the switch angle
+    servo, plant, refs, rates = _closed_loop('el', MODE_LOCAL_POSITION, command, 200.0,
+                                             soft - 20.0 * DEG)
+    assert max(refs) == soft
+    el = plant.truth().el_axis_rad
+    assert el == pytest.approx(soft, abs=5.0 / 3600 * DEG)
+    assert not any(plant.sensors('el').limit_upper)
