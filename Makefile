@@ -5,7 +5,7 @@ VENV := .venv
 ENV := tools/vla-env
 SOURCES := $(shell find src -type f -not -name '*.pyc' -not -path '*/__pycache__/*')
 
-.PHONY: demo test lint pytest build venv bench clean
+.PHONY: demo test lint pytest build venv bench fuzz clean
 
 demo: build
 	$(ENV) python -m vla_bringup.demo
@@ -33,6 +33,9 @@ install/.stamp: $(VENV)/.stamp $(SOURCES)
 	  status- terminal_title- 2>&1 | grep -v 'AMENT_PREFIX_PATH doesn.t contain' || true
 	test -f install/vla_interfaces/share/vla_interfaces/package.xml
 	touch $@
+
+fuzz: build
+	$(ENV) python -m vla_bringup.fuzz --sequences 100000
 
 bench: build
 	for b in bench/bench_*.py; do $(ENV) python $$b || exit 1; done

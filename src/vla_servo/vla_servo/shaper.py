@@ -67,8 +67,8 @@ class ReferenceShaper:
     # encoder count, 9.9 arcsec, and a rate the axis reaches in a few samples).
     ENTRY_SNAP_RAD = 10.0 * ARCSEC
     ENTRY_SNAP_RAD_S = 4.0 * ARCSEC
-    # Continuity of a passing-through target from sample to sample, and the meeting point
-    # of a shaped reference with its target.
+    # Continuity of a passing-through target from sample to sample (the command stream's
+    # re-anchoring moves it by about 0.02 arcsec).
     TOLERANCE_RAD = 0.5 * ARCSEC
     # A target passes through while its sample-to-sample acceleration stays within this
     # multiple of A: the 20 Hz command stream, re-anchored where the plan's acceleration
@@ -123,10 +123,14 @@ class ReferenceShaper:
         # 1. continuous with the last output and inside the envelope: pass through (a
         # shaped reference meets its target only within A itself)
         a_match = (vt - v) / dt_s
-        slack = 1.0 + 1e-6 if self.shaping else self.ACCEL_SLACK
+        if self.shaping:
+            # meeting the target: within A, and a position step the loop sees as at most
+            # A of acceleration
+            slack, tol = 1.0 + 1e-6, 0.5 * big_a * dt_s * dt_s
+        else:
+            slack, tol = self.ACCEL_SLACK, self.TOLERANCE_RAD
         if (abs(a_match) <= big_a * slack and self._in_envelope(xt, vt, at)
-                and abs(x + v * dt_s + 0.5 * a_match * dt_s * dt_s - xt)
-                <= self.TOLERANCE_RAD):
+                and abs(x + v * dt_s + 0.5 * a_match * dt_s * dt_s - xt) <= tol):
             return self._through(xt, vt, at)
         # 2. shape: the target clipped into the soft limits, then the braking curve
         xt_c = max(lim.lower_rad, min(lim.upper_rad, xt))

@@ -21,10 +21,9 @@ from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
 
 from vla_servo import qos
 from vla_servo.diagnostics import diagnostic_hardware_id
-from vla_servo.modes import (AXES, DriveFeedbackCheck, INTERLOCK_DRIVE_FEEDBACK,
-                             INTERLOCK_MOTOR_THERMAL, INTERLOCK_SENSOR_STALE,
-                             InterlockMonitor, MODE_EMERGENCY_OFF, MODE_NAMES, ModeMachine,
-                             ModeParams, interlock_text)
+from vla_servo.modes import (AXES, INTERLOCK_MOTOR_THERMAL, MODE_NAMES, ModeParams,
+                             interlock_text)
+from vla_servo.supervisor import Supervisor
 
 _FLOATS = {
     'startup_hold_s': ('pre-standby start-up hold [s], spec 3.2.1.3', 0.0, 600.0),
@@ -83,17 +82,12 @@ class SupervisorNode(Node):
         kw = {n: self.get_parameter(n).value for n in _FLOATS}
         kw['power_on_at_start'] = self.get_parameter('power_on_at_start').value
         self.mparams = ModeParams(**kw)
-        self.machine = ModeMachine(self.mparams, self._now())
-        self.monitors = {a: InterlockMonitor(self.mparams, a) for a in AXES}
-        self.feedback = {a: DriveFeedbackCheck(self.mparams) for a in AXES}
+        self.core = Supervisor(self.mparams, self.get_parameter('servo_timeout_s').value,
+                               self._now())
+        self.machine = self.core.machine
+        self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
         self._ticks = 0
         self._enable_sent = None
-        self._last_sensor = {a: None for a in AXES}
-        self._sensor_bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
-        self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
-        self._quiet_ticks = {a: 0 for a in AXES}
-        self._servo_alive = {a: False for a in AXES}
-        self._servo_timeout = self.get_parameter('servo_timeout_s').value
         self._snap = None
         self._last_pub = -math.inf
         self._period = self.get_parameter('status_period_s').value
@@ -117,47 +111,29 @@ class SupervisorNode(Node):
     # ---- inputs ---------------------------------------------------------------------
     def _on_sensors(self, axis: str, m: AxisSensors) -> None:
         t = self._now()
-        self._last_sensor[axis] = t
         self._sensed[axis] = (m.header.stamp, m.encoder_angle_rad, m.tach_rate_rad_s)
-        # Judged on the producers' stamps, both in this one message: the drive's sample time
-        # against the sample its last drive command answered. A dead servo stops commanding
-        # while the plant's samples go on; a descheduled supervisor cannot misjudge it.
-        answered = _stamp_s(m.drive_command_stamp)
-        self._servo_alive[axis] = (answered > 0.0 and _stamp_s(m.header.stamp) - answered
-                                   <= self._servo_timeout)
-        self._quiet_ticks[axis] = 0
-        fb = self.feedback[axis]
-        fb_bits = fb.update(_stamp_s(m.header.stamp), self.machine.drive_enabled(axis),
-                            m.drive_power_on, list(m.brake_set))
-        if fb_bits and not self.machine.interlocks(axis) & INTERLOCK_DRIVE_FEEDBACK:
-            self.get_logger().error(f'{axis} drive feedback: {fb.reason}')
-        self._sensor_bits[axis] = fb_bits | self.monitors[axis].update(
-            t, m.tach_rate_rad_s, list(m.motor_current_a), list(m.motor_overload),
-            list(m.limit_upper), list(m.limit_lower), m.stow_pin_engaged, m.encoder_angle_rad)
-        self._apply(t, {axis: self._sensor_bits[axis]}, {axis: m.tach_rate_rad_s})
+        self.core.sample(axis, t, _stamp_s(m.header.stamp), _stamp_s(m.drive_command_stamp),
+                         m.tach_rate_rad_s, m.motor_current_a, m.motor_overload,
+                         m.limit_upper, m.limit_lower, m.stow_pin_engaged,
+                         m.encoder_angle_rad, m.drive_power_on, m.brake_set)
+        self._after_update()
 
     def _on_timer(self) -> None:
         t = self._now()
-        bits = {}
-        for a in AXES:
-            last = self._last_sensor[a]
-            if last is None or t - last > self.mparams.sensor_timeout_s:
-                # Stale only if no sample arrived for two ticks in a row: after this node
-                # was descheduled, its timer can run before the queued samples are taken.
-                self._quiet_ticks[a] += 1
-                if last is None or self._quiet_ticks[a] >= 2:
-                    bits[a] = self._sensor_bits[a] | INTERLOCK_SENSOR_STALE
-        self._apply(t, bits, None)
+        self.core.tick(t)
+        self._after_update()
         self._ticks += 1
         if self._ticks % ENABLE_PERIOD_TICKS == 0:
             self._publish_enable(force=True)
         if t - self._last_pub >= self._period:
             self._publish(force=True)
 
-    def _apply(self, t, bits, rates) -> None:
-        self.machine.update(t, bits, rates, dict(self._servo_alive))
+    def _after_update(self) -> None:
+        for event in self.core.drain_events():
+            self.get_logger().error(event)
         if self.machine.notes:
             self.get_logger().info('; '.join(self.machine.notes))
+            self.machine.notes = []
         self._publish()
 
     # ---- services -------------------------------------------------------------------
@@ -192,9 +168,7 @@ class SupervisorNode(Node):
 
     # ---- outputs --------------------------------------------------------------------
     def _publish_enable(self, force: bool = False) -> None:
-        mc = self.machine
-        e = (mc.mode('az') == MODE_EMERGENCY_OFF, mc.drive_enabled('az'),
-             mc.drive_enabled('el'))
+        e = self.core.drive_enable()
         if not force and e == self._enable_sent:
             return
         self._enable_sent = e
@@ -249,8 +223,8 @@ class SupervisorNode(Node):
             vals = {'mode': str(mc.mode(a)), 'interlocks': str(bits),
                     'override': str(mc.override(a)), 'brakes_set': str(mc.brakes_set(a)),
                     'thermal_overload': str(thermal),
-                    'servo_alive': str(self._servo_alive[a]),
-                    'drive_feedback': self.feedback[a].reason or 'ok'}
+                    'servo_alive': str(self.core.servo_alive[a]),
+                    'drive_feedback': self.core.feedback[a].reason or 'ok'}
             st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
             arr.status.append(st)
         self.pub_diag.publish(arr)

@@ -1,0 +1,269 @@
+"""Fuzz the safety cores: random command sequences through the supervisor core, both axis
+servos and the plant, checking the safety invariants at every sample.
+
+    tools/vla-env python -m vla_bringup.fuzz --sequences 100000      # make fuzz
+
+Each sequence wires the graph's pure cores as the nodes do (``Supervisor`` ->
+antenna_status -> ``AxisServo`` x 2 -> drive commands -> ``AntennaPlant``, with the
+supervisor's drive enable on the plant's interlock chain) at the 50 Hz exchange, and
+applies a random series of actions between random stretches of samples: mode, override
+and authority requests (valid and malformed), remote pointing samples (near, far, past the
+travel, too fast, NaN), local rate and position commands, injected switch faults, wind
+torques beyond the brakes, a rogue publisher on one axis' drive commands. After every
+sample it checks:
+
+1. brakes set and drive power off on every axis not in an operating mode;
+2. emergency off is always accepted and holds until a power-off request;
+3. no mode changes on a request of the central computer while the local unit holds
+   authority (other than emergency off);
+4. every position reference inside the soft limits, its rate within 20 deg/min (1 %) and
+   its acceleration within the shaper's pass-through bound (6 x 15 deg/min^2) unless a
+   torque beyond the brakes pushes the axis;
+5. an axis with healthy limit switches never more than 0.5 deg past its switch angle.
+
+A violation is reported with its sequence's seed, so ``--seed S --sequences 1`` replays it.
+"""
+
+import argparse
+import math
+import sys
+import time
+from dataclasses import dataclass
+from typing import List
+
+import numpy as np
+
+from vla_plant.params import PlantParams
+from vla_plant.plant import AntennaPlant, DriveInput
+from vla_servo import modes as md
+from vla_servo.axis_loop import AxisLoopParams, OPERATING_MODES
+from vla_servo.axis_servo import AxisServo, POSITION_MODES, shaper_limits
+from vla_servo.supervisor import Supervisor
+
+DT = 0.02                       # the 50 Hz exchange
+SLACK = 6.0                     # ReferenceShaper.ACCEL_SLACK
+DEG = math.pi / 180.0
+
+
+@dataclass
+class FuzzResult:
+    """Counts of one fuzz run."""
+
+    sequences: int
+    samples: int
+    actions: int
+    violations: List[str]
+
+
+class _Antenna:
+    """One antenna's cores, wired as the graph wires the nodes."""
+
+    def __init__(self, rng: np.random.Generator):
+        params = PlantParams.from_dict({'fidelity': 'rigid', 'wind.preset': 'calm'})
+        self.loops = {a: AxisLoopParams.for_axis(a) for a in md.AXES}
+        starts = {a: float(rng.uniform(self.loops[a].lower_limit_rad + 0.05,
+                                       self.loops[a].upper_limit_rad - 0.05))
+                  for a in md.AXES}
+        self.plant = AntennaPlant(params, seed=int(rng.integers(1 << 30)),
+                                  az0_rad=starts['az'], el0_rad=starts['el'])
+        self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), 0.5, 0.0)
+        self.servos = {a: AxisServo(self.loops[a], axis=a) for a in md.AXES}
+        self.soft = {a: shaper_limits(self.loops[a]) for a in md.AXES}
+        self.healthy = {(a, side): True for a in md.AXES for side in ('upper', 'lower')}
+        self.overpowered = {a: False for a in md.AXES}
+        self.rogue = {a: False for a in md.AXES}
+        self.t = 0.0
+        self._readings = None
+        self.refs = {a: [] for a in md.AXES}      # (t, mode, reference) of this mode's run
+
+    def sample(self) -> List[str]:
+        """One 50 Hz exchange; return the invariants it broke."""
+        t, sup, plant = self.t, self.sup, self.plant
+        out = []
+        readings = self._readings or {a: plant.sensors(a) for a in md.AXES}
+        for a in md.AXES:
+            s = readings[a]
+            sup.sample(a, t, t, t - DT if t > 0 else 0.0, s.tach_rate_rad_s,
+                       s.motor_current_a, s.motor_overload, s.limit_upper, s.limit_lower,
+                       s.stow_pin_engaged, s.encoder_angle_rad, s.drive_power_on,
+                       s.brake_set)
+        sup.tick(t)
+        eoff, az_on, el_on = sup.drive_enable()
+        enabled = {'az': az_on and not eoff, 'el': el_on and not eoff}
+        drives = {}
+        for a in md.AXES:
+            servo = self.servos[a]
+            servo.set_mode(sup.machine.mode(a), sup.machine.override(a), t)
+            s = readings[a]
+            r = servo.step(t, t, s.encoder_angle_rad, s.tach_rate_rad_s, any(s.limit_upper),
+                           any(s.limit_lower), s.current_limited, s.motor_current_a)
+            o = r.loop
+            drives[a] = DriveInput(o.power_on, o.brakes_released,
+                                   rate_command_rad_s=o.rate_command_rad_s,
+                                   current_feedforward_a=o.current_feedforward_a)
+            if self.rogue[a]:
+                # a second publisher on the drive commands: power on, brakes released
+                drives[a] = DriveInput(True, True, rate_command_rad_s=2e-3)
+            plant.set_drive_inhibit(a, not enabled[a])
+            out += self._check_reference(a, r.mode, r.reference_rad)
+        plant.exchange(DT, *(_drive_tuple(drives[a]) for a in md.AXES))
+        self.t = t + DT
+        self._readings = {a: plant.sensors(a) for a in md.AXES}   # the next sample's too
+        truth = plant.truth()
+        for a in md.AXES:
+            mode = sup.machine.mode(a)
+            s = self._readings[a]
+            if mode not in OPERATING_MODES and (s.drive_power_on or not all(s.brake_set)):
+                out.append(f'{a} in mode {mode}: drive power {s.drive_power_on}, brakes '
+                           f'{s.brake_set}')
+            angle = getattr(truth, f'{a}_axis_rad')
+            lp = self.loops[a]
+            if self.healthy[(a, 'upper')] and angle > lp.upper_limit_rad + 0.5 * DEG:
+                out.append(f'{a} at {math.degrees(angle):.3f} deg past the upper switch')
+            if self.healthy[(a, 'lower')] and angle < lp.lower_limit_rad - 0.5 * DEG:
+                out.append(f'{a} at {math.degrees(angle):.3f} deg past the lower switch')
+        return out
+
+    def _check_reference(self, a: str, mode: int, ref: float) -> List[str]:
+        hist = self.refs[a]
+        if mode not in POSITION_MODES or not math.isfinite(ref):
+            hist.clear()
+            return []
+        if hist and hist[-1][1] != mode:
+            hist.clear()
+        hist.append((self.t, mode, ref))
+        del hist[:-3]
+        lim = self.soft[a]
+        out = []
+        if not lim.lower_rad - 1e-12 <= ref <= lim.upper_rad + 1e-12:
+            out.append(f'{a} reference {ref!r} outside the soft limits')
+        if len(hist) >= 2:
+            v = (hist[-1][2] - hist[-2][2]) / DT
+            if abs(v) > 1.01 * lim.rate_rad_s:
+                out.append(f'{a} reference rate {v:.3e} rad/s above {lim.rate_rad_s:.3e}')
+        if len(hist) == 3 and not self.overpowered[a]:
+            acc = (hist[2][2] - 2.0 * hist[1][2] + hist[0][2]) / (DT * DT)
+            if abs(acc) > SLACK * lim.accel_rad_s2 * 1.01:
+                out.append(f'{a} reference acceleration {acc:.3e} rad/s^2')
+        return out
+
+
+def _drive_tuple(d: DriveInput):
+    return (d.power_on, d.brakes_released, d.rate_command_rad_s, d.current_feedforward_a)
+
+
+def _random_angle(rng, lp: AxisLoopParams) -> float:
+    kind = rng.integers(5)
+    if kind == 0:
+        return float('nan')
+    if kind == 1:
+        return float(rng.uniform(lp.lower_limit_rad - 0.5, lp.upper_limit_rad + 0.5))
+    if kind == 2:
+        return float(rng.choice([lp.lower_limit_rad, lp.upper_limit_rad]))
+    return float(rng.uniform(lp.lower_limit_rad, lp.upper_limit_rad))
+
+
+def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
+    """Apply one random action; return the invariants the requests themselves broke."""
+    m, t = ant.sup.machine, ant.t
+    ant._readings = None                 # an injected fault shows in the next reading
+    kind = int(rng.integers(11))
+    ant.rogue = {a: False for a in md.AXES}    # a rogue publisher lasts one stretch
+    axis_name = md.AXES[int(rng.integers(2))]
+    lp = ant.loops[axis_name]
+    servo = ant.servos[axis_name]
+    before, authority = m.modes, m.authority
+    out = []
+    if kind <= 2:
+        axis = int(rng.choice([0, 1, 2, 2, 7]))
+        mode = int(rng.choice([0, 1, 2, 3, 3, 4, 5, 6, 6, 6, 9]))
+        requester = int(rng.choice([0, 0, 1, 5]))
+        d = m.request_mode(axis, mode, requester, t)
+        if mode == md.MODE_EMERGENCY_OFF:
+            if not (d.success and m.modes == {'az': 0, 'el': 0}):
+                out.append(f'emergency off not honoured: {d.message}')
+        elif requester == md.REQUESTER_REMOTE and authority == md.AUTHORITY_LOCAL \
+                and m.modes != before:
+            out.append(f'remote request changed modes under local authority: {d.message}')
+        if md.MODE_EMERGENCY_OFF in before.values() and mode != md.MODE_POWER_OFF \
+                and m.modes != before and m.modes != {'az': 0, 'el': 0}:
+            out.append(f'emergency off left without a power-off request: {d.message}')
+    elif kind == 3:
+        m.request_authority(int(rng.choice([0, 1, 4])), bool(rng.integers(2)), t)
+    elif kind == 4:
+        m.request_override(int(rng.choice([0, 1, 2, 5])), bool(rng.integers(2)),
+                           int(rng.choice([0, 1])), t)
+    elif kind == 5:
+        pos = _random_angle(rng, lp)
+        rate = float(rng.choice([0.0, 1e-4, -1e-4, 5e-3, 0.02, float('nan')]))
+        acc = float(rng.choice([0.0, 1e-5, 1e-3, float('inf')]))
+        stamp = float(rng.choice([t, t, t - 5.0, t + 1e6, float('nan')]))
+        servo.pointing(stamp, pos, rate, acc)
+    elif kind == 6:
+        servo.local_rate(t, float(rng.choice([0.0, 3e-3, -5.8e-3, 1.0, float('nan')])))
+    elif kind == 7:
+        servo.local_position(_random_angle(rng, lp))
+    elif kind == 8:
+        side = ('upper', 'lower')[int(rng.integers(2))]
+        fault = ('ok', 'stuck_open', 'stuck_closed')[int(rng.integers(3))]
+        index = int(rng.integers(2))
+        ant.plant.set_switch_fault(axis_name, side, index, fault)
+        if fault == 'stuck_open':
+            ant.healthy[(axis_name, side)] = False
+    elif kind == 10:
+        ant.rogue[axis_name] = True
+    else:
+        torque = float(rng.choice([0.0, 1e5, -1e5, 5e5, -5e5]))
+        ant.plant.set_disturbance_torque(axis_name, torque)
+        if abs(torque) > 2 * 191835.0:
+            # beyond the brakes: the axis may be pushed anywhere, and a shaped reference
+            # engaging on an axis pushed toward a limit faster than it can stop within A
+            # brakes harder (stopping before the switch comes first)
+            for side in ('upper', 'lower'):
+                ant.healthy[(axis_name, side)] = False
+            ant.overpowered[axis_name] = True
+    return out
+
+
+def run(sequences: int, seed: int = 0, actions: int = 8, max_samples: int = 16,
+        stop_at_first: bool = False) -> FuzzResult:
+    """Run ``sequences`` random sequences (sequence k uses seed ``seed + k``)."""
+    n_samples = n_actions = 0
+    violations: List[str] = []
+    for k in range(sequences):
+        rng = np.random.default_rng(seed + k)
+        ant = _Antenna(rng)
+        for _ in range(int(rng.integers(5, 16))):       # power up, standby
+            ant.sample()
+        for _ in range(actions):
+            found = _act(ant, rng)
+            n_actions += 1
+            for _ in range(int(rng.integers(1, max_samples))):
+                found += ant.sample()
+                n_samples += 1
+            if found:
+                violations += [f'seed {seed + k}: {v}' for v in found]
+                if stop_at_first:
+                    return FuzzResult(k + 1, n_samples, n_actions, violations)
+                break
+    return FuzzResult(sequences, n_samples, n_actions, violations)
+
+
+def main(argv=None) -> int:
+    """Command line: run, print the counts and every violation; exit 1 on any."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--sequences', type=int, default=100000)
+    ap.add_argument('--seed', type=int, default=0)
+    args = ap.parse_args(argv)
+    t0 = time.process_time()
+    res = run(args.sequences, args.seed)
+    print(f'{res.sequences} sequences, {res.actions} actions, {res.samples} samples '
+          f'({res.samples * DT:.0f} s simulated) in {time.process_time() - t0:.0f} CPU s: '
+          f'{len(res.violations)} violations')
+    for v in res.violations[:50]:
+        print(' ', v)
+    return 1 if res.violations else 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
