@@ -2,6 +2,7 @@
 source is rejected and the command stream goes on unchanged."""
 
 import math
+import time
 
 import pytest
 import rclpy
@@ -71,6 +72,55 @@ def test_node_accepts_rejects_and_streams(ros_context):
         assert spin_until(ex, fut.done, 5.0)
         assert not fut.result().success and 'frame' in fut.result().message
         assert node.tracker.source_name == '3C286'
+    finally:
+        ex.shutdown()
+        peer.destroy_node()
+        node.destroy_node()
+
+
+def test_a_burst_of_sources_never_stalls_the_pointing_stream(ros_context):
+    # review finding: 100 sources in 5 ms stalled the stream for 0.545 s (planning ran in
+    # the callback), past the servos' 0.5 s stale timeout
+    node = EphemerisNode(context=ros_context)
+    peer = rclpy.create_node('ephemeris_burst_peer', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    arrivals = []
+    try:
+        peer.create_subscription(PointingCommand, 'pointing_command',
+                                 lambda m: arrivals.append((time.monotonic(), m)),
+                                 qos.COMMAND)
+        src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
+        status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+        assert spin_until(ex, lambda: src_pub.get_subscription_count() > 0
+                          and status_pub.get_subscription_count() > 0, 5.0)
+        status_pub.publish(AntennaStatus(
+            position_stamp=node.get_clock().now().to_msg(), az_position_rad=0.1,
+            el_position_rad=0.7, az_rate_rad_s=0.0, el_rate_rad_s=0.0))
+        assert spin_until(ex, lambda: node._sensed is not None, 5.0)
+        src_pub.publish(Source(name='first', frame=Source.FRAME_HADEC, ha_rad=-0.5,
+                               dec_rad=0.53))
+        assert spin_until(ex, lambda: arrivals and arrivals[-1][1].source_name == 'first',
+                          10.0)
+        # 100 sources as the subscription delivers them (its depth-10 queue would keep
+        # only 10): each callback returns at once, the worker plans the newest
+        t_burst = time.monotonic()
+        for k in range(100):
+            # RA/Dec sources on the far side of the wrap: astrometry and an unwind to plan
+            node._on_source(Source(name=f'burst{k}', frame=Source.FRAME_RADEC_J2000,
+                                   ra_rad=(1.0 + 0.05 * k) % (2 * math.pi),
+                                   dec_rad=0.2 + 0.005 * k))
+        # (not planning 100 sources, about 3 s here; the worker holds the GIL between
+        # Python's 5 ms switches, so each call may wait that long)
+        assert time.monotonic() - t_burst < 1.0
+        t_after = time.monotonic()       # the executor spins again: the worker plans now
+        assert spin_until(ex, lambda: arrivals[-1][1].source_name == 'burst99', 20.0)
+        spin_until(ex, lambda: False, 0.5)
+        during = [t for t, _ in arrivals if t >= t_after]
+        gaps = [b - a for a, b in zip(during, during[1:])]
+        assert max(gaps) < 0.25, max(gaps)             # 20 Hz, never near the 0.5 s stale
+        assert node.tracker.source_name == 'burst99'   # the newest one is tracked
     finally:
         ex.shutdown()
         peer.destroy_node()

@@ -15,6 +15,13 @@ every node of every antenna in one, the recorder always in its own
 (:func:`vla_bringup.graph.process_groups`). SIGINT or
 SIGTERM stops the children (SIGINT first, so they shut down cleanly and the recorder
 flushes its bag), and the runner exits once all are gone.
+
+As ``ros2 launch`` does by default, a process that exits is reported and the others keep
+running, so a crashed node meets the graph's safety reactions (the plant's command
+watchdog, the supervisor's servo and sensor checks, the drive's enable timeout) instead of
+a shutdown; ``--respawn az_servo,plant`` (or ``all``) restarts those after
+``--respawn-delay`` seconds, ``--on-exit shutdown`` stops the graph at the first exit.
+The runner exits 1 if any process exited non-zero.
 """
 
 import argparse
@@ -89,6 +96,19 @@ class GraphProcesses:
                 cmd, stdout=out, stderr=subprocess.STDOUT if out else None,
                 start_new_session=True)
 
+    def restart(self, label: str) -> None:
+        """Start the process ``label`` again (it must have exited), with the same command
+        and log file (appended)."""
+        if self.processes[label].poll() is None:
+            raise ValueError(f'{label} is still running')
+        out = None
+        if self.log_dir:
+            out = open(self.log_dir / (label.strip('/').replace('/', '.') + '.log'), 'a')
+            self._logs.append(out)
+        self.processes[label] = subprocess.Popen(
+            self.commands()[label], stdout=out, stderr=subprocess.STDOUT if out else None,
+            start_new_session=True)
+
     def dead(self) -> Dict[str, int]:
         """Return ``{label: exit code}`` of the children that have exited."""
         return {name: p.returncode for name, p in self.processes.items()
@@ -124,6 +144,55 @@ class GraphProcesses:
             while time.monotonic() < deadline and any(
                     self.processes[n].poll() is None for n in alive):
                 time.sleep(0.05)
+
+
+class ExitWatcher:
+    """What the runner does when a child exits: report it once, respawn it if asked.
+
+    Parameters
+    ----------
+    graph : GraphProcesses
+    respawn : sequence of str
+        Process labels or node names (the label's last part) to restart, or ``all``.
+    delay_s : float
+        [s] wait before a restart.
+    """
+
+    def __init__(self, graph: 'GraphProcesses', respawn: Sequence[str], delay_s: float):
+        self.graph = graph
+        self.respawn = set(respawn)
+        self.delay_s = delay_s
+        self.failed = False           # a process exited non-zero
+        self._seen: Dict[str, float] = {}     # label: time its exit was seen
+        self._gone = set()            # exited and not to be restarted
+
+    def _respawns(self, label: str) -> bool:
+        return 'all' in self.respawn or label in self.respawn \
+            or label.rsplit('/', 1)[-1] in self.respawn
+
+    def poll(self, now_s: float) -> List[str]:
+        """Check the children at ``now_s`` [s]; return the report lines of this call."""
+        lines = []
+        for label, code in self.graph.dead().items():
+            if label in self._gone:
+                continue
+            if label not in self._seen:
+                self._seen[label] = now_s
+                self.failed |= code != 0
+                then = (f'; restarting in {self.delay_s:g} s' if self._respawns(label)
+                        else '; the others keep running')
+                lines.append(f'{label} exited with {code}{then}')
+                if not self._respawns(label):
+                    self._gone.add(label)
+            elif now_s - self._seen[label] >= self.delay_s:
+                self.graph.restart(label)
+                del self._seen[label]
+                lines.append(f'{label} restarted')
+        return lines
+
+    def all_gone(self) -> bool:
+        """True once every process has exited for good."""
+        return self._gone == set(self.graph.processes)
 
 
 def add_graph_arguments(parser: argparse.ArgumentParser) -> None:
@@ -173,6 +242,14 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
                         help='also run the recorder into this (new) bag directory')
     parser.add_argument('--log-dir', type=Path, default=None,
                         help='write each process\'s output to <dir>/<label>.log')
+    parser.add_argument('--on-exit', choices=('continue', 'shutdown'), default='continue',
+                        help='when a process exits: keep the others running (default, as '
+                        'ros2 launch) or stop the graph')
+    parser.add_argument('--respawn', default='',
+                        help="comma-separated node names or process labels to restart when "
+                        "they exit, or 'all'")
+    parser.add_argument('--respawn-delay', type=float, default=2.0,
+                        help='seconds to wait before a restart')
     parser.add_argument('--duration', type=float, default=0.0,
                         help='stop after this many seconds (0: run until Ctrl-C)')
     return parser.parse_args(argv)
@@ -199,16 +276,22 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print(f'runner: started {len(entries)} nodes in {len(graph.processes)} process(es): '
           f'{", ".join(e.label for e in entries)}', flush=True)
     started = time.monotonic()
-    status = 0
+    watcher = ExitWatcher(graph, [n for n in args.respawn.split(',') if n],
+                          args.respawn_delay)
     while not stop_requested:
-        dead = graph.dead()
-        if dead:
-            print(f'runner: process(es) exited: {dead}; stopping the graph', file=sys.stderr)
-            status = 1
+        exits = watcher.poll(time.monotonic())
+        for line in exits:
+            print(f'runner: {line}', file=sys.stderr, flush=True)
+        if exits and args.on_exit == 'shutdown':
+            print('runner: --on-exit shutdown: stopping the graph', file=sys.stderr)
+            break
+        if watcher.all_gone():
+            print('runner: every process has exited', file=sys.stderr)
             break
         if args.duration and time.monotonic() - started >= args.duration:
             break
         time.sleep(0.2)
+    status = 1 if watcher.failed else 0
     # The recorder stops last so it still receives what the others publish on the way down.
     codes = graph.stop()
     print(f'runner: stopped ({codes})', flush=True)

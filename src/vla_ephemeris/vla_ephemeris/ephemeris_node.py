@@ -12,8 +12,10 @@ Thin adapter around :class:`vla_ephemeris.tracker.Tracker` (the core does all th
 Time is the node clock (wall or /clock with use_sim_time), in Unix seconds.
 """
 
-import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
+import math
+import threading
 
 from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
@@ -153,6 +155,16 @@ class EphemerisNode(Node):
         self.declare_parameter('allow_unwind', True, ParameterDescriptor(
             description='[bool] unwind the cable wrap (360 deg slew) when a track needs it'))
         self.tracker = Tracker(tracker_params_from(self._values()))
+        # Planning takes about a third of a second of CPU: sources from the topic are
+        # planned on a worker thread, newest first (a source superseded before its turn is
+        # dropped, and said so), so a burst never stalls the 20 Hz pointing stream; the
+        # service plans in its callback, since its caller waits for the answer.
+        self._plan_lock = threading.Lock()        # one set_source at a time
+        self._pending_lock = threading.Lock()
+        self._pending = None                      # newest Source not yet planned
+        self._planner_busy = False
+        self._planner = ThreadPoolExecutor(max_workers=1,
+                                           thread_name_prefix='ephemeris_planner')
         self.add_on_set_parameters_callback(self._on_set)
         self._sensed = None           # (stamp s, az, el, az rate, el rate) read-back
         self._last_state = None
@@ -221,7 +233,8 @@ class EphemerisNode(Node):
                 az, el = cmd.az_rad, cmd.el_rad
             else:
                 az, el = position
-            st = self.tracker.set_source(spec, t, az, el)
+            with self._plan_lock:
+                st = self.tracker.set_source(spec, t, az, el)
         except Exception as exc:   # a callback never crashes the executor
             st = replace(self.tracker.status(t), name=getattr(msg, 'name', ''),
                          accepted=False, reason=f'internal error: {exc}')
@@ -234,7 +247,33 @@ class EphemerisNode(Node):
         return st
 
     def _on_source(self, msg):
-        self._handle(msg)
+        with self._pending_lock:
+            dropped, self._pending = self._pending, msg
+            start = not self._planner_busy
+            self._planner_busy = True
+        if dropped is not None:
+            self.get_logger().warning(f'source {dropped.name!r} superseded by {msg.name!r} '
+                                      'before it was planned: ignored')
+        if start:
+            self._planner.submit(self._plan_pending)
+
+    def _plan_pending(self):
+        """Worker thread: plan the newest pending source until none is left."""
+        while True:
+            with self._pending_lock:
+                msg, self._pending = self._pending, None
+                if msg is None:
+                    self._planner_busy = False
+                    return
+            try:
+                self._handle(msg)
+            except Exception as exc:    # the worker never dies silently
+                self.get_logger().error(f'planning {msg.name!r} failed: {exc}')
+
+    def destroy_node(self):
+        """Stop the planner (a plan in progress finishes) and destroy the node."""
+        self._planner.shutdown(wait=True, cancel_futures=True)
+        return super().destroy_node()
 
     def _on_set_source(self, request, response):
         st = self._handle(request.source)

@@ -24,7 +24,6 @@ from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCom
 from vla_servo import qos
 from vla_servo.axis_loop import AxisLoopParams, MODE_REMOTE_POSITION
 from vla_servo.axis_servo import AxisServo, AxisServoConfig
-from vla_servo.design import check_design
 from vla_servo.diagnostics import diagnostic_hardware_id
 
 # name: (description with unit, min, max); all from AxisLoopParams (see its comments).
@@ -128,6 +127,9 @@ class ServoNode(Node):
         return AxisLoopParams.from_dict(d)
 
     def _check(self, p: AxisLoopParams) -> None:
+        # python-control and scipy take seconds to import: here, inside the node's start-up
+        # (where a SIGINT ends the node cleanly), not at module import
+        from vla_servo.design import check_design
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter('always')
             margins = check_design(p)     # raises ValueError if unstable: node refuses

@@ -1,0 +1,129 @@
+"""The live graph survives a killed node in a safe state (one process per node, as ``ros2
+run`` starts them): kill -9 of the supervisor while an axis moves sets that axis' brakes
+through the drive's enable timeout, kill -9 of its servo through the drive's command
+watchdog, and the supervisor says why; the other processes keep running. Plus the runner's
+exit policy (report, keep going, respawn)."""
+
+import math
+import os
+import signal
+
+from conftest import spin_until
+
+from vla_bringup import graph
+from vla_bringup.runner import ExitWatcher, GraphProcesses
+
+
+class _FakeGraph:
+    """The part of GraphProcesses the ExitWatcher uses."""
+
+    def __init__(self):
+        self.processes = {'/ea01/plant': None, '/ea01/az_servo': None}
+        self.codes = {}
+        self.restarted = []
+
+    def dead(self):
+        return dict(self.codes)
+
+    def restart(self, label):
+        self.restarted.append(label)
+        del self.codes[label]
+
+
+def test_an_exit_is_reported_once_the_others_keep_running_and_respawn_restarts():
+    g = _FakeGraph()
+    w = ExitWatcher(g, ['az_servo'], delay_s=1.0)
+    assert w.poll(0.0) == []
+    g.codes['/ea01/plant'] = -9
+    g.codes['/ea01/az_servo'] = 1
+    lines = w.poll(0.1)
+    assert any('/ea01/plant exited with -9; the others keep running' in x for x in lines)
+    assert any('/ea01/az_servo exited with 1; restarting in 1 s' in x for x in lines)
+    assert w.poll(0.5) == [] and g.restarted == []          # reported once, not yet due
+    assert w.poll(1.2) == ['/ea01/az_servo restarted'] and g.restarted == ['/ea01/az_servo']
+    assert w.failed and not w.all_gone()
+    w2 = ExitWatcher(_FakeGraph(), [], 1.0)
+    w2.graph.codes = {'/ea01/plant': 0, '/ea01/az_servo': 0}
+    w2.poll(0.0)
+    assert w2.all_gone() and not w2.failed
+
+
+def _stamp(m):
+    return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+
+
+def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus, LocalCommand
+    from vla_interfaces.srv import CommandAuthority, SetMode
+
+    from vla_servo import qos
+
+    ns = f'/faults{os.getpid() % 1000}'
+    specs = graph.select_nodes(['plant', 'supervisor', 'az_servo', 'el_servo'])
+    procs = GraphProcesses(graph.plan(specs, [ns], graph.default_param_files()),
+                           log_dir=tmp_path)
+    probe = Node('fault_probe', namespace=ns, context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(probe)
+    az, status = [], []
+    probe.create_subscription(AxisSensors, 'az/sensors', az.append, qos.SENSORS)
+    probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
+    set_mode = probe.create_client(SetMode, 'set_mode')
+    authority = probe.create_client(CommandAuthority, 'command_authority')
+    local = probe.create_publisher(LocalCommand, 'local_command', qos.COMMAND)
+    probe.create_timer(0.1, lambda: local.publish(LocalCommand(
+        axis=LocalCommand.AXIS_AZ, command=LocalCommand.COMMAND_RATE, rate_rad_s=2e-3)))
+
+    def call(client, request):
+        future = client.call_async(request)
+        assert spin_until(ex, future.done, 10.0)
+        return future.result()
+
+    def moving_in_local_rate():
+        assert spin_until(ex, lambda: status and status[-1].az_mode == AxisStatus.MODE_STANDBY,
+                          60.0)
+        assert call(authority, CommandAuthority.Request(requester=1, take=True)).success
+        r = call(set_mode, SetMode.Request(axis=0, mode=AxisStatus.MODE_LOCAL_RATE,
+                                           requester=1))
+        assert r.success, r.message
+        assert spin_until(ex, lambda: az and az[-1].drive_power_on
+                          and abs(az[-1].tach_rate_rad_s) > 1e-3, 30.0)
+
+    def braked_after(label):
+        t_kill = _stamp(az[-1])
+        os.kill(procs.processes[label].pid, signal.SIGKILL)
+        assert spin_until(ex, lambda: not az[-1].drive_power_on and all(az[-1].brake_set),
+                          5.0)
+        first = next(m for m in az if _stamp(m) > t_kill and not m.drive_power_on)
+        return _stamp(first) - t_kill
+
+    try:
+        procs.start()
+        assert spin_until(ex, lambda: set_mode.service_is_ready(), 60.0)
+        moving_in_local_rate()
+        # 1. the supervisor dies: the drive's enable times out (0.3 s), brakes set
+        delay = braked_after(f'{ns}/supervisor')
+        assert delay <= 0.5, delay
+        assert all(procs.processes[f'{ns}/{n}'].poll() is None
+                   for n in ('plant', 'az_servo', 'el_servo'))
+        print(f'supervisor killed: az braked after {delay:.3f} s of plant time')
+        # 2. a new supervisor; the az servo dies: the drive's command watchdog (0.1 s)
+        procs.restart(f'{ns}/supervisor')
+        status.clear()
+        moving_in_local_rate()
+        delay = braked_after(f'{ns}/az_servo')
+        assert delay <= 0.5, delay
+        assert spin_until(ex, lambda: status[-1].az_interlocks
+                          & AxisStatus.INTERLOCK_SERVO_STALE, 5.0)
+        assert status[-1].az_mode == AxisStatus.MODE_PRE_STANDBY
+        assert 'az servo is not reporting' in status[-1].message
+        print(f'az servo killed: az braked after {delay:.3f} s of plant time')
+        assert math.isfinite(az[-1].encoder_angle_rad)
+    finally:
+        codes = procs.stop()
+        ex.shutdown()
+        probe.destroy_node()
+    killed = {f'{ns}/supervisor', f'{ns}/az_servo'}
+    assert all(code == 0 for label, code in codes.items() if label not in killed), codes
