@@ -70,9 +70,9 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
     az, status = [], []
     probe.create_subscription(AxisSensors, 'az/sensors', az.append, qos.SENSORS)
     probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
-    set_mode = probe.create_client(SetMode, 'set_mode')
-    authority = probe.create_client(CommandAuthority, 'command_authority')
-    local = probe.create_publisher(LocalCommand, 'local_command', qos.COMMAND)
+    set_mode = probe.create_client(SetMode, 'local/set_mode')       # the local unit's
+    authority = probe.create_client(CommandAuthority, 'local/command_authority')
+    local = probe.create_publisher(LocalCommand, 'local/command', qos.COMMAND)
     probe.create_timer(0.1, lambda: local.publish(LocalCommand(
         axis=LocalCommand.AXIS_AZ, command=LocalCommand.COMMAND_RATE, rate_rad_s=2e-3)))
 

@@ -269,3 +269,34 @@ def test_silent_servo_holds_prestandby_and_drops_operating_axis():
     assert m.request_mode(md.AXIS_BOTH, 6, md.REQUESTER_REMOTE, 0.3).success
     m.update(0.4, {}, servo_ok={'el': False})
     assert m.modes == {'az': 6, 'el': 2} and 'el servo is not reporting' in m.message
+
+
+# The authority rules of spec 3.2.2-3.2.3 written out independently: for every authority
+# holder, requester and requested mode, whether the request may change anything.
+def _authority_allows(authority, requester, mode):
+    if mode == md.MODE_EMERGENCY_OFF:
+        return True                                     # from anyone, always
+    if requester == md.REQUESTER_REMOTE and authority == md.AUTHORITY_LOCAL:
+        return False                                    # the local unit holds command
+    if mode == md.MODE_REMOTE_POSITION and authority == md.AUTHORITY_LOCAL:
+        return False                                    # nobody selects remote then
+    return True
+
+
+@pytest.mark.parametrize('authority', [md.AUTHORITY_REMOTE, md.AUTHORITY_LOCAL])
+@pytest.mark.parametrize('requester', [md.REQUESTER_REMOTE, md.REQUESTER_LOCAL])
+@pytest.mark.parametrize('mode', [md.MODE_EMERGENCY_OFF, md.MODE_POWER_OFF, md.MODE_STANDBY,
+                                  md.MODE_LOCAL_RATE, md.MODE_LOCAL_POSITION,
+                                  md.MODE_REMOTE_POSITION])
+def test_authority_rules_over_every_combination(authority, requester, mode):
+    m = md.ModeMachine(M(startup_hold_s=0.0), 0.0)
+    m.update(0.0, {'az': 0, 'el': 0}, servo_ok={'az': True, 'el': True})
+    if authority == md.AUTHORITY_LOCAL:
+        assert m.request_authority(md.REQUESTER_LOCAL, True, 0.1).success
+    before = m.modes
+    d = m.request_mode(md.AXIS_AZ, mode, requester, 0.2)
+    if _authority_allows(authority, requester, mode):
+        assert d.success, d.message
+    else:
+        assert not d.success and m.modes == before
+        assert 'authority' in d.message

@@ -60,7 +60,8 @@ def test_supervisor_and_servo(ros_context):
                 pub.publish(m)
         probe.create_timer(0.02, tick)
         set_mode = probe.create_client(SetMode, 'set_mode')
-        authority = probe.create_client(CommandAuthority, 'command_authority')
+        authority = probe.create_client(CommandAuthority, 'local/command_authority')
+        central_authority = probe.create_client(CommandAuthority, 'command_authority')
         assert spin_until(ex, lambda: set_mode.service_is_ready() and status, 5.0)
         assert status[-1].el_mode == AxisStatus.MODE_PRE_STANDBY
 
@@ -98,6 +99,9 @@ def test_supervisor_and_servo(ros_context):
         assert spin_until(ex, lambda: servo.core.reference.at(
             servo.get_clock().now().nanoseconds * 1e-9, 0.0).stale, 1.0)
 
+        # the requester is the endpoint: the local unit's request on the central one fails
+        r = _call(ex, central_authority, CommandAuthority.Request(requester=1, take=True))
+        assert not r.success and 'local/' in r.message
         r = _call(ex, authority, CommandAuthority.Request(requester=1, take=True))
         assert r.success and r.authority == AntennaStatus.AUTHORITY_LOCAL
         r = _call(ex, set_mode, SetMode.Request(axis=1, mode=AxisStatus.MODE_REMOTE_POSITION,

@@ -112,7 +112,7 @@ def test_an_elevation_local_command_leaves_azimuth_still(ros_context):
         status = []
         probe.create_subscription(AxisStatus, 'az/servo_status', status.append, qos.STATUS)
         mode = probe.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
-        local = probe.create_publisher(LocalCommand, 'local_command', qos.COMMAND)
+        local = probe.create_publisher(LocalCommand, 'local/command', qos.COMMAND)
         sensors = probe.create_publisher(AxisSensors, 'az/sensors', qos.SENSORS)
 
         def tick():

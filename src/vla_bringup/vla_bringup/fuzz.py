@@ -15,7 +15,7 @@ sample it checks:
 1. brakes set and drive power off on every axis not in an operating mode;
 2. emergency off is always accepted and holds until a power-off request;
 3. no mode changes on a request of the central computer while the local unit holds
-   authority (other than emergency off);
+   authority (other than emergency off), and no axis in remote position then;
 4. every position reference inside the soft limits, its rate within 20 deg/min (1 %) and
    its acceleration within the shaper's pass-through bound (6 x 15 deg/min^2) unless a
    torque beyond the brakes pushes the axis;
@@ -110,6 +110,9 @@ class _Antenna:
         self.t = t + DT
         self._readings = {a: plant.sensors(a) for a in md.AXES}   # the next sample's too
         truth = plant.truth()
+        if sup.machine.authority == md.AUTHORITY_LOCAL and \
+                md.MODE_REMOTE_POSITION in sup.machine.modes.values():
+            out.append(f'remote position under local authority: {sup.machine.modes}')
         for a in md.AXES:
             mode = sup.machine.mode(a)
             s = self._readings[a]

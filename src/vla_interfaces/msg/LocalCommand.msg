@@ -1,4 +1,4 @@
-# A command from the local control unit (spec 3.2.2.1-3.2.2.2) on `local_command`, for one
+# A command from the local control unit (spec 3.2.2.1-3.2.2.2) on `local/command`, for one
 # axis only: a command for one axis never moves the other. `axis` and `command` are
 # required (their zero defaults are refused), so no field left at its default commands;
 # hence the axes are numbered from 1 here (AxisStatus numbers them from 0).

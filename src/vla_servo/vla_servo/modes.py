@@ -18,8 +18,10 @@ Rules (spec paragraph in brackets):
 * Brakes are set and drive power is off in every non-operating mode [3.2.1].
 * Command authority: the local control unit may take authority at any time; while it holds
   it every remote request except emergency off is refused with a reason, and axes in remote
-  position drop to standby (the central computer's stream is no longer obeyed). The central
-  computer regains authority when the local unit releases it.
+  position drop to standby (the central computer's stream is no longer obeyed), and remote
+  position cannot be selected by anyone. The central computer regains authority when the
+  local unit releases it. Each requester has its own endpoints (the supervisor node's
+  ``local/`` services for the local unit), so the requester is not self-declared.
 * Limit override [3.2.1.4]: granted only while a limit of the axis is tripped; it masks the
   limit interlock only while the axis does not move further into that limit (the servo
   also clamps its rate command, see axis_loop); it is withdrawn when the limit clears.
@@ -377,6 +379,12 @@ class ModeMachine:
         if requester == REQUESTER_REMOTE and self.authority == AUTHORITY_LOCAL:
             return self._refuse(f'{name} refused: the local control unit holds command '
                                 'authority (only emergency off is accepted remotely)')
+        if mode == MODE_REMOTE_POSITION and self.authority == AUTHORITY_LOCAL:
+            # Remote position follows the central computer's pointing: not while the local
+            # unit holds command authority (spec 3.2.2.3, 3.2.3).
+            return self._refuse('remote position refused: the local control unit holds '
+                                'command authority; release it to the central computer '
+                                'first')
         axes = _axes_of(axis)
         modes = [self._mode[a] for a in axes]
         if mode == MODE_POWER_OFF:

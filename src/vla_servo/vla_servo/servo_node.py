@@ -1,12 +1,12 @@
-"""Axis servo node (az_servo / el_servo): thin ROS adapter around vla_servo.axis_loop.
+"""Axis servo node (az_servo / el_servo): thin ROS adapter around vla_servo.axis_servo.
 
 Subscribes ``<axis>/sensors`` (runs one position-loop sample per message, 50 Hz),
-``pointing_command``, ``local_command``, ``antenna_status`` and, for el with
-``position_source`` gree or blend, ``gree/reading``; publishes ``<axis>/drive_command`` (a
-rate command and current feedforward for the drive's analog rate loop) and
-``<axis>/servo_status``, both every sample, and its own ``/diagnostics`` status once per
-second of sample time. The mode comes from the supervisor's latched antenna_status; until
-one arrives the axis stays powered off with the brakes set.
+``pointing_command``, ``local/command`` (the local control unit's), ``antenna_status``
+and, for el with ``position_source`` gree or blend, ``gree/reading``; publishes
+``<axis>/drive_command`` (a rate command and current feedforward for the drive's analog
+rate loop) and ``<axis>/servo_status``, both every sample, and its own ``/diagnostics``
+status once per second of sample time. The mode comes from the supervisor's latched
+antenna_status; until one arrives the axis stays powered off with the brakes set.
 """
 
 from dataclasses import fields, replace
@@ -110,7 +110,7 @@ class ServoNode(Node):
         self.create_subscription(AxisSensors, f'{a}/sensors', self._on_sensors, qos.SENSORS)
         self.create_subscription(PointingCommand, 'pointing_command', self._on_pointing,
                                  qos.COMMAND)
-        self.create_subscription(LocalCommand, 'local_command', self._on_local, qos.COMMAND)
+        self.create_subscription(LocalCommand, 'local/command', self._on_local, qos.COMMAND)
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna,
                                  qos.LATCHED)
         self.pub_diag = self.create_publisher(DiagnosticArray, '/diagnostics', qos.STATUS)

@@ -1,13 +1,14 @@
-"""Supervisor node: thin ROS adapter around vla_servo.modes (spec 3.2.1-3.2.3).
+"""Supervisor node: thin ROS adapter around vla_servo.supervisor (spec 3.2.1-3.2.3).
 
 Subscribes az/sensors, el/sensors (interlocks evaluated on every message; a servo is alive
 while the drive reports its commands: AxisSensors.drive_command_stamp within
-``servo_timeout_s`` of the sample); services set_mode, set_override, command_authority;
-publishes drive_enable (DriveEnable, the interlock chain to the drive: on every change and at
-10 Hz; the plant removes drive power and sets the brakes of an axis not enabled, or when it
-stops hearing it), antenna_status (latched, on every change and at 1 Hz, with the last sensed axis
-positions and rates for the ephemeris' planning) and /diagnostics (1 Hz, mode and
-interlocks per axis; each servo publishes its own).
+``servo_timeout_s`` of the sample); services set_mode, set_override, command_authority
+(the central computer's) and local/set_mode, local/set_override, local/command_authority
+(the local control unit's); publishes drive_enable (DriveEnable, the interlock chain to the
+drive: on every change and at 10 Hz; the plant removes drive power and sets the brakes of
+an axis not enabled, or when it stops hearing it), antenna_status (latched, on every change
+and at 1 Hz, with the last sensed axis positions and rates for the ephemeris' planning)
+and /diagnostics (1 Hz, mode and interlocks per axis; each servo publishes its own).
 """
 
 import math
@@ -21,8 +22,9 @@ from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
 
 from vla_servo import qos
 from vla_servo.diagnostics import diagnostic_hardware_id
-from vla_servo.modes import (AXES, INTERLOCK_MOTOR_THERMAL, MODE_NAMES, ModeParams,
-                             interlock_text)
+from vla_servo.modes import (AXES, Decision, INTERLOCK_MOTOR_THERMAL, MODE_EMERGENCY_OFF,
+                             MODE_NAMES, ModeParams, REQUESTER_LOCAL, REQUESTER_NAMES,
+                             REQUESTER_REMOTE, interlock_text)
 from vla_servo.supervisor import Supervisor
 
 _FLOATS = {
@@ -98,9 +100,15 @@ class SupervisorNode(Node):
         for a in AXES:
             self.create_subscription(AxisSensors, f'{a}/sensors',
                                      lambda m, a=a: self._on_sensors(a, m), qos.SENSORS)
-        self.create_service(SetMode, 'set_mode', self._on_set_mode)
-        self.create_service(SetOverride, 'set_override', self._on_set_override)
-        self.create_service(CommandAuthority, 'command_authority', self._on_authority)
+        # One set of endpoints per requester (spec 3.2.2-3.2.3), so the requester is the
+        # endpoint, not a field anyone fills: a DDS permission layer can enforce them.
+        for prefix, requester in (('', REQUESTER_REMOTE), ('local/', REQUESTER_LOCAL)):
+            self.create_service(SetMode, f'{prefix}set_mode',
+                                lambda q, r, who=requester: self._on_set_mode(q, r, who))
+            self.create_service(SetOverride, f'{prefix}set_override',
+                                lambda q, r, who=requester: self._on_set_override(q, r, who))
+            self.create_service(CommandAuthority, f'{prefix}command_authority',
+                                lambda q, r, who=requester: self._on_authority(q, r, who))
         self.create_timer(0.05, self._on_timer)
         self.get_logger().info(self.machine.message)
         self._publish(force=True)
@@ -137,23 +145,41 @@ class SupervisorNode(Node):
         self._publish()
 
     # ---- services -------------------------------------------------------------------
-    def _on_set_mode(self, req, resp):
-        d = self.machine.request_mode(req.axis, req.mode, req.requester, self._now())
+    def _wrong_endpoint(self, req, endpoint_requester: int) -> str:
+        """Why a request's requester field disagrees with its endpoint ('' if it agrees)."""
+        if req.requester == endpoint_requester:
+            return ''
+        where = 'local/' if req.requester == REQUESTER_LOCAL else 'the un-prefixed '
+        return (f'requester {req.requester} on the endpoint of the '
+                f'{REQUESTER_NAMES[endpoint_requester]}: the '
+                f'{REQUESTER_NAMES.get(req.requester, "unknown requester")} uses '
+                f'{where}services')
+
+    def _on_set_mode(self, req, resp, requester):
+        why = '' if req.mode == MODE_EMERGENCY_OFF else self._wrong_endpoint(req, requester)
+        if why:
+            d = Decision(False, why)
+        else:     # emergency off: from anyone, anywhere (the machine never refuses it)
+            d = self.machine.request_mode(req.axis, req.mode, requester, self._now())
         resp.success, resp.message = d.success, d.message
         resp.az_mode, resp.el_mode = self.machine.mode('az'), self.machine.mode('el')
         self._log(d)
         self._publish()
         return resp
 
-    def _on_set_override(self, req, resp):
-        d = self.machine.request_override(req.axis, req.enable, req.requester, self._now())
+    def _on_set_override(self, req, resp, requester):
+        why = self._wrong_endpoint(req, requester)
+        d = Decision(False, why) if why else self.machine.request_override(
+            req.axis, req.enable, requester, self._now())
         resp.success, resp.message = d.success, d.message
         self._log(d)
         self._publish()
         return resp
 
-    def _on_authority(self, req, resp):
-        d = self.machine.request_authority(req.requester, req.take, self._now())
+    def _on_authority(self, req, resp, requester):
+        why = self._wrong_endpoint(req, requester)
+        d = Decision(False, why) if why else self.machine.request_authority(
+            requester, req.take, self._now())
         resp.success, resp.message = d.success, d.message
         resp.authority = self.machine.authority
         self._log(d)
