@@ -128,6 +128,25 @@ class Decision:
     message: str
 
 
+class Lasting:
+    """Whether a condition has held for a time: it restarts whenever the condition clears
+    (an overload, a switch disagreement, a feedback mismatch must last to count)."""
+
+    def __init__(self):
+        """Build with the condition not seen."""
+        self.since: Optional[float] = None
+
+    def held(self, t_s: float, condition: bool, duration_s: float) -> bool:
+        """Return True if ``condition`` has been true from ``duration_s`` [s] ago to
+        ``t_s`` [s] in every call."""
+        if not condition:
+            self.since = None
+            return False
+        if self.since is None:
+            self.since = t_s
+        return t_s - self.since >= duration_s
+
+
 class InterlockMonitor:
     """Raw interlock bits of one axis from its sensor readings (spec 3.2.1.4-3.2.1.6).
 
@@ -144,8 +163,8 @@ class InterlockMonitor:
         self.params = params
         self._travel = None if axis is None else (
             getattr(params, f'{axis}_lower_limit_rad'), getattr(params, f'{axis}_upper_limit_rad'))
-        self._overload_since: Optional[float] = None
-        self._disagree_since: Optional[float] = None
+        self._overload = Lasting()
+        self._disagree = Lasting()
         self._last_t: Optional[float] = None
         self.thermal_reported = False
 
@@ -182,30 +201,19 @@ class InterlockMonitor:
             bits |= INTERLOCK_LIMIT_LOWER
         if any(up) and any(low):
             bits |= INTERLOCK_LIMIT_SWITCH_FAULT       # both ends at once: never real
-        if up[0] != up[1] or low[0] != low[1]:
-            near = self._travel is not None and math.isfinite(position_rad) and min(
-                abs(position_rad - self._travel[0]),
-                abs(position_rad - self._travel[1])) <= p.switch_window_rad
-            if near:
-                self._disagree_since = None            # between the pair's two angles
-            else:
-                if self._disagree_since is None:
-                    self._disagree_since = t_s
-                if t_s - self._disagree_since >= p.switch_disagree_s:
-                    bits |= INTERLOCK_LIMIT_SWITCH_FAULT
-        else:
-            self._disagree_since = None
+        # between the two angles of a pair (the band about a limit) they may disagree
+        near = self._travel is not None and math.isfinite(position_rad) and min(
+            abs(position_rad - self._travel[0]),
+            abs(position_rad - self._travel[1])) <= p.switch_window_rad
+        disagree = (up[0] != up[1] or low[0] != low[1]) and not near
+        if self._disagree.held(t_s, disagree, p.switch_disagree_s):
+            bits |= INTERLOCK_LIMIT_SWITCH_FAULT
         if not math.isfinite(tach_rate_rad_s) or abs(tach_rate_rad_s) > p.overspeed_rad_s:
             bits |= INTERLOCK_OVERSPEED
         high = any((not math.isfinite(i)) or abs(i) >= p.overload_current_a
                    for i in motor_current_a)
-        if high:
-            if self._overload_since is None:
-                self._overload_since = t_s
-            if t_s - self._overload_since >= p.overload_time_s:
-                bits |= INTERLOCK_OVERLOAD
-        else:
-            self._overload_since = None
+        if self._overload.held(t_s, high, p.overload_time_s):
+            bits |= INTERLOCK_OVERLOAD
         if any(motor_overload):
             bits |= INTERLOCK_MOTOR_THERMAL
         self.thermal_reported = any(motor_overload)
@@ -227,7 +235,7 @@ class DriveFeedbackCheck:
     def __init__(self, params: ModeParams):
         """Build with no mismatch seen."""
         self.params = params
-        self._since: Optional[float] = None
+        self._mismatch = Lasting()
         self.reason = ''
 
     def update(self, t_s: float, enabled: bool, drive_power_on: bool,
@@ -240,12 +248,9 @@ class DriveFeedbackCheck:
             why = 'drive powered in a non-operating mode'
         else:
             why = '' if all(brake_set) else 'brake released in a non-operating mode'
-        if not why:
-            self._since, self.reason = None, ''
-            return 0
-        if self._since is None:
-            self._since = t_s
-        if t_s - self._since < self.params.feedback_grace_s:
+        if not self._mismatch.held(t_s, bool(why), self.params.feedback_grace_s):
+            if not why:
+                self.reason = ''
             return 0
         self.reason = why
         return INTERLOCK_DRIVE_FEEDBACK
