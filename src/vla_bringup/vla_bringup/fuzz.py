@@ -9,17 +9,21 @@ supervisor's drive enable on the plant's interlock chain) at the 50 Hz exchange,
 applies a random series of actions between random stretches of samples: mode, override
 and authority requests (valid and malformed), remote pointing samples (near, far, past the
 travel, too fast, NaN), local rate and position commands, injected switch faults, wind
-torques beyond the brakes, a rogue publisher on one axis' drive commands. After every
-sample it checks:
+torques beyond the brakes, a rogue publisher on one axis' drive commands, a servo or the
+supervisor killed for a stretch and restarted. After every sample it checks:
 
-1. brakes set and drive power off on every axis not in an operating mode;
+1. brakes set and drive power off on every axis not in an operating mode (while the
+   supervisor lives);
 2. emergency off is always accepted and holds until a power-off request;
 3. no mode changes on a request of the central computer while the local unit holds
    authority (other than emergency off), and no axis in remote position then;
 4. every position reference inside the soft limits, its rate within 20 deg/min (1 %) and
    its acceleration within the shaper's pass-through bound (6 x 15 deg/min^2) unless a
    torque beyond the brakes pushes the axis;
-5. an axis with healthy limit switches never more than 0.5 deg past its switch angle.
+5. an axis with healthy limit switches never more than 0.5 deg past its switch angle;
+6. a dead servo's axis braked and unpowered once the drive's command watchdog (0.1 s) has
+   run out, every axis once the supervisor's enable (0.3 s) has (``DriveGuard``, the plant
+   node's own watchdogs).
 
 A violation is reported with its sequence's seed, so ``--seed S --sequences 1`` replays it.
 """
@@ -33,8 +37,9 @@ from typing import List
 
 import numpy as np
 
+from vla_plant.drive_guard import DriveGuard
 from vla_plant.params import PlantParams
-from vla_plant.plant import AntennaPlant, DriveInput
+from vla_plant.plant import AntennaPlant
 from vla_servo import modes as md
 from vla_servo.axis_loop import AxisLoopParams, OPERATING_MODES
 from vla_servo.axis_servo import AxisServo, POSITION_MODES, shaper_limits
@@ -72,6 +77,13 @@ class _Antenna:
         self.healthy = {(a, side): True for a in md.AXES for side in ('upper', 'lower')}
         self.overpowered = {a: False for a in md.AXES}
         self.rogue = {a: False for a in md.AXES}
+        # the plant node's watchdogs, as the node runs them
+        self.guard = DriveGuard(0.1, 0.3)
+        self.servo_dead = {a: False for a in md.AXES}
+        self.supervisor_dead = False
+        self._dead_since = {'az': 0.0, 'el': 0.0, 'supervisor': 0.0}
+        self._answered = {a: 0.0 for a in md.AXES}
+        self._drives = {a: (False, False, 0.0, 0.0) for a in md.AXES}
         self.t = 0.0
         self._readings = None
         self.refs = {a: [] for a in md.AXES}      # (t, mode, reference) of this mode's run
@@ -81,34 +93,50 @@ class _Antenna:
         t, sup, plant = self.t, self.sup, self.plant
         out = []
         readings = self._readings or {a: plant.sensors(a) for a in md.AXES}
+        if not self.supervisor_dead:
+            for a in md.AXES:
+                s = readings[a]
+                sup.sample(a, t, t, self._answered[a], s.tach_rate_rad_s,
+                           s.motor_current_a, s.motor_overload, s.limit_upper,
+                           s.limit_lower, s.stow_pin_engaged, s.encoder_angle_rad,
+                           s.drive_power_on, s.brake_set)
+            sup.tick(t)
+            self.guard.enable(t, *sup.drive_enable())
         for a in md.AXES:
-            s = readings[a]
-            sup.sample(a, t, t, t - DT if t > 0 else 0.0, s.tach_rate_rad_s,
-                       s.motor_current_a, s.motor_overload, s.limit_upper, s.limit_lower,
-                       s.stow_pin_engaged, s.encoder_angle_rad, s.drive_power_on,
-                       s.brake_set)
-        sup.tick(t)
-        eoff, az_on, el_on = sup.drive_enable()
-        enabled = {'az': az_on and not eoff, 'el': el_on and not eoff}
-        drives = {}
-        for a in md.AXES:
+            if self.servo_dead[a]:
+                continue             # the drive holds its last command; the watchdog acts
             servo = self.servos[a]
-            servo.set_mode(sup.machine.mode(a), sup.machine.override(a), t)
+            if not self.supervisor_dead:
+                servo.set_mode(sup.machine.mode(a), sup.machine.override(a), t)
             s = readings[a]
             r = servo.step(t, t, s.encoder_angle_rad, s.tach_rate_rad_s, any(s.limit_upper),
                            any(s.limit_lower), s.current_limited, s.motor_current_a)
             o = r.loop
-            drives[a] = DriveInput(o.power_on, o.brakes_released,
-                                   rate_command_rad_s=o.rate_command_rad_s,
-                                   current_feedforward_a=o.current_feedforward_a)
+            self._drives[a] = (o.power_on, o.brakes_released, o.rate_command_rad_s,
+                               o.current_feedforward_a)
+            self._answered[a] = t
+            self.guard.command(a, t)
+            out += self._check_reference(a, r.mode, r.reference_rad)
+        drives = dict(self._drives)
+        for a in md.AXES:
             if self.rogue[a]:
                 # a second publisher on the drive commands: power on, brakes released
-                drives[a] = DriveInput(True, True, rate_command_rad_s=2e-3)
-            plant.set_drive_inhibit(a, not enabled[a])
-            out += self._check_reference(a, r.mode, r.reference_rad)
-        plant.exchange(DT, *(_drive_tuple(drives[a]) for a in md.AXES))
+                drives[a] = (True, True, 2e-3, 0.0)
+                self.guard.command(a, t)
+        self.guard.apply(plant, t)
+        plant.exchange(DT, drives['az'], drives['el'])
         self.t = t + DT
         self._readings = {a: plant.sensors(a) for a in md.AXES}   # the next sample's too
+        for a in md.AXES:
+            s = self._readings[a]
+            braked = not s.drive_power_on and all(s.brake_set)
+            silent = self.supervisor_dead and self.t - self._dead_since['supervisor'] > \
+                self.guard.enable_timeout_s + DT
+            dead = self.servo_dead[a] and not self.rogue[a] and \
+                self.t - self._dead_since[a] > self.guard.watchdog_timeout_s + DT
+            if (silent or dead) and not braked:
+                out.append(f'{a}: {"supervisor" if silent else "servo"} dead, drive power '
+                           f'{s.drive_power_on}, brakes {s.brake_set}')
         truth = plant.truth()
         if sup.machine.authority == md.AUTHORITY_LOCAL and \
                 md.MODE_REMOTE_POSITION in sup.machine.modes.values():
@@ -116,7 +144,9 @@ class _Antenna:
         for a in md.AXES:
             mode = sup.machine.mode(a)
             s = self._readings[a]
-            if mode not in OPERATING_MODES and (s.drive_power_on or not all(s.brake_set)):
+            # (a dead supervisor's modes reach nobody: invariant 6 covers that time)
+            if not self.supervisor_dead and mode not in OPERATING_MODES and (
+                    s.drive_power_on or not all(s.brake_set)):
                 out.append(f'{a} in mode {mode}: drive power {s.drive_power_on}, brakes '
                            f'{s.brake_set}')
             angle = getattr(truth, f'{a}_axis_rad')
@@ -126,6 +156,25 @@ class _Antenna:
             if self.healthy[(a, 'lower')] and angle < lp.lower_limit_rad - 0.5 * DEG:
                 out.append(f'{a} at {math.degrees(angle):.3f} deg past the lower switch')
         return out
+
+    def kill(self, who: str) -> None:
+        """``who`` (an axis' servo, or 'supervisor') stops, as a killed process."""
+        self._dead_since[who] = self.t
+        if who == 'supervisor':
+            self.supervisor_dead = True
+        else:
+            self.servo_dead[who] = True
+
+    def revive(self) -> None:
+        """Restart the dead nodes: new cores, as a respawned process starts."""
+        for a in md.AXES:
+            if self.servo_dead[a]:
+                self.servo_dead[a] = False
+                self.servos[a] = AxisServo(self.loops[a], axis=a)
+                self.refs[a].clear()
+        if self.supervisor_dead:
+            self.supervisor_dead = False
+            self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), 0.5, self.t)
 
     def _check_reference(self, a: str, mode: int, ref: float) -> List[str]:
         hist = self.refs[a]
@@ -151,10 +200,6 @@ class _Antenna:
         return out
 
 
-def _drive_tuple(d: DriveInput):
-    return (d.power_on, d.brakes_released, d.rate_command_rad_s, d.current_feedforward_a)
-
-
 def _random_angle(rng, lp: AxisLoopParams) -> float:
     kind = rng.integers(5)
     if kind == 0:
@@ -170,8 +215,9 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
     """Apply one random action; return the invariants the requests themselves broke."""
     m, t = ant.sup.machine, ant.t
     ant._readings = None                 # an injected fault shows in the next reading
-    kind = int(rng.integers(11))
+    kind = int(rng.integers(13))
     ant.rogue = {a: False for a in md.AXES}    # a rogue publisher lasts one stretch
+    ant.revive()                               # a dead node is restarted after a stretch
     axis_name = md.AXES[int(rng.integers(2))]
     lp = ant.loops[axis_name]
     servo = ant.servos[axis_name]
@@ -215,6 +261,10 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
             ant.healthy[(axis_name, side)] = False
     elif kind == 10:
         ant.rogue[axis_name] = True
+    elif kind == 11:
+        ant.kill(axis_name)
+    elif kind == 12:
+        ant.kill('supervisor')
     else:
         torque = float(rng.choice([0.0, 1e5, -1e5, 5e5, -5e5]))
         ant.plant.set_disturbance_torque(axis_name, torque)

@@ -35,6 +35,7 @@ from std_msgs.msg import Header
 from vla_common.spin import run_node
 from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
+from vla_plant.drive_guard import DriveGuard
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
 from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
@@ -140,12 +141,9 @@ class PlantNode(Node):
         self._t0 = gp('sim_start_unix_s').value
         self._period = 1.0 / gp('publish_rate_hz').value
         self._divider = gp('truth_divider').value
-        self._watchdog_s = gp('watchdog_timeout_s').value
-        self._enable_timeout_s = gp('enable_timeout_s').value
-        self._enable = None            # (receipt t plant time [s], monotonic [s], DriveEnable)
+        self._guard = DriveGuard(gp('watchdog_timeout_s').value, gp('enable_timeout_s').value)
         self._lockstep_s = gp('lockstep_timeout_s').value
         self._max_rtf = gp('max_real_time_factor').value
-        self._last_cmd_t = {a: -math.inf for a in AXES}     # arrival, plant time base [s]
         self._last_stamp = {a: -math.inf for a in AXES}     # command stamp [s]
         self._ticks = 0
         self.add_on_set_parameters_callback(self._on_set)
@@ -216,7 +214,7 @@ class PlantNode(Node):
                     for fault in faults:
                         self._plant.set_switch_fault(*fault)
                 elif prm.name == 'watchdog_timeout_s':
-                    self._watchdog_s = float(prm.value)
+                    self._guard.watchdog_timeout_s = float(prm.value)
                 elif prm.name == 'lockstep_timeout_s':
                     self._lockstep_s = float(prm.value)
                 elif prm.name == 'max_real_time_factor':
@@ -239,7 +237,7 @@ class PlantNode(Node):
                                       throttle_duration_sec=1.0)
             return
         self._plant.set_drive(axis, drive)
-        self._last_cmd_t[axis] = self._now_s()
+        self._guard.command(axis, self._now_s())
         self._last_stamp[axis] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         if self._follower:
             self._check_ready()
@@ -249,36 +247,14 @@ class PlantNode(Node):
 
     def _on_enable(self, msg: DriveEnable) -> None:
         """The supervisor's interlock chain: applied at once (the next internal step)."""
-        self._enable = (self._now_s(), time.monotonic(), msg)
-        self._apply_enable(self._now_s())
-
-    def _apply_enable(self, now_s: float) -> None:
-        e = self._enable
-        timeout = self._enable_timeout_s
-        # In sim time the supervisor runs outside the lockstep: its enable is stale only
-        # when it is old in simulated and in wall time (a dead supervisor is both; one a
-        # little behind a fast simulation is not). Live, the two are the same clock.
-        fresh = e is not None and (now_s - e[0] <= timeout or (
-            self._sim and time.monotonic() - e[1] <= timeout))
-        for axis in AXES:
-            enabled = fresh and not e[2].emergency_off and (
-                e[2].az_enabled if axis == 'az' else e[2].el_enabled)
-            if not enabled and not self._plant.drive_inhibited(axis) and not fresh:
-                self.get_logger().error(
-                    f'{axis}: no drive_enable from the supervisor for more than '
-                    f'{self._enable_timeout_s:.2f} s: drive power off, brakes set',
-                    throttle_duration_sec=5.0)
-            self._plant.set_drive_inhibit(axis, not enabled)
+        self._guard.enable(self._now_s(), msg.emergency_off, msg.az_enabled, msg.el_enabled,
+                           time.monotonic() if self._sim else None)
+        self._watchdog(self._now_s())
 
     def _watchdog(self, now_s: float) -> None:
-        self._apply_enable(now_s)
-        for axis in AXES:
-            lost = now_s - self._last_cmd_t[axis] > self._watchdog_s
-            if lost and not self._plant.command_lost(axis):
-                self.get_logger().warning(
-                    f'{axis} drive commands older than {self._watchdog_s:.3f} s: brakes set',
-                    throttle_duration_sec=5.0)
-            self._plant.set_command_lost(axis, lost)
+        for event in self._guard.apply(self._plant, now_s,
+                                       time.monotonic() if self._sim else None):
+            self.get_logger().error(event, throttle_duration_sec=5.0)
 
     # -- loops ---------------------------------------------------------------------------
     def _on_live_tick(self) -> None:

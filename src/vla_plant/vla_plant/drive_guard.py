@@ -1,0 +1,74 @@
+"""The drive's own watchdogs: its commands and the supervisor's enable, judged by their age.
+
+Pure core (no rclpy): the plant node and the safety fuzz run it. An axis whose drive
+commands are older than ``watchdog_timeout_s`` is fail-safe (``AntennaPlant
+.set_command_lost``); an axis the supervisor's interlock chain does not enable, or whose
+enable is older than ``enable_timeout_s``, has its drive power removed and the brakes set
+(``AntennaPlant.set_drive_inhibit``), whatever its commands say.
+"""
+
+import math
+from typing import List, Optional
+
+AXES = ('az', 'el')
+
+
+class DriveGuard:
+    """Ages of the drive commands and of the enable, applied to an ``AntennaPlant``.
+
+    Parameters
+    ----------
+    watchdog_timeout_s : float
+        [s] drive-command age that makes an axis fail-safe.
+    enable_timeout_s : float
+        [s] enable age that removes drive power (a silent supervisor).
+    """
+
+    def __init__(self, watchdog_timeout_s: float, enable_timeout_s: float):
+        """Build with no command and no enable heard (every axis inhibited)."""
+        self.watchdog_timeout_s = watchdog_timeout_s
+        self.enable_timeout_s = enable_timeout_s
+        self._command_t = {a: -math.inf for a in AXES}
+        self._enable: Optional[tuple] = None    # (t [s], wall [s] or None, eoff, az, el)
+
+    def command(self, axis: str, t_s: float) -> None:
+        """A drive command for ``axis`` arrived at ``t_s`` [s] (plant time)."""
+        self._command_t[axis] = t_s
+
+    def enable(self, t_s: float, emergency_off: bool, az_enabled: bool, el_enabled: bool,
+               wall_s: Optional[float] = None) -> None:
+        """The supervisor's enable arrived at ``t_s`` [s] (plant time; ``wall_s``: the wall
+        clock then, in sim time)."""
+        self._enable = (t_s, wall_s, bool(emergency_off), bool(az_enabled), bool(el_enabled))
+
+    def enable_fresh(self, now_s: float, wall_s: Optional[float] = None) -> bool:
+        """Whether the last enable is recent. In sim time (``wall_s`` given) the supervisor
+        runs outside the lockstep: its enable is stale only when old in simulated and in
+        wall time (a dead supervisor is both; one a little behind a fast simulation is
+        not)."""
+        e = self._enable
+        if e is None:
+            return False
+        if now_s - e[0] <= self.enable_timeout_s:
+            return True
+        return wall_s is not None and e[1] is not None and \
+            wall_s - e[1] <= self.enable_timeout_s
+
+    def apply(self, plant, now_s: float, wall_s: Optional[float] = None) -> List[str]:
+        """Set the plant's inhibit and command-lost inputs for ``now_s`` [s]; return what
+        newly tripped, in words (a silent supervisor first: an error, not a warning)."""
+        events = []
+        fresh = self.enable_fresh(now_s, wall_s)
+        e = self._enable
+        for i, axis in enumerate(AXES):
+            enabled = fresh and not e[2] and e[3 + i]
+            if not fresh and e is not None and not plant.drive_inhibited(axis):
+                events.append(f'{axis}: no drive_enable from the supervisor for more than '
+                              f'{self.enable_timeout_s:.2f} s: drive power off, brakes set')
+            plant.set_drive_inhibit(axis, not enabled)
+            lost = now_s - self._command_t[axis] > self.watchdog_timeout_s
+            if lost and not plant.command_lost(axis):
+                events.append(f'{axis} drive commands older than '
+                              f'{self.watchdog_timeout_s:.3f} s: brakes set')
+            plant.set_command_lost(axis, lost)
+        return events
