@@ -309,10 +309,15 @@ def main(argv=None) -> int:
     ap.add_argument('--seed', type=int, default=0)
     args = ap.parse_args(argv)
     t0 = time.process_time()
-    res = run(args.sequences, args.seed)
-    print(f'{res.sequences} sequences, {res.actions} actions, {res.samples} samples '
-          f'({res.samples * DT:.0f} s simulated) in {time.process_time() - t0:.0f} CPU s: '
-          f'{len(res.violations)} violations')
+    res = FuzzResult(0, 0, 0, [])
+    chunk = 10000
+    for start in range(0, args.sequences, chunk):      # a progress line per chunk
+        part = run(min(chunk, args.sequences - start), args.seed + start)
+        res = FuzzResult(res.sequences + part.sequences, res.samples + part.samples,
+                         res.actions + part.actions, res.violations + part.violations)
+        print(f'{res.sequences} sequences, {res.actions} actions, {res.samples} samples '
+              f'({res.samples * DT:.0f} s simulated) in {time.process_time() - t0:.0f} CPU '
+              f's: {len(res.violations)} violations', flush=True)
     for v in res.violations[:50]:
         print(' ', v)
     return 1 if res.violations else 0
