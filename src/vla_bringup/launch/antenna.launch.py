@@ -26,6 +26,10 @@ def _nodes(context):
     sim_time = value('use_sim_time').lower() == 'true'
     layout = 'one-process' if value('one_process').lower() == 'true' else value('layout')
     record = value('record')
+    # as the runner's --respawn all: a process that exits is restarted after the delay
+    # (by default launch reports it and keeps the others running, as the runner does)
+    respawn = {'respawn': value('respawn').lower() == 'true',
+               'respawn_delay': float(value('respawn_delay'))}
     namespaces = antenna_namespaces(int(value('antennas')), value('namespace'))
     param_files = default_param_files()
     overrides, per_node, clock = {}, {}, None
@@ -40,13 +44,13 @@ def _nodes(context):
             payload = json.dumps(container_entries(group.entries))
             actions.append(Node(package=CONTAINER.package, executable=CONTAINER.executable,
                                 arguments=['--entries-json', payload], output='screen',
-                                emulate_tty=True))
+                                emulate_tty=True, **respawn))
             continue
         e = group.entries[0]
         actions.append(Node(
             package=e.spec.package, executable=e.spec.executable, name=e.spec.name,
             namespace=e.namespace or None, parameters=files + [e.params], output='screen',
-            emulate_tty=True))
+            emulate_tty=True, **respawn))
     return actions
 
 
@@ -67,5 +71,9 @@ def generate_launch_description():
                               'antennas'),
         DeclareLaunchArgument('record', default_value='',
                               description='bag directory to record into (empty: no recorder)'),
+        DeclareLaunchArgument('respawn', default_value='false', choices=['true', 'false'],
+                              description='true: restart a process that exits'),
+        DeclareLaunchArgument('respawn_delay', default_value='2.0',
+                              description='seconds before a restart'),
         OpaqueFunction(function=_nodes),
     ])
