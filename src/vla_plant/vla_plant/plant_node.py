@@ -158,8 +158,6 @@ class PlantNode(Node):
             self.create_subscription(DriveCommand, f'{axis}/drive_command',
                                      lambda msg, a=axis: self._on_drive(a, msg), COMMAND_QOS)
         self.create_subscription(DriveEnable, 'drive_enable', self._on_enable, COMMAND_QOS)
-        for axis in AXES:
-            self._plant.set_drive_inhibit(axis, True)    # no enable heard yet
         if self._follower:
             self._await_t = None          # sensor stamp awaiting both drive commands [s]
             self._pub_ready = self.create_publisher(Header, READY_TOPIC, READY_QOS)

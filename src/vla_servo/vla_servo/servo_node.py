@@ -154,6 +154,9 @@ class ServoNode(Node):
         for p in params:
             if p.name == 'command_timeout_s':
                 self.core.set_command_timeout(float(p.value))
+            elif p.name == 'local_command_timeout_s':
+                self.core.config = replace(self.core.config,
+                                           local_command_timeout_s=float(p.value))
         return SetParametersResult(successful=True)
 
     # ---- inputs ---------------------------------------------------------------------
