@@ -167,6 +167,7 @@ class EphemerisNode(Node):
                                            thread_name_prefix='ephemeris_planner')
         self.add_on_set_parameters_callback(self._on_set)
         self._sensed = None           # (stamp s, az, el, az rate, el rate) read-back
+        self._local_authority = False  # the supervisor says the local unit holds command
         self._last_state = None
         self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
         self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
@@ -200,6 +201,15 @@ class EphemerisNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_antenna(self, msg):
+        local = msg.authority == AntennaStatus.AUTHORITY_LOCAL
+        if local != self._local_authority:
+            self._local_authority = local
+            if local:
+                self.get_logger().warning(
+                    'the local control unit holds command authority: the antenna does not '
+                    'follow this pointing stream until it releases it')
+            else:
+                self.get_logger().info('command authority back with the central computer')
         t = msg.position_stamp.sec + 1e-9 * msg.position_stamp.nanosec
         vals = (msg.az_position_rad, msg.el_position_rad, msg.az_rate_rad_s, msg.el_rate_rad_s)
         if t > 0.0 and all(map(math.isfinite, vals)):
