@@ -57,3 +57,12 @@ def test_the_drive_is_enabled_exactly_in_the_operating_modes(mode):
     m = md.ModeMachine(md.ModeParams(), 0.0)
     m._mode['az'] = mode
     assert m.drive_enabled('az') == (mode in md.OPERATING_MODES) == (not m.brakes_set('az'))
+
+
+def test_brakes_set_by_the_watchdog_of_a_dead_servo_are_not_a_feedback_fault():
+    # the servo-stale interlock says why; the feedback check must not race it
+    check = md.DriveFeedbackCheck(md.ModeParams())
+    for t in (0.0, GRACE, 2 * GRACE):
+        assert check.update(t, True, False, (True, True), servo_alive=False) == 0
+    assert check.update(3 * GRACE, True, False, (True, True), servo_alive=True) == 0
+    assert check.update(4 * GRACE, True, False, (True, True)) == md.INTERLOCK_DRIVE_FEEDBACK

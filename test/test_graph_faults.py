@@ -92,7 +92,9 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
                           and abs(az[-1].tach_rate_rad_s) > 1e-3, 30.0)
 
     def braked_after(label):
-        t_kill = _stamp(az[-1])
+        # the kill's time on the plant's clock (live: the system clock), not the last
+        # sample this probe took, which lags under load
+        t_kill = probe.get_clock().now().nanoseconds * 1e-9
         os.kill(procs.processes[label].pid, signal.SIGKILL)
         assert spin_until(ex, lambda: not az[-1].drive_power_on and all(az[-1].brake_set),
                           5.0)

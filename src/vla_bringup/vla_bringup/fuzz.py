@@ -43,10 +43,10 @@ from vla_plant.plant import AntennaPlant
 from vla_servo import modes as md
 from vla_servo.axis_loop import AxisLoopParams, OPERATING_MODES
 from vla_servo.axis_servo import AxisServo, POSITION_MODES, shaper_limits
-from vla_servo.supervisor import Supervisor
+from vla_servo.shaper import ReferenceShaper
+from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
 
 DT = 0.02                       # the 50 Hz exchange
-SLACK = 6.0                     # ReferenceShaper.ACCEL_SLACK
 DEG = math.pi / 180.0
 
 
@@ -71,14 +71,14 @@ class _Antenna:
                   for a in md.AXES}
         self.plant = AntennaPlant(params, seed=int(rng.integers(1 << 30)),
                                   az0_rad=starts['az'], el0_rad=starts['el'])
-        self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), 0.5, 0.0)
+        self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
         self.servos = {a: AxisServo(self.loops[a], axis=a) for a in md.AXES}
         self.soft = {a: shaper_limits(self.loops[a]) for a in md.AXES}
         self.healthy = {(a, side): True for a in md.AXES for side in ('upper', 'lower')}
         self.overpowered = {a: False for a in md.AXES}
         self.rogue = {a: False for a in md.AXES}
         # the plant node's watchdogs, as the node runs them
-        self.guard = DriveGuard(0.1, 0.3)
+        self.guard = DriveGuard()
         self.servo_dead = {a: False for a in md.AXES}
         self.supervisor_dead = False
         self._dead_since = {'az': 0.0, 'el': 0.0, 'supervisor': 0.0}
@@ -174,7 +174,8 @@ class _Antenna:
                 self.refs[a].clear()
         if self.supervisor_dead:
             self.supervisor_dead = False
-            self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), 0.5, self.t)
+            self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S,
+                                  self.t)
 
     def _check_reference(self, a: str, mode: int, ref: float) -> List[str]:
         hist = self.refs[a]
@@ -195,7 +196,7 @@ class _Antenna:
                 out.append(f'{a} reference rate {v:.3e} rad/s above {lim.rate_rad_s:.3e}')
         if len(hist) == 3 and not self.overpowered[a]:
             acc = (hist[2][2] - 2.0 * hist[1][2] + hist[0][2]) / (DT * DT)
-            if abs(acc) > SLACK * lim.accel_rad_s2 * 1.01:
+            if abs(acc) > ReferenceShaper.ACCEL_SLACK * lim.accel_rad_s2 * 1.01:
                 out.append(f'{a} reference acceleration {acc:.3e} rad/s^2')
         return out
 
@@ -268,7 +269,7 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
     else:
         torque = float(rng.choice([0.0, 1e5, -1e5, 5e5, -5e5]))
         ant.plant.set_disturbance_torque(axis_name, torque)
-        if abs(torque) > 2 * 191835.0:
+        if abs(torque) > 2 * getattr(ant.plant.params, axis_name).brake_torque_n_m:
             # beyond the brakes: the axis may be pushed anywhere, and a shaped reference
             # engaging on an axis pushed toward a limit faster than it can stop within A
             # brakes harder (stopping before the switch comes first)

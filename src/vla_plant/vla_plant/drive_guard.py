@@ -11,6 +11,8 @@ import math
 from typing import List, Optional
 
 AXES = ('az', 'el')
+WATCHDOG_TIMEOUT_S = 0.1     # [s] default drive-command age that makes an axis fail-safe
+ENABLE_TIMEOUT_S = 0.3       # [s] default enable age: a silent supervisor (3 x its 10 Hz)
 
 
 class DriveGuard:
@@ -24,7 +26,8 @@ class DriveGuard:
         [s] enable age that removes drive power (a silent supervisor).
     """
 
-    def __init__(self, watchdog_timeout_s: float, enable_timeout_s: float):
+    def __init__(self, watchdog_timeout_s: float = WATCHDOG_TIMEOUT_S,
+                 enable_timeout_s: float = ENABLE_TIMEOUT_S):
         """Build with no command and no enable heard (every axis inhibited)."""
         self.watchdog_timeout_s = watchdog_timeout_s
         self.enable_timeout_s = enable_timeout_s

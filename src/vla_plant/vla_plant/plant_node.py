@@ -35,7 +35,7 @@ from std_msgs.msg import Header
 from vla_common.spin import run_node
 from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
-from vla_plant.drive_guard import DriveGuard
+from vla_plant.drive_guard import DriveGuard, ENABLE_TIMEOUT_S, WATCHDOG_TIMEOUT_S
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
 from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
@@ -103,10 +103,10 @@ class PlantNode(Node):
                       '(the position loop)', (1.0, 1000.0))
         self._declare('truth_divider', 1, '[1] truth/joint_states every Nth sensor sample',
                       (1, 1000))
-        self._declare('watchdog_timeout_s', 0.1,
+        self._declare('watchdog_timeout_s', WATCHDOG_TIMEOUT_S,
                       '[s] drive-command age that sets the brakes (fail-safe)', (0.001, 10.0),
                       read_only=False)
-        self._declare('enable_timeout_s', 0.3,
+        self._declare('enable_timeout_s', ENABLE_TIMEOUT_S,
                       "[s] age of the supervisor's drive_enable that removes drive power and "
                       'sets the brakes (a silent supervisor)', (0.05, 10.0))
         self._declare('lockstep_timeout_s', 0.05,

@@ -239,11 +239,14 @@ class DriveFeedbackCheck:
         self.reason = ''
 
     def update(self, t_s: float, enabled: bool, drive_power_on: bool,
-               brake_set: Sequence[bool]) -> int:
+               brake_set: Sequence[bool], servo_alive: bool = True) -> int:
         """Return INTERLOCK_DRIVE_FEEDBACK or 0 for a sample at ``t_s`` [s]; ``reason``
-        says what disagrees."""
+        says what disagrees. Without a live servo nothing releases the brakes of an
+        operating axis (the drive's watchdog sets them): that is the servo-stale
+        interlock's case, not a feedback fault."""
         if enabled:
-            why = '' if not any(brake_set) else 'brake set in an operating mode'
+            why = '' if not any(brake_set) or not servo_alive else \
+                'brake set in an operating mode'
         elif drive_power_on:
             why = 'drive powered in a non-operating mode'
         else:

@@ -20,6 +20,8 @@ from vla_servo.modes import (AXES, DriveFeedbackCheck, INTERLOCK_DRIVE_FEEDBACK,
                              INTERLOCK_SENSOR_STALE, InterlockMonitor, MODE_EMERGENCY_OFF,
                              ModeMachine, ModeParams)
 
+SERVO_TIMEOUT_S = 0.5    # [s] default: a drive command answering a sample older is no servo
+
 
 class Supervisor:
     """Modes, interlocks and the drive enable of both axes (module docstring).
@@ -62,7 +64,7 @@ class Supervisor:
                                   and stamp_s - drive_command_stamp_s <= self.servo_timeout_s)
         fb = self.feedback[axis]
         fb_bits = fb.update(stamp_s, self.machine.drive_enabled(axis), drive_power_on,
-                            brake_set)
+                            brake_set, self.servo_alive[axis])
         if fb_bits and not self.machine.interlocks(axis) & INTERLOCK_DRIVE_FEEDBACK:
             self.events.append(f'{axis} drive feedback: {fb.reason}')
         self._bits[axis] = fb_bits | self.monitors[axis].update(

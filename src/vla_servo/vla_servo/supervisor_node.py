@@ -25,7 +25,7 @@ from vla_servo.diagnostics import diagnostic_hardware_id
 from vla_servo.modes import (AXES, Decision, INTERLOCK_MOTOR_THERMAL, MODE_EMERGENCY_OFF,
                              MODE_NAMES, ModeParams, REQUESTER_LOCAL, REQUESTER_NAMES,
                              REQUESTER_REMOTE, interlock_text)
-from vla_servo.supervisor import Supervisor
+from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
 
 _FLOATS = {
     'startup_hold_s': ('pre-standby start-up hold [s], spec 3.2.1.3', 0.0, 600.0),
@@ -73,7 +73,7 @@ class SupervisorNode(Node):
         self.declare_parameter('power_on_at_start', True, ParameterDescriptor(
             description='power on (pre-standby, then standby) when the supervisor starts',
             read_only=True))
-        self.declare_parameter('servo_timeout_s', 0.5, ParameterDescriptor(
+        self.declare_parameter('servo_timeout_s', SERVO_TIMEOUT_S, ParameterDescriptor(
             description=_SERVO_TIMEOUT[0], read_only=True,
             floating_point_range=[FloatingPointRange(from_value=_SERVO_TIMEOUT[1],
                                                      to_value=_SERVO_TIMEOUT[2])]))
