@@ -152,3 +152,41 @@ def test_config_refuses_non_positive_times():
         AxisServoConfig(command_timeout_s=0.0)
     with pytest.raises(ValueError, match='position_source'):
         AxisServo(AxisLoopParams.for_axis('el'), AxisServoConfig(position_source='x'))
+
+
+def test_a_drive_that_does_not_follow_holds_the_loop_disengaged():
+    s = _servo()
+    s.set_mode(MODE_REMOTE_POSITION, False, 0.0)
+    assert s.pointing(0.0, 1.01, 0.0, 0.0) == ''
+    for k in range(10):                     # brakes set by the interlock chain
+        r = s.step(k * DT, k * DT, 1.0, 0.0, False, False, False, (0.0, 0.0), False)
+        assert r.loop.rate_command_rad_s == 0.0 and r.loop.current_feedforward_a == 0.0
+        assert r.loop.power_on and r.loop.brakes_released    # asks for the drive back
+        assert math.isnan(r.reference_rad) and r.fault == ''
+        assert r.loop.error_rad == pytest.approx(0.01)
+    # back: the shaped reference starts at the axis, at rest (no wound-up integrator)
+    r = s.step(10 * DT, 10 * DT, 1.0, 0.0, False, False, False, (0.0, 0.0), True)
+    assert r.reference_rad == pytest.approx(1.0, abs=1e-12)
+    assert abs(r.loop.rate_command_rad_s) < 1e-6
+
+
+def test_a_stream_that_goes_stale_is_held_where_the_axis_can_stop():
+    # moving at v in remote position, the stream stops: the hold is the stopping point
+    # x + v |v| / (2 A) of the shaped reference, so it stops within A, not back where the
+    # stream went stale
+    p = AxisLoopParams.for_axis('az')
+    s = _servo(command_timeout_s=0.5)
+    s.set_mode(MODE_REMOTE_POSITION, False, 0.0)
+    v = 0.5 * RATE_LIMIT
+    t, x = 0.0, 1.0
+    for k in range(100):
+        t = k * DT
+        s.pointing(t, x + v * t, v, 0.0)
+        r = s.step(t, t, x + v * t, v, False, False, False, (0.0, 0.0))
+    ref_x = r.reference_rad
+    stop = ref_x + v * v / (2.0 * p.local_rate_accel_rad_s2)
+    for k in range(100, 100 + int(0.5 / DT) + 2):       # past the stale timeout
+        t = k * DT
+        r = s.step(t, t, x + v * t, v, False, False, False, (0.0, 0.0))
+    assert r.stale
+    assert s.reference._hold == pytest.approx(stop + v * (0.5 + 2 * DT), abs=v * 2 * DT)

@@ -86,11 +86,14 @@ def test_config_refuses_a_loop_that_cannot_run(field, value):
 def _reference_run(config):
     """The closed loop written plainly, call by call as the nodes make them (the batch
     loop before its speed-up): Tracker.command and status at every pointing sample,
-    AntennaPlant.sensors / truth / step with DriveInput."""
+    AntennaPlant.sensors / truth / step with DriveInput; the servo's reference shaping and
+    its wait while the drive does not follow."""
     from vla_ephemeris.tracker import STATE_TRACKING, Tracker
     from vla_plant.plant import AntennaPlant, DriveInput
     from vla_servo.axis_loop import AxisLoop, drive_saturation
+    from vla_servo.axis_servo import shaper_limits
     from vla_servo.reference import CommandReference
+    from vla_servo.shaper import ReferenceShaper
     dt = 1.0 / config.rate_hz
     n = int(round(config.duration_s * config.rate_hz))
     every = max(1, int(round(config.rate_hz / config.pointing_hz)))
@@ -102,6 +105,7 @@ def _reference_run(config):
     plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=az0, el0_rad=el0)
     loops = {a: AxisLoop(AxisLoopParams.for_axis(a)) for a in ('az', 'el')}
     refs = {a: CommandReference() for a in ('az', 'el')}
+    shapers = {a: ReferenceShaper(shaper_limits(AxisLoopParams.for_axis(a))) for a in ('az', 'el')}
     out = {'t': [], 'acquired': None}
     for a in ('az', 'el'):
         out[a] = []
@@ -118,8 +122,22 @@ def _reference_run(config):
         drives, rows = {}, {}
         for a in ('az', 'el'):
             s = plant.sensors(a)
-            r = refs[a].at(t_s, s.encoder_angle_rad)
-            o = loops[a].step(config.mode, r.position_rad, r.rate_rad_s, r.accel_rad_s2,
+            r = refs[a].at(t_s, shapers[a].stopping_point(s.encoder_angle_rad,
+                                                          s.tach_rate_rad_s))
+            if not s.drive_power_on or any(s.brake_set):
+                # the drive not yet following (it starts braked): the loop waits at zero
+                # rate and asks for power and release
+                loops[a].reset()
+                shapers[a].reset()
+                drives[a] = DriveInput(True, True)
+                rows[a] = (math.nan, s.encoder_angle_rad, r.position_rad - s.encoder_angle_rad,
+                           sum(s.motor_current_a))
+                continue
+            # (the servo's sample period comes from the stamps, as AxisServo takes it)
+            dt_stamps = t_s - (k - 1) * dt if k else dt
+            x, v, acc = shapers[a].step(r.position_rad, r.rate_rad_s, r.accel_rad_s2,
+                                        dt_stamps, s.encoder_angle_rad, s.tach_rate_rad_s)
+            o = loops[a].step(config.mode, x, v, acc,
                               s.encoder_angle_rad, s.tach_rate_rad_s, dt,
                               limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower),
                               drive_saturation=drive_saturation(s.current_limited,
@@ -127,8 +145,7 @@ def _reference_run(config):
             drives[a] = DriveInput(o.power_on, o.brakes_released,
                                    rate_command_rad_s=o.rate_command_rad_s,
                                    current_feedforward_a=o.current_feedforward_a)
-            rows[a] = (r.position_rad, s.encoder_angle_rad, o.error_rad,
-                       sum(s.motor_current_a))
+            rows[a] = (x, s.encoder_angle_rad, o.error_rad, sum(s.motor_current_a))
         if k % config.record_every == 0:
             tr = plant.truth()
             out['t'].append(t_s)

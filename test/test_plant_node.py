@@ -8,6 +8,7 @@ from sensor_msgs.msg import JointState
 from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
 from conftest import spin_until
+from vla_plant.params import PlantParams
 from vla_plant.plant_node import PlantNode
 from vla_plant.qos import COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
 from vla_plant.sim_clock_node import SimClockNode
@@ -88,6 +89,15 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         assert spin_until(ex, lambda: got['az'][-1].limit_upper[0], 5.0)
         res = plant.set_parameters([Parameter('switch_faults', value='az.up.0:x')])
         assert not res[0].successful
+        # hardware faults: the set in force, a bad entry refused with the reason
+        res = plant.set_parameters([Parameter('faults', value='az.current:full_scale')])
+        assert res[0].successful
+        limit = 2 * PlantParams().az.current_limit_a
+        assert spin_until(ex, lambda: got['az'][-1].motor_current_a[0] == limit, 5.0)
+        res = plant.set_parameters([Parameter('faults', value='az.encoder:melted')])
+        assert not res[0].successful and 'melted' in res[0].reason
+        assert plant.set_parameters([Parameter('faults', value='')])[0].successful
+        assert spin_until(ex, lambda: got['az'][-1].motor_current_a[0] != limit, 5.0)
     finally:
         ex.shutdown()
         plant.destroy_node()

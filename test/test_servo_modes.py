@@ -250,9 +250,10 @@ def test_mode_numbers_match_the_interface():
                         s.INTERLOCK_OVERLOAD, s.INTERLOCK_MOTOR_THERMAL, s.INTERLOCK_STOW,
                         s.INTERLOCK_LIMIT_SWITCH_FAULT, s.INTERLOCK_EMERGENCY_OFF,
                         s.INTERLOCK_SENSOR_STALE, s.INTERLOCK_SERVO_STALE,
-                        s.INTERLOCK_DRIVE_FEEDBACK)
+                        s.INTERLOCK_DRIVE_FEEDBACK, s.INTERLOCK_ENCODER_TACH)
     for name in ('LIMIT_UPPER', 'LIMIT_LOWER', 'OVERSPEED', 'OVERLOAD', 'MOTOR_THERMAL', 'STOW',
                  'LIMIT_SWITCH_FAULT', 'EMERGENCY_OFF', 'SENSOR_STALE', 'SERVO_STALE',
+                 'ENCODER_TACH',
                  'DRIVE_FEEDBACK'):
         assert getattr(md, 'INTERLOCK_' + name) == getattr(s, 'INTERLOCK_' + name), name
 

@@ -116,7 +116,7 @@ def test_an_elevation_local_command_leaves_azimuth_still(ros_context):
         sensors = probe.create_publisher(AxisSensors, 'az/sensors', qos.SENSORS)
 
         def tick():
-            m = AxisSensors(encoder_angle_rad=1.0)
+            m = AxisSensors(encoder_angle_rad=1.0, drive_power_on=True)   # brakes released
             m.header.stamp = probe.get_clock().now().to_msg()
             sensors.publish(m)
         probe.create_timer(0.02, tick)

@@ -159,3 +159,32 @@ def test_a_full_speed_approach_stops_before_the_switch_and_holds():
     el = plant.truth().el_axis_rad
     assert el == pytest.approx(soft, abs=5.0 / 3600 * DEG)
     assert not any(plant.sensors('el').limit_upper)
+
+
+def test_catching_a_slew_late_never_overshoots_its_end():
+    # The target slews 1 deg at A from rest (accelerate for T, decelerate for T, T =
+    # sqrt(1 deg / A)); the shaped reference starts 2 s late (30 arcsec behind). Its braking curve
+    # must allow for the target's own deceleration: closing on it at full relative braking
+    # would overshoot the end by ~0.2 deg. Within A all along, and it stops at the end.
+    shaper = ReferenceShaper(LIM)
+    dist = 1.0 * DEG
+    T = math.sqrt(dist / A)
+    late = 2.0
+
+    def target(t):
+        if t < T:
+            return 0.5 * A * t * t, A * t, A
+        if t < 2 * T:
+            u = t - T
+            return 0.5 * dist + A * T * u - 0.5 * A * u * u, A * T - A * u, -A
+        return dist, 0.0, 0.0
+
+    xs, vs = [], []
+    for k in range(int((2 * T + 30.0) / DT)):
+        t = late + k * DT
+        x, v, a = shaper.step(*target(t), DT, 0.0, 0.0)
+        xs.append(x)
+        vs.append(v)
+        assert abs(a) <= A * (1 + 1e-6)
+    assert max(xs) <= dist + 1.0 * DEG / 3600.0         # no overshoot past 1 arcsec
+    assert xs[-1] == pytest.approx(dist, abs=1e-9) and vs[-1] == 0.0

@@ -31,8 +31,8 @@ import numpy as np
 
 from vla_ephemeris.tracker import (FRAME_AZEL, STATE_TRACKING, SkyTrack, SourceSpec,
                                    Tracker, TrackerParams)
-from vla_plant.kernel import R_ANGLE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, R_TACH, \
-    R_UP0, R_UP1
+from vla_plant.kernel import R_ANGLE, R_BRAKE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, \
+    R_POWER, R_TACH, R_UP0, R_UP1
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, PlantBank
 from vla_servo.axis_loop import MODE_REMOTE_POSITION, AxisLoopParams
@@ -209,12 +209,14 @@ class _Run:
         append = self.rows.append
         i_angle, i_tach, i_cur0, i_cur1, i_limited = R_ANGLE, R_TACH, R_CUR0, R_CUR1, R_LIMITED
         i_up0, i_up1, i_low0, i_low1 = R_UP0, R_UP1, R_LOW0, R_LOW1
+        i_power, i_brake = R_POWER, R_BRAKE
 
         def axis(s, step, t_s):
             enc = s[i_angle]
             cur = (s[i_cur0], s[i_cur1])
             r = step(t_s, t_s, enc, s[i_tach], s[i_up0] != 0.0 or s[i_up1] != 0.0,
-                     s[i_low0] != 0.0 or s[i_low1] != 0.0, s[i_limited] != 0.0, cur)
+                     s[i_low0] != 0.0 or s[i_low1] != 0.0, s[i_limited] != 0.0, cur,
+                     s[i_power] != 0.0 and s[i_brake] == 0.0)
             out = r.loop
             return ((out.power_on, out.brakes_released, out.rate_command_rad_s,
                      out.current_feedforward_a),

@@ -3,9 +3,9 @@ servos and the plant, checking the safety invariants at every sample.
 
     tools/vla-env python -m vla_bringup.fuzz --sequences 100000      # make fuzz
 
-Each sequence wires the graph's pure cores as the nodes do (``Supervisor`` ->
-antenna_status -> ``AxisServo`` x 2 -> drive commands -> ``AntennaPlant``, with the
-supervisor's drive enable on the plant's interlock chain) at the 50 Hz exchange, and
+Each sequence wires the graph's pure cores as the nodes do (``harness.AntennaCores``:
+``Supervisor`` -> antenna_status -> ``AxisServo`` x 2 -> drive commands -> ``AntennaPlant``,
+with the supervisor's drive enable on the plant's interlock chain) at the 50 Hz exchange, and
 applies a random series of actions between random stretches of samples: mode, override
 and authority requests (valid and malformed), remote pointing samples (near, far, past the
 travel, too fast, NaN), local rate and position commands, injected switch faults, wind
@@ -37,16 +37,12 @@ from typing import List
 
 import numpy as np
 
-from vla_plant.drive_guard import DriveGuard
+from vla_bringup.harness import AntennaCores, DT
 from vla_plant.params import PlantParams
-from vla_plant.plant import AntennaPlant
 from vla_servo import modes as md
 from vla_servo.axis_loop import AxisLoopParams, OPERATING_MODES
-from vla_servo.axis_servo import AxisServo, POSITION_MODES, shaper_limits
+from vla_servo.axis_servo import POSITION_MODES, shaper_limits
 from vla_servo.shaper import ReferenceShaper
-from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
-
-DT = 0.02                       # the 50 Hz exchange
 DEG = math.pi / 180.0
 
 
@@ -60,92 +56,50 @@ class FuzzResult:
     violations: List[str]
 
 
-class _Antenna:
-    """One antenna's cores, wired as the graph wires the nodes."""
+class _Antenna(AntennaCores):
+    """One antenna's cores (harness.AntennaCores) and the invariants checked after each
+    sample."""
 
     def __init__(self, rng: np.random.Generator):
         params = PlantParams.from_dict({'fidelity': 'rigid', 'wind.preset': 'calm'})
-        self.loops = {a: AxisLoopParams.for_axis(a) for a in md.AXES}
-        starts = {a: float(rng.uniform(self.loops[a].lower_limit_rad + 0.05,
-                                       self.loops[a].upper_limit_rad - 0.05))
+        loops = {a: AxisLoopParams.for_axis(a) for a in md.AXES}
+        starts = {a: float(rng.uniform(loops[a].lower_limit_rad + 0.05,
+                                       loops[a].upper_limit_rad - 0.05))
                   for a in md.AXES}
-        self.plant = AntennaPlant(params, seed=int(rng.integers(1 << 30)),
-                                  az0_rad=starts['az'], el0_rad=starts['el'])
-        self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
-        self.servos = {a: AxisServo(self.loops[a], axis=a) for a in md.AXES}
+        super().__init__(params, int(rng.integers(1 << 30)), starts['az'], starts['el'])
         self.soft = {a: shaper_limits(self.loops[a]) for a in md.AXES}
         self.healthy = {(a, side): True for a in md.AXES for side in ('upper', 'lower')}
         self.overpowered = {a: False for a in md.AXES}
-        self.rogue = {a: False for a in md.AXES}
-        # the plant node's watchdogs, as the node runs them
-        self.guard = DriveGuard()
-        self.servo_dead = {a: False for a in md.AXES}
-        self.supervisor_dead = False
-        self._dead_since = {'az': 0.0, 'el': 0.0, 'supervisor': 0.0}
-        self._answered = {a: 0.0 for a in md.AXES}
-        self._drives = {a: (False, False, 0.0, 0.0) for a in md.AXES}
-        self.t = 0.0
-        self._readings = None
         self.refs = {a: [] for a in md.AXES}      # (t, mode, reference) of this mode's run
 
-    def sample(self) -> List[str]:
+    def check(self) -> List[str]:
         """One 50 Hz exchange; return the invariants it broke."""
-        t, sup, plant = self.t, self.sup, self.plant
+        t = self.t
+        self.sample()
         out = []
-        readings = self._readings or {a: plant.sensors(a) for a in md.AXES}
-        if not self.supervisor_dead:
-            for a in md.AXES:
-                s = readings[a]
-                sup.sample(a, t, t, self._answered[a], s.tach_rate_rad_s,
-                           s.motor_current_a, s.motor_overload, s.limit_upper,
-                           s.limit_lower, s.stow_pin_engaged, s.encoder_angle_rad,
-                           s.drive_power_on, s.brake_set)
-            sup.tick(t)
-            self.guard.enable(t, *sup.drive_enable())
+        for a in self.stepped:
+            r = self.outputs[a]
+            out += self._check_reference(a, t, r.mode, r.reference_rad)
+        sup, dead = self.sup, self.dead
         for a in md.AXES:
-            if self.servo_dead[a]:
-                continue             # the drive holds its last command; the watchdog acts
-            servo = self.servos[a]
-            if not self.supervisor_dead:
-                servo.set_mode(sup.machine.mode(a), sup.machine.override(a), t)
-            s = readings[a]
-            r = servo.step(t, t, s.encoder_angle_rad, s.tach_rate_rad_s, any(s.limit_upper),
-                           any(s.limit_lower), s.current_limited, s.motor_current_a)
-            o = r.loop
-            self._drives[a] = (o.power_on, o.brakes_released, o.rate_command_rad_s,
-                               o.current_feedforward_a)
-            self._answered[a] = t
-            self.guard.command(a, t)
-            out += self._check_reference(a, r.mode, r.reference_rad)
-        drives = dict(self._drives)
-        for a in md.AXES:
-            if self.rogue[a]:
-                # a second publisher on the drive commands: power on, brakes released
-                drives[a] = (True, True, 2e-3, 0.0)
-                self.guard.command(a, t)
-        self.guard.apply(plant, t)
-        plant.exchange(DT, drives['az'], drives['el'])
-        self.t = t + DT
-        self._readings = {a: plant.sensors(a) for a in md.AXES}   # the next sample's too
-        for a in md.AXES:
-            s = self._readings[a]
+            s = self.readings[a]
             braked = not s.drive_power_on and all(s.brake_set)
-            silent = self.supervisor_dead and self.t - self._dead_since['supervisor'] > \
+            silent = dead['supervisor'] and self.t - self.dead_since['supervisor'] > \
                 self.guard.enable_timeout_s + DT
-            dead = self.servo_dead[a] and not self.rogue[a] and \
-                self.t - self._dead_since[a] > self.guard.watchdog_timeout_s + DT
-            if (silent or dead) and not braked:
+            gone = dead[a] and not self.rogue[a] and \
+                self.t - self.dead_since[a] > self.guard.watchdog_timeout_s + DT
+            if (silent or gone) and not braked:
                 out.append(f'{a}: {"supervisor" if silent else "servo"} dead, drive power '
                            f'{s.drive_power_on}, brakes {s.brake_set}')
-        truth = plant.truth()
+        truth = self.plant.truth()
         if sup.machine.authority == md.AUTHORITY_LOCAL and \
                 md.MODE_REMOTE_POSITION in sup.machine.modes.values():
             out.append(f'remote position under local authority: {sup.machine.modes}')
         for a in md.AXES:
             mode = sup.machine.mode(a)
-            s = self._readings[a]
+            s = self.readings[a]
             # (a dead supervisor's modes reach nobody: invariant 6 covers that time)
-            if not self.supervisor_dead and mode not in OPERATING_MODES and (
+            if not dead['supervisor'] and mode not in OPERATING_MODES and (
                     s.drive_power_on or not all(s.brake_set)):
                 out.append(f'{a} in mode {mode}: drive power {s.drive_power_on}, brakes '
                            f'{s.brake_set}')
@@ -157,34 +111,22 @@ class _Antenna:
                 out.append(f'{a} at {math.degrees(angle):.3f} deg past the lower switch')
         return out
 
-    def kill(self, who: str) -> None:
-        """``who`` (an axis' servo, or 'supervisor') stops, as a killed process."""
-        self._dead_since[who] = self.t
-        if who == 'supervisor':
-            self.supervisor_dead = True
-        else:
-            self.servo_dead[who] = True
-
     def revive(self) -> None:
         """Restart the dead nodes: new cores, as a respawned process starts."""
-        for a in md.AXES:
-            if self.servo_dead[a]:
-                self.servo_dead[a] = False
-                self.servos[a] = AxisServo(self.loops[a], axis=a)
-                self.refs[a].clear()
-        if self.supervisor_dead:
-            self.supervisor_dead = False
-            self.sup = Supervisor(md.ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S,
-                                  self.t)
+        for node in ('az', 'el', 'supervisor'):
+            if self.dead[node]:
+                self.restart(node)
+                if node in md.AXES:
+                    self.refs[node].clear()
 
-    def _check_reference(self, a: str, mode: int, ref: float) -> List[str]:
+    def _check_reference(self, a: str, t: float, mode: int, ref: float) -> List[str]:
         hist = self.refs[a]
         if mode not in POSITION_MODES or not math.isfinite(ref):
             hist.clear()
             return []
         if hist and hist[-1][1] != mode:
             hist.clear()
-        hist.append((self.t, mode, ref))
+        hist.append((t, mode, ref))
         del hist[:-3]
         lim = self.soft[a]
         out = []
@@ -215,7 +157,6 @@ def _random_angle(rng, lp: AxisLoopParams) -> float:
 def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
     """Apply one random action; return the invariants the requests themselves broke."""
     m, t = ant.sup.machine, ant.t
-    ant._readings = None                 # an injected fault shows in the next reading
     kind = int(rng.integers(13))
     ant.rogue = {a: False for a in md.AXES}    # a rogue publisher lasts one stretch
     ant.revive()                               # a dead node is restarted after a stretch
@@ -258,6 +199,7 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
         fault = ('ok', 'stuck_open', 'stuck_closed')[int(rng.integers(3))]
         index = int(rng.integers(2))
         ant.plant.set_switch_fault(axis_name, side, index, fault)
+        ant.refresh()                    # an injected fault shows in the next reading
         if fault == 'stuck_open':
             ant.healthy[(axis_name, side)] = False
     elif kind == 10:
@@ -288,12 +230,12 @@ def run(sequences: int, seed: int = 0, actions: int = 8, max_samples: int = 16,
         rng = np.random.default_rng(seed + k)
         ant = _Antenna(rng)
         for _ in range(int(rng.integers(5, 16))):       # power up, standby
-            ant.sample()
+            ant.check()
         for _ in range(actions):
             found = _act(ant, rng)
             n_actions += 1
             for _ in range(int(rng.integers(1, max_samples))):
-                found += ant.sample()
+                found += ant.check()
                 n_samples += 1
             if found:
                 violations += [f'seed {seed + k}: {v}' for v in found]

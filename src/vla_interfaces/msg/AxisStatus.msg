@@ -27,6 +27,7 @@ uint32 INTERLOCK_EMERGENCY_OFF = 128
 uint32 INTERLOCK_SENSOR_STALE = 256     # no encoder/tach data within the timeout
 uint32 INTERLOCK_SERVO_STALE = 512      # the axis servo is not reporting (no servo_status)
 uint32 INTERLOCK_DRIVE_FEEDBACK = 1024  # brake/power feedback disagrees with the mode
+uint32 INTERLOCK_ENCODER_TACH = 2048    # encoder and tachometer disagree (latched to power off)
 
 # Where the position loop takes its measured position from
 uint8 POSITION_SOURCE_ENCODER = 0

@@ -93,7 +93,14 @@ I_SPOS = 22                 # next unread sensor draw in snoise[k]
 I_SWITCH = 23               # switch modes upper 1, upper 2, lower 1, lower 2 (SWITCH_OK...)
 I_INHIBIT = 27              # drive power removed by the interlock chain (e-stop / enable)
 I_TRIPPED = 28              # the drive's overspeed trip (latched until power is commanded off)
-NI = 29
+I_TACH_LOST = 29            # injected fault: the tachometer signal reads zero (open wire)
+I_BRAKE_FAULT = 30          # injected fault: BRAKE_OK, BRAKE_STUCK_SET, BRAKE_STUCK_RELEASED
+I_SUPPLY_LOST = 31          # injected fault: the drive's power supply is lost
+NI = 32
+
+BRAKE_OK = 0
+BRAKE_STUCK_SET = 1         # fails to release: held set whatever the drive commands
+BRAKE_STUCK_RELEASED = 2    # fails to set: the spring does not engage
 
 SWITCH_OK = 0
 SWITCH_STUCK_OPEN = 1
@@ -253,8 +260,12 @@ def _axis_run(f, p, iv, s, nz, steps):
     if iv[I_POWER_CMD] == 0:
         iv[I_TRIPPED] = 0
     power = (iv[I_POWER_CMD] != 0 and iv[I_LOST] == 0 and iv[I_INHIBIT] == 0
-             and iv[I_TRIPPED] == 0)
-    brakes_set = not (power and iv[I_RELEASE_CMD] != 0)
+             and iv[I_TRIPPED] == 0 and iv[I_SUPPLY_LOST] == 0)
+    brake_fault = iv[I_BRAKE_FAULT]
+    brakes_set = _brakes(not (power and iv[I_RELEASE_CMD] != 0), brake_fault)
+    # a lost tachometer signal: the rate loop's feedback reads zero (the overspeed trip
+    # has its own sensing, so it still sees the true rate)
+    tach_gain = 0.0 if iv[I_TACH_LOST] != 0 else 1.0
     overspeed = p[P_OVERSPEED]
     sw_up0, sw_up1 = iv[I_SWITCH], iv[I_SWITCH + 1]
     sw_lo0, sw_lo1 = iv[I_SWITCH + 2], iv[I_SWITCH + 3]
@@ -331,9 +342,9 @@ def _axis_run(f, p, iv, s, nz, steps):
                 ang += p[P_SPOS + j] * f[X0 + j]
             if abs(w_tach) > overspeed:
                 power = False
-                brakes_set = True
+                brakes_set = _brakes(True, brake_fault)
                 iv[I_TRIPPED] = 1
-                brake_cap = 2.0 * p[P_BRAKE]
+                brake_cap = 2.0 * p[P_BRAKE] if brakes_set else 0.0
                 cap_s = math.inf if iv[I_STOW] else p[P_BREAKOUT] + brake_cap
                 kinetic = p[P_COULOMB] + brake_cap
             cut_up = (_switch(ang >= upper, sw_up0)
@@ -355,7 +366,7 @@ def _axis_run(f, p, iv, s, nz, steps):
             c0 = 0.0 if cut else min(max(r0, -lim), lim)
             c1 = 0.0 if cut else min(max(r1, -lim), lim)
         else:
-            rate_err = w_cmd - w_tach
+            rate_err = w_cmd - tach_gain * w_tach
             demand = kr2 * (rate_err + ki * rate_int) + i_ff
             cut = (cut_up and demand > 0.0) or (cut_low and demand < 0.0)
             if cut:
@@ -373,7 +384,7 @@ def _axis_run(f, p, iv, s, nz, steps):
         if cut != was_cut:
             # the limit circuit switches the brakes with the drive
             was_cut = cut
-            brake_cap = 2.0 * p[P_BRAKE] if (brakes_set or cut) else 0.0
+            brake_cap = 2.0 * p[P_BRAKE] if _brakes(brakes_set or cut, brake_fault) else 0.0
             cap_s = math.inf if iv[I_STOW] else p[P_BREAKOUT] + brake_cap
             kinetic = p[P_COULOMB] + brake_cap
         if failed == 1:
@@ -476,7 +487,7 @@ def _axis_run(f, p, iv, s, nz, steps):
             npos += 1
         wind = mean_wind + wind_sign * g
     iv[I_POWER_ON] = 1 if (power and not cut) else 0
-    iv[I_BRAKES_SET] = 1 if (brakes_set or cut) else 0
+    iv[I_BRAKES_SET] = 1 if _brakes(brakes_set or cut, brake_fault) else 0
     f[F_RATE_INT] = rate_int
     f[F_CUR] = c0
     f[F_CUR + 1] = c1
@@ -530,6 +541,16 @@ def _switch(raw, mode):
     return mode == SWITCH_STUCK_CLOSED
 
 
+@njit(cache=True, inline='always')
+def _brakes(commanded_set, fault):
+    """Whether the brakes are set: as commanded unless an injected fault holds them."""
+    if fault == BRAKE_STUCK_SET:
+        return True
+    if fault == BRAKE_STUCK_RELEASED:
+        return False
+    return commanded_set
+
+
 @njit(cache=True)
 def sensor_read(f, p, iv, sn):
     """Sample one axis' measurements (AxisSensorReading fields after time_s and axis).
@@ -554,7 +575,8 @@ def sensor_read(f, p, iv, sn):
     low = angle <= p[P_LOWER]
     up2 = angle >= p[P_UPPER] + p[P_SPREAD]
     low2 = angle <= p[P_LOWER] - p[P_SPREAD]
-    return (counts, decoded, bits, rate + p[P_TACH_NOISE] * sn[pos],
+    tach = 0.0 if iv[I_TACH_LOST] != 0 else rate + p[P_TACH_NOISE] * sn[pos]
+    return (counts, decoded, bits, tach,
             (f[F_CUR] + cn * sn[pos + 1], f[F_CUR + 1] + cn * sn[pos + 2]),
             (thermal_temperature(th, 0, amb, rise), thermal_temperature(th, 1, amb, rise)),
             (thermal_overload(th, 0, ts, tf, tr), thermal_overload(th, 1, ts, tf, tr)),

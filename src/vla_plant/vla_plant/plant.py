@@ -44,6 +44,7 @@ from typing import Dict, Optional, Sequence, Tuple
 import numpy as np
 
 from vla_plant import kernel as K
+from vla_plant.faults import Fault, HOT_LOAD, SensorFaults
 from vla_plant.models import build_model
 from vla_plant.params import AxisParams, PlantParams, WindParams
 from vla_plant.thermal import MotorThermal
@@ -346,6 +347,7 @@ class AntennaPlant:
         self._drv_mv = memoryview(self._drv.reshape(-1))    # fast scalar writes
         self._out = np.zeros((2, K.NR))
         self._last_dt = None
+        self._sensor_faults = SensorFaults(seed + 1)
         self._bind(fs, par, iv, hs, noise, snoise)
         self._time_s = 0.0
         _warm_up(fs, par, iv, hs, noise, snoise)
@@ -502,6 +504,40 @@ class AntennaPlant:
                              f'lower, index 0|1, mode one of {SWITCH_MODES}')
         ax.iv[K.I_SWITCH + _SIDE_OFFSET[side] + index] = _SWITCH_CODE[mode]
 
+    def set_fault(self, fault: Fault) -> None:
+        """Inject (or clear, mode ``'ok'``) a hardware fault (faults.py lists them).
+
+        Drive-side faults act in the kernel from the next step; reading-side faults from
+        the next reading (:meth:`readings`, :meth:`exchange`, :meth:`sensors`; a
+        ``PlantBank``'s readings do not carry them).
+        """
+        if not isinstance(fault, Fault):
+            raise ValueError(f'fault must be a Fault, got {type(fault).__name__}')
+        ax = self._axis(fault.axis)
+        part, mode = fault.part, fault.mode
+        if part == 'tach':
+            ax.iv[K.I_TACH_LOST] = 1 if mode == 'lost' else 0
+        elif part == 'supply':
+            ax.iv[K.I_SUPPLY_LOST] = 1 if mode == 'lost' else 0
+        elif part == 'brake':
+            ax.iv[K.I_BRAKE_FAULT] = {'ok': K.BRAKE_OK, 'stuck_set': K.BRAKE_STUCK_SET,
+                                      'stuck_released': K.BRAKE_STUCK_RELEASED}[mode]
+        elif part == 'encoder':
+            self._sensor_faults.set_encoder(ax.k, mode, math.radians(fault.value)
+                                            if math.isfinite(fault.value) else 0.0)
+        elif part == 'current':
+            self._sensor_faults.set_current(
+                ax.k, 2.0 * ax.p.current_limit_a if mode == 'full_scale' else None)
+        elif part == 'motor' and mode == 'hot':
+            ax.thermal.reset(fault.value if math.isfinite(fault.value) else HOT_LOAD)
+
+    def _encode(self, angle_rad: float, k: int) -> tuple:
+        iv = self._axes[k].iv
+        return K.encode(float(angle_rad), int(iv[K.I_BITS]), bool(iv[K.I_AZIMUTH]))
+
+    def _faulted(self, rows: list) -> list:
+        return self._sensor_faults.apply(rows, self._encode, K)
+
     def set_disturbance_torque(self, axis: str, torque_n_m: float) -> None:
         """Add a held torque [N m] on the antenna of ``axis`` to the wind (for studies)."""
         if not _finite(torque_n_m):
@@ -583,7 +619,8 @@ class AntennaPlant:
                                     self._snoise, self._drv, n, 0, self._out)
             if code == 0:
                 self._time_s += dt_s
-                return self._out.tolist()
+                rows = self._out.tolist()
+                return self._faulted(rows) if self._sensor_faults.active else rows
             if code == 1 and n <= NOISE_BLOCK:
                 self._refill()
                 for ax in self._axes:
@@ -593,7 +630,8 @@ class AntennaPlant:
                                         self._out)
                 if code == 0:
                     self._time_s += dt_s
-                    return self._out.tolist()
+                    rows = self._out.tolist()
+                    return self._faulted(rows) if self._sensor_faults.active else rows
             if code == 2:
                 raise ValueError(f'drive inputs {az!r}, {el!r} must have finite rate '
                                  'command and current feedforward')
@@ -617,7 +655,8 @@ class AntennaPlant:
         self._sensor_ready()
         for ax in self._axes:
             K.read_into(ax.f, ax.par, ax.iv, ax.sn, self._out[ax.k])
-        return self._out.tolist()
+        rows = self._out.tolist()
+        return self._faulted(rows) if self._sensor_faults.active else rows
 
     def sensor_values(self, axis: str) -> tuple:
         """The fields of :meth:`sensors` as a plain tuple, in AxisSensorReading order.
@@ -629,6 +668,15 @@ class AntennaPlant:
             self._refill_sensors(ax)
         (counts, decoded, bits, tach, cur, temp, ovl, brake, power, limited, up, low,
          stow) = K.sensor_read(ax.f, ax.par, ax.iv, ax.sn)
+        if self._sensor_faults.active:
+            rows = [[0.0] * K.NR, [0.0] * K.NR]
+            row = rows[ax.k]
+            row[K.R_COUNTS], row[K.R_ANGLE], row[K.R_OVERLAP] = counts, decoded, bits
+            row[K.R_CUR0], row[K.R_CUR1] = cur
+            self._faulted(rows)
+            counts, decoded, bits = (int(row[K.R_COUNTS]), row[K.R_ANGLE],
+                                     int(row[K.R_OVERLAP]))
+            cur = (row[K.R_CUR0], row[K.R_CUR1])
         return (self._time_s, ax.k, counts, decoded, bits, tach, cur, temp, ovl,
                 (brake, brake), power, limited, up, low, stow)
 

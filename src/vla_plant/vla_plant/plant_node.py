@@ -36,6 +36,7 @@ from vla_common.spin import run_node
 from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
 from vla_plant.drive_guard import DriveGuard, ENABLE_TIMEOUT_S, WATCHDOG_TIMEOUT_S
+from vla_plant.faults import FAULT_KINDS, Fault, parse_faults
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
 from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
@@ -121,6 +122,10 @@ class PlantNode(Node):
                       None, read_only=False)
         self._declare('switch_faults', '', "injected limit-switch faults, e.g. "
                       "'az.upper.0:stuck_open,el.lower.1:stuck_closed'", None, read_only=False)
+        kinds = '; '.join(f'{part}: {k.text}' for part, k in FAULT_KINDS.items())
+        self._declare('faults', '', 'injected hardware faults, axis.part:mode[:value], e.g. '
+                      "'az.encoder:stuck,el.tach:lost' (the whole set in force; '' clears "
+                      f'them). {kinds}', None, read_only=False)
         gp = self.get_parameter
         self._params = PlantParams.from_dict(
             {n: gp(n).value for n in nominal})   # ValueError here stops the node: bad config
@@ -133,6 +138,7 @@ class PlantNode(Node):
                     self.get_logger().error(why)
         for fault in parse_switch_faults(gp('switch_faults').value):
             self._plant.set_switch_fault(*fault)
+        self._set_faults(parse_faults(gp('faults').value))
         self._sim = gp('sim_time').value
         self._clock_source = gp('clock_source').value
         if self._clock_source not in CLOCK_SOURCES:
@@ -211,6 +217,8 @@ class PlantNode(Node):
                                 self._plant.set_switch_fault(axis, side, k, 'ok')
                     for fault in faults:
                         self._plant.set_switch_fault(*fault)
+                elif prm.name == 'faults':
+                    self._set_faults(parse_faults(prm.value))
                 elif prm.name == 'watchdog_timeout_s':
                     self._guard.watchdog_timeout_s = float(prm.value)
                 elif prm.name == 'lockstep_timeout_s':
@@ -220,6 +228,17 @@ class PlantNode(Node):
             except (ValueError, TypeError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
+
+    def _set_faults(self, faults) -> None:
+        """Make ``faults`` the set in force: every other part back to ok."""
+        named = {(f.axis, f.part) for f in faults}
+        for axis in AXES:
+            for part in FAULT_KINDS:
+                if (axis, part) not in named:
+                    self._plant.set_fault(Fault(axis, part, 'ok'))
+        for fault in faults:
+            self._plant.set_fault(fault)
+            self.get_logger().warning(f'fault injected: {fault.text()}')
 
     def _on_drive(self, axis: str, msg: DriveCommand) -> None:
         """Drive command in: validate, hold it in the core, feed the watchdog."""

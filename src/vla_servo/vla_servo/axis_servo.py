@@ -17,7 +17,12 @@ an axis servo decides on each encoder sample (spec 3.2.1-3.2.4):
   recovery from a hold, re-entry after any stop or restart; a stop and a position hold at
   the soft limits), tracks passing through unchanged;
 - the position loop (``AxisLoop``, its travel limits judged on the raw encoder), and the
-  safe state (brakes set, no current) for a sample whose measurements the loop refuses.
+  safe state (brakes set, no current) for a sample whose measurements the loop refuses;
+- a drive that does not follow an operating mode (its power off or a brake set: the
+  interlock chain, an overspeed trip, a brake that fails to release): the loop and the
+  shaper are held disengaged, with zero rate, so that when the drive comes back the axis
+  starts from rest and is shaped onto the plan instead of jumping to a wound-up
+  integrator.
 
 The node converts messages into these calls and the result back into messages.
 """
@@ -85,8 +90,8 @@ class AxisServoOutput(NamedTuple):
     mode : int
         Mode the loop ran in (PRE_STANDBY when the supervisor is silent).
     reference_rad : float
-        [rad] position reference after shaping (NaN in local rate and the non-operating
-        modes).
+        [rad] position reference after shaping (NaN in local rate, the non-operating
+        modes and while the drive does not follow).
     position_rad : float
         [rad] measured position the loop used (encoder, GREE or blend).
     stale : bool
@@ -220,13 +225,14 @@ class AxisServo:
     # ---- the sample ---------------------------------------------------------------------
     def step(self, t_s: float, now_s: float, encoder_rad: float, tach_rate_rad_s: float,
              limit_upper: bool, limit_lower: bool, current_limited: bool,
-             motor_current_a) -> AxisServoOutput:
+             motor_current_a, drive_ready: bool = True) -> AxisServoOutput:
         """Run one position-loop sample stamped ``t_s`` [s], received at ``now_s`` [s].
 
         ``encoder_rad``, ``tach_rate_rad_s``, the limit switches (any of the pair tripped),
         the drive's current-limit flag and its two motor currents [A] are the drive's
-        sensor sample. Never raises on bad measurements: the sample then runs powered off
-        with the brakes set and ``fault`` says why.
+        sensor sample; ``drive_ready``: its power on and both brakes released. Never
+        raises on bad measurements: the sample then runs powered off with the brakes set
+        and ``fault`` says why.
         """
         p = self.params
         dt = t_s - self._t_prev if self._t_prev is not None else p.position_period_s
@@ -244,7 +250,9 @@ class AxisServo:
             mode = MODE_PRE_STANDBY
         ref, rate, acc, stale = math.nan, 0.0, 0.0, False
         if mode == MODE_REMOTE_POSITION:
-            r = self.reference.at(t_s, pos)
+            # a stream that goes stale is held where the axis can stop, not where it was
+            r = self.reference.at(t_s, self.shaper.stopping_point(pos, tach_rate_rad_s)
+                                  if math.isfinite(pos) else pos)
             ref, rate, acc, stale = r.position_rad, r.rate_rad_s, r.accel_rad_s2, r.stale
         elif mode == MODE_LOCAL_RATE:
             lr = self._local_rate
@@ -256,6 +264,15 @@ class AxisServo:
             elif self._local_hold is None and math.isfinite(pos):
                 self._local_hold = pos    # entering local position: hold where it is
             ref = self._local_hold if self._local_hold is not None else math.nan
+        if mode in OPERATING_MODES and not drive_ready:
+            # the drive does not follow: hold the loop disengaged (module docstring), ask
+            # for the operating state so that the drive can come back
+            self.shaper.reset()
+            self.loop.reset()
+            error = ref - pos if mode in POSITION_MODES else math.nan
+            out = AxisLoopOutput(0.0, 0.0, error, bool(current_limited), True, True)
+            # no reference while disengaged (NaN, as in local rate)
+            return AxisServoOutput(mode, math.nan, pos, stale, out, fault)
         if mode in POSITION_MODES and math.isfinite(ref) and math.isfinite(pos) \
                 and math.isfinite(tach_rate_rad_s):
             ref, rate, acc = self.shaper.step(ref, rate, acc, dt, pos, tach_rate_rad_s)

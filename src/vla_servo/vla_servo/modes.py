@@ -29,6 +29,7 @@ Rules (spec paragraph in brackets):
 Every refused request returns a reason in words and changes no state.
 """
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from typing import Dict, Optional, Sequence, Tuple
@@ -48,6 +49,7 @@ INTERLOCK_EMERGENCY_OFF = 128
 INTERLOCK_SENSOR_STALE = 256
 INTERLOCK_SERVO_STALE = 512
 INTERLOCK_DRIVE_FEEDBACK = 1024
+INTERLOCK_ENCODER_TACH = 2048
 LIMIT_BITS = INTERLOCK_LIMIT_UPPER | INTERLOCK_LIMIT_LOWER
 INTERLOCK_NAMES = {
     INTERLOCK_LIMIT_UPPER: 'upper limit', INTERLOCK_LIMIT_LOWER: 'lower limit',
@@ -57,6 +59,7 @@ INTERLOCK_NAMES = {
     INTERLOCK_EMERGENCY_OFF: 'emergency off', INTERLOCK_SENSOR_STALE: 'sensor data stale',
     INTERLOCK_SERVO_STALE: 'servo not reporting',
     INTERLOCK_DRIVE_FEEDBACK: 'drive brake/power feedback disagrees with the mode',
+    INTERLOCK_ENCODER_TACH: 'encoder and tachometer disagree',
 }
 
 REQUESTER_REMOTE = 0
@@ -109,12 +112,22 @@ class ModeParams:
     # switch_disagree_s is the switch-fault interlock.
     switch_window_rad: float = 0.015 * math.pi / 180.0   # [rad]
     switch_disagree_s: float = 0.5                        # [s]
+    # The encoder's travel over a window against the tachometer's integral over it: a
+    # stuck, jumping or noisy encoder, or a lost tachometer, disagrees by more than the
+    # tolerance (plus a fraction of the travel, the tach's scale error); latched until the
+    # axis is powered off. Healthy, the two agree within one count (9.9 arcsec, measured
+    # on the flexible plant in the worst-case wind); the tolerance is 3.6 counts.
+    encoder_check_window_s: float = 0.5                          # [s]
+    encoder_check_tolerance_rad: float = 0.01 * math.pi / 180.0  # [rad] 36 arcsec
+    encoder_check_fraction: float = 0.05                         # [1]
 
     def __post_init__(self):
         """Validate; raise ValueError naming the value and its valid range."""
         for name in ('startup_hold_s', 'override_creep_rad_s', 'overspeed_rad_s',
                      'overload_current_a', 'overload_time_s', 'sensor_timeout_s',
-                     'feedback_grace_s', 'switch_window_rad', 'switch_disagree_s'):
+                     'feedback_grace_s', 'switch_window_rad', 'switch_disagree_s',
+                     'encoder_check_window_s', 'encoder_check_tolerance_rad',
+                     'encoder_check_fraction'):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0) or (name != 'startup_hold_s' and v == 0):
                 raise ValueError(f'{name}={v!r} must be finite and > 0 (startup_hold_s >= 0)')
@@ -257,6 +270,66 @@ class DriveFeedbackCheck:
             return 0
         self.reason = why
         return INTERLOCK_DRIVE_FEEDBACK
+
+
+class EncoderTachCheck:
+    """One axis' encoder against its tachometer (``ModeParams.encoder_check_*``).
+
+    Over the last ``encoder_check_window_s`` the encoder's travel must equal the tach
+    rate's integral within ``encoder_check_tolerance_rad`` + ``encoder_check_fraction`` of
+    it; a sample that breaks this latches INTERLOCK_ENCODER_TACH until :meth:`clear` (the
+    supervisor clears it when the axis is powered off): a stuck encoder does not look
+    healthy again because the axis stopped. A gap longer than the window, or a non-finite
+    sample, restarts the window (the sensor-stale and overspeed interlocks cover those).
+    """
+
+    def __init__(self, params: ModeParams):
+        """Build with an empty window and no fault."""
+        self.params = params
+        self._window: deque = deque()      # (t [s], encoder [rad], tach integral [rad])
+        self._integral = 0.0
+        self._last: Optional[Tuple[float, float]] = None     # (t, tach) of the last sample
+        self.reason = ''
+
+    def clear(self) -> None:
+        """Forget the latched fault and the window."""
+        self.reason = ''
+        self._window.clear()
+        self._last = None
+
+    def update(self, t_s: float, encoder_rad: float, tach_rate_rad_s: float) -> int:
+        """Return INTERLOCK_ENCODER_TACH (latched) or 0 for a sample at ``t_s`` [s]."""
+        if self.reason:
+            return INTERLOCK_ENCODER_TACH
+        p = self.params
+        window_s = p.encoder_check_window_s
+        if self._last is not None and not 0.0 < t_s - self._last[0] <= window_s:
+            self._window.clear()          # a gap: this sample starts a new window
+            self._last = None
+        if not (math.isfinite(encoder_rad) and math.isfinite(tach_rate_rad_s)):
+            self._window.clear()
+            self._last = None
+            return 0
+        if self._last is not None:
+            t0, w0 = self._last
+            self._integral += 0.5 * (w0 + tach_rate_rad_s) * (t_s - t0)
+        self._last = (t_s, tach_rate_rad_s)
+        win = self._window
+        win.append((t_s, encoder_rad, self._integral))
+        while len(win) >= 2 and t_s - win[1][0] >= window_s:
+            win.popleft()
+        t_old, enc_old, int_old = win[0]
+        if t_s - t_old < window_s:
+            return 0
+        travel = encoder_rad - enc_old
+        integral = self._integral - int_old
+        allowed = p.encoder_check_tolerance_rad + p.encoder_check_fraction * abs(integral)
+        if abs(travel - integral) <= allowed:
+            return 0
+        self.reason = (f'encoder moved {math.degrees(travel):+.3f} deg in '
+                       f'{t_s - t_old:.2f} s, the tachometer {math.degrees(integral):+.3f} '
+                       f'deg (allowed {math.degrees(allowed):.3f})')
+        return INTERLOCK_ENCODER_TACH
 
 
 def _axes_of(axis: int) -> Tuple[str, ...]:

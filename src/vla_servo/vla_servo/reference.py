@@ -56,7 +56,8 @@ class CommandReference:
         A command is fresh while ``|t_s - stamp| <= timeout_s``: one stamped further in the
         future (a clock mismatch between nodes) is as stale as an old one, since
         extrapolating it back in time would command anywhere. When stale, the axis holds
-        the measured position of the first stale sample with a finite measurement.
+        ``measured_rad`` of the first stale sample where it is finite (AxisServo gives the
+        point where the axis can stop).
         """
         if self._cmd is not None:
             t0, x0, v0, a0 = self._cmd

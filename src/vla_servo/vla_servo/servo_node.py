@@ -203,7 +203,8 @@ class ServoNode(Node):
         t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         r = self.core.step(t, self._now_s(), msg.encoder_angle_rad, msg.tach_rate_rad_s,
                            any(msg.limit_upper), any(msg.limit_lower), msg.current_limited,
-                           msg.motor_current_a)
+                           msg.motor_current_a,
+                           msg.drive_power_on and not any(msg.brake_set))
         if r.fault:
             self.get_logger().error(r.fault, throttle_duration_sec=5.0)
         self.cycle_times.append(t)

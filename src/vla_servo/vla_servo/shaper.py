@@ -88,6 +88,18 @@ class ReferenceShaper:
         self.engaged = False
         self.shaping = False        # True while the output differs from the target
 
+    def stopping_point(self, measured_rad: float, measured_rate_rad_s: float) -> float:
+        """[rad] where the reference comes to rest if it brakes at A from now (from the
+        shaped state when engaged, else the measured one), inside the soft limits: the
+        place to hold when the command stream stops."""
+        x, v = (self._x, self._v) if self.engaged and math.isfinite(self._x) else \
+            (measured_rad, measured_rate_rad_s)
+        if not (math.isfinite(x) and math.isfinite(v)):
+            return math.nan
+        lim = self.limits
+        stop = x + v * abs(v) / (2.0 * lim.accel_rad_s2)
+        return max(lim.lower_rad, min(lim.upper_rad, stop))
+
     def _in_envelope(self, x: float, v: float, a: float) -> bool:
         lim = self.limits
         big_a = lim.accel_rad_s2 * (1.0 + 1e-6)
@@ -135,8 +147,15 @@ class ReferenceShaper:
         # 2. shape: the target clipped into the soft limits, then the braking curve
         xt_c = max(lim.lower_rad, min(lim.upper_rad, xt))
         vt_c = vt if xt_c == xt else 0.0
+        at_c = at if xt_c == xt else 0.0
         e = x + v * dt_s - xt_c
-        de_wanted = -math.copysign(min(math.sqrt(2.0 * big_a * abs(e)), abs(e) / dt_s), e)
+        # the braking curve with the relative deceleration left (A plus the target's own
+        # acceleration toward the shaped reference): closing on a target that itself
+        # decelerates at A leaves none, so the reference then matches the target's rate and
+        # closes the gap once the target stops accelerating away (no overshoot)
+        closing = -math.copysign(1.0, e)
+        a_brake = min(2.0 * big_a, max(big_a + closing * at_c, 0.0))
+        de_wanted = -math.copysign(min(math.sqrt(2.0 * a_brake * abs(e)), abs(e) / dt_s), e)
         v_wanted = max(-big_v, min(big_v, vt_c + de_wanted))
         a = max(-big_a, min(big_a, (v_wanted - v) / dt_s))
         vn = v + a * dt_s

@@ -16,9 +16,10 @@ the interlock monitors of both axes (``InterlockMonitor``) and their drive-feedb
 import math
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from vla_servo.modes import (AXES, DriveFeedbackCheck, INTERLOCK_DRIVE_FEEDBACK,
+from vla_servo.modes import (AXES, DriveFeedbackCheck, EncoderTachCheck,
+                             INTERLOCK_DRIVE_FEEDBACK, INTERLOCK_ENCODER_TACH,
                              INTERLOCK_SENSOR_STALE, InterlockMonitor, MODE_EMERGENCY_OFF,
-                             ModeMachine, ModeParams)
+                             MODE_POWER_OFF, ModeMachine, ModeParams)
 
 SERVO_TIMEOUT_S = 0.5    # [s] default: a drive command answering a sample older is no servo
 
@@ -45,6 +46,7 @@ class Supervisor:
         self.machine = ModeMachine(params, t_s)
         self.monitors = {a: InterlockMonitor(params, a) for a in AXES}
         self.feedback = {a: DriveFeedbackCheck(params) for a in AXES}
+        self.encoder_check = {a: EncoderTachCheck(params) for a in AXES}
         self.servo_alive = {a: False for a in AXES}
         self._last_sample: Dict[str, Optional[float]] = {a: None for a in AXES}
         self._bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
@@ -67,7 +69,13 @@ class Supervisor:
                             brake_set, self.servo_alive[axis])
         if fb_bits and not self.machine.interlocks(axis) & INTERLOCK_DRIVE_FEEDBACK:
             self.events.append(f'{axis} drive feedback: {fb.reason}')
-        self._bits[axis] = fb_bits | self.monitors[axis].update(
+        enc = self.encoder_check[axis]
+        if self.machine.mode(axis) == MODE_POWER_OFF:
+            enc.clear()                  # power off is the operator's reset of the latch
+        enc_bits = enc.update(stamp_s, encoder_rad, tach_rate_rad_s)
+        if enc_bits and not self.machine.interlocks(axis) & INTERLOCK_ENCODER_TACH:
+            self.events.append(f'{axis} encoder check: {enc.reason}')
+        self._bits[axis] = fb_bits | enc_bits | self.monitors[axis].update(
             now_s, tach_rate_rad_s, list(motor_current_a), list(motor_overload),
             list(limit_upper), list(limit_lower), stow_pin_engaged, encoder_rad)
         return self.machine.update(now_s, {axis: self._bits[axis]}, {axis: tach_rate_rad_s},

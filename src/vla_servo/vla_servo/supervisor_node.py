@@ -48,6 +48,13 @@ _FLOATS = {
                           'long [s]: switch-fault interlock', 0.0, 10.0),
     'feedback_grace_s': ('brake/power feedback may disagree with the mode this long [s] '
                          'before the drive-feedback interlock', 0.05, 10.0),
+    'encoder_check_window_s': ('encoder travel compared with the tachometer integral over '
+                               'this window [s]', 0.05, 10.0),
+    'encoder_check_tolerance_rad': ('encoder/tach disagreement allowed over the window '
+                                    '[rad], plus encoder_check_fraction of the travel',
+                                    1e-5, 0.1),
+    'encoder_check_fraction': ('share of the travel the tachometer may be off [1]',
+                               0.001, 1.0),
 }
 ENABLE_PERIOD_TICKS = 2      # drive_enable every 2nd 20 Hz tick: 10 Hz, 3 per plant timeout
 _SERVO_TIMEOUT = ('no drive command taken by the drive for this long [s] (the sample stamp '

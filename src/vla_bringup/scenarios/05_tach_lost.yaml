@@ -1,0 +1,14 @@
+name: tach_lost
+summary: The azimuth tachometer signal is lost during a slew; the drive's rate loop runs open, its overspeed trip and the supervisor's checks brake the axis.
+duration_s: 10
+plant: {fidelity: flexible, wind.preset: calm}
+start_deg: {az: 0.0, el: 60.0}
+target_deg: {az: 20.0, el: 60.0}
+live: true
+events:
+  - {at_s: 6.0, fault: "az.tach:lost"}
+expect:
+  - {axis: az, interlock: encoder_tach, within_s: 1.0}
+  - {axis: az, braked: true, within_s: 1.0}
+  - {axis: az, still_deg: 0.5}
+  - {axis: el, mode: remote_position}
