@@ -86,14 +86,18 @@ def test_config_refuses_a_loop_that_cannot_run(field, value):
 def _reference_run(config):
     """The closed loop written plainly, call by call as the nodes make them (the batch
     loop before its speed-up): Tracker.command and status at every pointing sample,
-    AntennaPlant.sensors / truth / step with DriveInput; the servo's reference shaping and
-    its wait while the drive does not follow."""
+    AntennaPlant.sensors / truth / step with DriveInput; the supervisor core judging every
+    sample, its enable through the drive's guard; the servo's reference shaping and its
+    wait while the drive does not follow."""
     from vla_ephemeris.tracker import STATE_TRACKING, Tracker
+    from vla_plant.drive_guard import DriveGuard
     from vla_plant.plant import AntennaPlant, DriveInput
-    from vla_servo.axis_loop import AxisLoop, drive_saturation
+    from vla_servo import modes as md
+    from vla_servo.axis_loop import AxisLoop, OPERATING_MODES, drive_saturation
     from vla_servo.axis_servo import shaper_limits
     from vla_servo.reference import CommandReference
     from vla_servo.shaper import ReferenceShaper
+    from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
     dt = 1.0 / config.rate_hz
     n = int(round(config.duration_s * config.rate_hz))
     every = max(1, int(round(config.rate_hz / config.pointing_hz)))
@@ -103,15 +107,29 @@ def _reference_run(config):
     el0 += config.start_offset_rad[1]
     assert tracker.set_source(config.source, config.start_unix_s, az0, el0).accepted
     plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=az0, el0_rad=el0)
+    sup = Supervisor(md.ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
+    guard = DriveGuard()
+    asked = False
     loops = {a: AxisLoop(AxisLoopParams.for_axis(a)) for a in ('az', 'el')}
     refs = {a: CommandReference() for a in ('az', 'el')}
-    shapers = {a: ReferenceShaper(shaper_limits(AxisLoopParams.for_axis(a))) for a in ('az', 'el')}
+    shapers = {a: ReferenceShaper(shaper_limits(AxisLoopParams.for_axis(a)))
+               for a in ('az', 'el')}
     out = {'t': [], 'acquired': None}
     for a in ('az', 'el'):
         out[a] = []
     for k in range(n):
         t_s = k * dt
         t_unix = config.start_unix_s + t_s
+        sensed = {a: plant.sensors(a) for a in ('az', 'el')}
+        for a, s in sensed.items():
+            sup.sample(a, t_s, t_s, t_s - dt, s.tach_rate_rad_s, s.motor_current_a,
+                       s.motor_overload, s.limit_upper, s.limit_lower, s.stow_pin_engaged,
+                       s.encoder_angle_rad, s.drive_power_on, s.brake_set)
+        sup.tick(t_s)
+        if not asked and sup.machine.modes == {'az': md.MODE_STANDBY, 'el': md.MODE_STANDBY}:
+            sup.machine.request_mode(md.AXIS_BOTH, config.mode, md.REQUESTER_REMOTE, t_s)
+            asked = True
+        guard.enable(t_s, *sup.drive_enable())
         if k % every == 0:
             cmd = tracker.command(t_unix)
             for a in ('az', 'el'):
@@ -121,12 +139,22 @@ def _reference_run(config):
                 out['acquired'] = t_s
         drives, rows = {}, {}
         for a in ('az', 'el'):
-            s = plant.sensors(a)
+            s = sensed[a]
+            mode = sup.machine.mode(a)
+            if mode != config.mode:
+                # (standby, pre-standby: no reference, the loop idle, brakes set)
+                loops[a].reset()
+                shapers[a].reset()
+                o = loops[a].step(mode, 0.0, 0.0, 0.0, 0.0, 0.0, dt)
+                drives[a] = DriveInput(o.power_on, o.brakes_released)
+                rows[a] = (math.nan, s.encoder_angle_rad, o.error_rad,
+                           sum(s.motor_current_a))
+                continue
             r = refs[a].at(t_s, shapers[a].stopping_point(s.encoder_angle_rad,
                                                           s.tach_rate_rad_s))
-            if not s.drive_power_on or any(s.brake_set):
-                # the drive not yet following (it starts braked): the loop waits at zero
-                # rate and asks for power and release
+            if mode in OPERATING_MODES and (not s.drive_power_on or any(s.brake_set)):
+                # the drive not yet following: the loop waits at zero rate and asks for
+                # power and release
                 loops[a].reset()
                 shapers[a].reset()
                 drives[a] = DriveInput(True, True)
@@ -137,7 +165,7 @@ def _reference_run(config):
             dt_stamps = t_s - (k - 1) * dt if k else dt
             x, v, acc = shapers[a].step(r.position_rad, r.rate_rad_s, r.accel_rad_s2,
                                         dt_stamps, s.encoder_angle_rad, s.tach_rate_rad_s)
-            o = loops[a].step(config.mode, x, v, acc,
+            o = loops[a].step(mode, x, v, acc,
                               s.encoder_angle_rad, s.tach_rate_rad_s, dt,
                               limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower),
                               drive_saturation=drive_saturation(s.current_limited,
@@ -146,6 +174,9 @@ def _reference_run(config):
                                    rate_command_rad_s=o.rate_command_rad_s,
                                    current_feedforward_a=o.current_feedforward_a)
             rows[a] = (x, s.encoder_angle_rad, o.error_rad, sum(s.motor_current_a))
+        for a in ('az', 'el'):
+            guard.command(a, t_s)
+        guard.apply(plant, t_s)
         if k % config.record_every == 0:
             tr = plant.truth()
             out['t'].append(t_s)

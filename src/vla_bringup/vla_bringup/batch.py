@@ -9,9 +9,13 @@ The loop wires the same objects the nodes wrap, in the order the node graph runs
         step) --> AxisSensorReading --> AxisServo
 
 so an hour of tracking, a Monte Carlo study or a regression of the closed loop runs the code
-that runs on the antenna. There is no supervisor in the loop: its word (once a second, as
-its antenna_status) is the mode of ``BatchConfig.mode`` (remote position by default) from
-the first sample; interlocks are the supervisor's business and tested there.
+that runs on the antenna. The supervisor core (``Supervisor``: the mode machine, the
+interlocks, the drive enable) judges every sensor sample as the supervisor node does; it
+is asked for ``BatchConfig.mode`` (remote position by default) by the central computer as
+soon as both axes stand by (no start-up hold), its word reaches the servos when it changes
+and once a second (antenna_status), and its drive enable reaches the plant's interlock
+chain through the plant node's ``DriveGuard``. Fault scenarios (scenario.py) run the same
+cores through ``harness.AntennaCores``, which can also kill, freeze and cut them.
 
 Speed (bench/bench_batch.py): the plant's internal steps run in its compiled kernel
 (vla_plant.kernel, numba), the same one the plant node runs; one loop sample costs one
@@ -32,11 +36,14 @@ import numpy as np
 from vla_ephemeris.tracker import (FRAME_AZEL, STATE_TRACKING, SkyTrack, SourceSpec,
                                    Tracker, TrackerParams)
 from vla_plant.kernel import R_ANGLE, R_BRAKE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, \
-    R_POWER, R_TACH, R_UP0, R_UP1
+    R_OVL0, R_OVL1, R_POWER, R_STOW, R_TACH, R_UP0, R_UP1
+from vla_plant.drive_guard import DriveGuard
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, PlantBank
-from vla_servo.axis_loop import MODE_REMOTE_POSITION, AxisLoopParams
+from vla_servo.axis_loop import MODE_REMOTE_POSITION, MODE_STANDBY, AxisLoopParams
 from vla_servo.axis_servo import AxisServo
+from vla_servo.modes import AXIS_BOTH, REQUESTER_REMOTE, ModeParams
+from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
 
 AXES = ('az', 'el')
 
@@ -67,7 +74,7 @@ class BatchConfig:
         (az, el) [rad] initial antenna position minus the source's sky position at the
         start (the antenna starts at rest there and acquires the moving source).
     mode : int
-        Servo mode of both axes (AxisStatus.MODE_* numbering).
+        Mode the central computer asks of both axes (remote position or standby).
     record_every : int
         Keep every n-th loop sample in the result.
     """
@@ -95,6 +102,9 @@ class BatchConfig:
                              f'{self.rate_hz}')
         if self.record_every < 1:
             raise ValueError(f'record_every = {self.record_every} must be >= 1')
+        if self.mode not in (MODE_REMOTE_POSITION, MODE_STANDBY):
+            raise ValueError(f'mode = {self.mode} must be remote position ({MODE_REMOTE_POSITION})'
+                             f' or standby ({MODE_STANDBY}): the batch has no local unit')
 
 
 @dataclass
@@ -173,13 +183,15 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
 
 
 class _Run:
-    """One antenna of a batch: plant, axis servos, the recording."""
+    """One antenna of a batch: plant, supervisor, axis servos, the recording."""
 
     def __init__(self, config: BatchConfig, stream: _Stream):
         self.config = config
         self.stream = stream
         self.plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=stream.az0_rad,
                                   el0_rad=stream.el0_rad)
+        self.supervisor = Supervisor(ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
+        self.guard = DriveGuard()
         self.servos = {a: AxisServo(config.loops.get(a) or AxisLoopParams.for_axis(a),
                                     axis=a) for a in AXES}
         self.rows: List[tuple] = []
@@ -189,9 +201,9 @@ class _Run:
         """The loop body of sample k, as a closure over locals.
 
         ``tick(k, readings)`` takes both axes' sensor readings at sample k (plant
-        ``readings()`` rows), runs both AxisServo cores (the servo nodes' code), records,
-        and returns
-        the two drive inputs for ``AntennaPlant.exchange``.
+        ``readings()`` rows), runs the supervisor core on them, then both AxisServo cores
+        (the servo nodes' code), applies the drive's watchdogs, records, and returns the
+        two drive inputs for ``AntennaPlant.exchange``.
         """
         config = self.config
         dt_s = 1.0 / config.rate_hz
@@ -201,15 +213,27 @@ class _Run:
         commands = self.stream.commands
         truth = self.plant.truth_values
         servo_az, servo_el = self.servos['az'], self.servos['el']
-        # the supervisor's word (antenna_status, 1 Hz): the mode of BatchConfig
+        sup, guard, plant = self.supervisor, self.guard, self.plant
+        machine = sup.machine
+        sup_sample, sup_tick = sup.sample, sup.tick
+        # the supervisor's word (antenna_status: on a change and once a second)
         word_every = max(1, int(round(config.rate_hz)))
         words = (servo_az.set_mode, servo_el.set_mode)
+        asked = [False]
         point_az, point_el = servo_az.pointing, servo_el.pointing
         step_az, step_el = servo_az.step, servo_el.step
         append = self.rows.append
         i_angle, i_tach, i_cur0, i_cur1, i_limited = R_ANGLE, R_TACH, R_CUR0, R_CUR1, R_LIMITED
         i_up0, i_up1, i_low0, i_low1 = R_UP0, R_UP1, R_LOW0, R_LOW1
-        i_power, i_brake = R_POWER, R_BRAKE
+        i_power, i_brake, i_stow, i_ovl0, i_ovl1 = R_POWER, R_BRAKE, R_STOW, R_OVL0, R_OVL1
+
+        def judge(a, s, t_s):
+            brake = s[i_brake] != 0.0
+            return sup_sample(a, t_s, t_s, t_s - dt_s, s[i_tach], (s[i_cur0], s[i_cur1]),
+                              (s[i_ovl0] != 0.0, s[i_ovl1] != 0.0),
+                              (s[i_up0] != 0.0, s[i_up1] != 0.0),
+                              (s[i_low0] != 0.0, s[i_low1] != 0.0), s[i_stow] != 0.0,
+                              s[i_angle], s[i_power] != 0.0, (brake, brake))
 
         def axis(s, step, t_s):
             enc = s[i_angle]
@@ -224,15 +248,26 @@ class _Run:
 
         def tick(k, readings):
             t_s = k * dt_s
-            if k % word_every == 0:
-                for word in words:
-                    word(mode, False, t_s)
+            changed = judge('az', readings[0], t_s)
+            changed |= judge('el', readings[1], t_s)
+            changed |= sup_tick(t_s)
+            if not asked[0] and machine.mode('az') == machine.mode('el') == MODE_STANDBY:
+                if mode != MODE_STANDBY:
+                    machine.request_mode(AXIS_BOTH, mode, REQUESTER_REMOTE, t_s)
+                asked[0] = changed = True
+            guard.enable(t_s, *sup.drive_enable())
+            if changed or k % word_every == 0:
+                words[0](machine.mode('az'), machine.override('az'), t_s)
+                words[1](machine.mode('el'), machine.override('el'), t_s)
             if k % pointing_every == 0:
                 cmd = commands[k // pointing_every]
                 point_az(t_s, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
                 point_el(t_s, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
             drive_az, rec_az = axis(readings[0], step_az, t_s)
             drive_el, rec_el = axis(readings[1], step_el, t_s)
+            guard.command('az', t_s)
+            guard.command('el', t_s)
+            guard.apply(plant, t_s)
             if k % record_every == 0:
                 tv = truth()
                 append((t_s, tv[3], tv[4], tv[9], tv[10]) + rec_az + rec_el)
