@@ -7,8 +7,10 @@ stops in which every process exits 0 within launch's 5 s grace.
 Each run starts every node (one process per node, the recorder too), waits for both axes
 to stand by, commands a source and remote position, waits a random 0-5 s (so the stop falls
 in different phases: planning, slewing, recording), sends SIGINT to every process at once
-and times each exit. A process still running after 5 s, or exiting non-zero, fails the
-run; the harness then stops what is left (SIGTERM, SIGKILL) and goes on.
+and times each exit. ``--during-start`` sends it instead a random 0-4 s after the start
+(imports, the numba kernels' compilation, discovery). A process still running after 5 s,
+or exiting non-zero, fails the run; the harness then stops what is left (SIGTERM,
+SIGKILL) and goes on.
 """
 
 import argparse
@@ -23,7 +25,21 @@ from pathlib import Path
 GRACE_S = 5.0              # launch's sigterm_timeout default
 
 
-def one_run(k: int, log_root: Path, rng: random.Random) -> tuple:
+def _command(ex, status, set_mode, set_source, rng) -> None:
+    """Wait for standby, command a source and remote position, wait 0-5 s."""
+    from vla_bringup.demo_node import spin_until
+    from vla_interfaces.msg import AxisStatus, Source
+    from vla_interfaces.srv import SetMode, SetSource
+    spin_until(ex, lambda: status and status[-1].az_mode == AxisStatus.MODE_STANDBY
+               and status[-1].el_mode == AxisStatus.MODE_STANDBY
+               and set_source.service_is_ready(), 60.0)
+    set_source.call_async(SetSource.Request(source=Source(
+        name='stop test', frame=Source.FRAME_AZEL, az_rad=0.5, el_rad=0.9)))
+    set_mode.call_async(SetMode.Request(axis=2, mode=AxisStatus.MODE_REMOTE_POSITION))
+    spin_until(ex, lambda: False, rng.uniform(0.0, 5.0))
+
+
+def one_run(k: int, log_root: Path, rng: random.Random, during_start: bool = False) -> tuple:
     """Start, command, stop; return (ok, {label: (exit code, seconds after SIGINT)})."""
     import rclpy
     from rclpy.context import Context
@@ -31,7 +47,7 @@ def one_run(k: int, log_root: Path, rng: random.Random) -> tuple:
     from rclpy.node import Node
     from vla_bringup import graph
     from vla_bringup.runner import GraphProcesses
-    from vla_interfaces.msg import AntennaStatus, AxisStatus, Source
+    from vla_interfaces.msg import AntennaStatus
     from vla_interfaces.srv import SetMode, SetSource
     from vla_servo import qos
 
@@ -50,23 +66,14 @@ def one_run(k: int, log_root: Path, rng: random.Random) -> tuple:
     set_mode = probe.create_client(SetMode, 'set_mode')
     set_source = probe.create_client(SetSource, 'set_source')
 
-    def spin_until(cond, timeout_s):
-        end = time.monotonic() + timeout_s
-        while time.monotonic() < end and not cond():
-            ex.spin_once(timeout_sec=0.05)
-        return cond()
-
     result = {}
     try:
         procs.start()
-        spin_until(lambda: status and status[-1].az_mode == AxisStatus.MODE_STANDBY
-                   and status[-1].el_mode == AxisStatus.MODE_STANDBY
-                   and set_source.service_is_ready(), 60.0)
-        set_source.call_async(SetSource.Request(source=Source(
-            name='stop test', frame=Source.FRAME_AZEL, az_rad=0.5, el_rad=0.9)))
-        set_mode.call_async(SetMode.Request(axis=2, mode=AxisStatus.MODE_REMOTE_POSITION))
-        wait = rng.uniform(0.0, 5.0)
-        spin_until(lambda: False, wait)
+        if during_start:
+            from vla_bringup.demo_node import spin_until
+            spin_until(ex, lambda: False, rng.uniform(0.0, 4.0))
+        else:
+            _command(ex, status, set_mode, set_source, rng)
         t0 = time.monotonic()
         for p in procs.processes.values():
             try:
@@ -96,13 +103,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument('--runs', type=int, default=50)
     ap.add_argument('--seed', type=int, default=0)
+    ap.add_argument('--during-start', action='store_true',
+                    help='SIGINT 0-4 s after the start instead of after a command')
     args = ap.parse_args(argv)
     rng = random.Random(args.seed)
     log_root = Path(tempfile.mkdtemp(prefix='bench-stops-'))
     good = 0
     slowest = 0.0
     for k in range(args.runs):
-        ok, result = one_run(k, log_root, rng)
+        ok, result = one_run(k, log_root, rng, args.during_start)
         good += ok
         slowest = max([slowest] + [t for _, t in result.values()])
         line = ', '.join(f'{label.rsplit("/", 1)[-1]} {code} in {t:.2f} s'

@@ -191,22 +191,15 @@ def _event(raw: dict, where: str) -> Event:
     if unknown:
         raise ValueError(f'{where}: unknown keys {sorted(unknown)}')
     target = raw[kind]
-    if kind == 'fault':
+    if kind in ('fault', 'switch'):
+        parse = parse_faults if kind == 'fault' else parse_switch_faults
         try:
-            faults = parse_faults(str(target))
+            parsed = parse(str(target))
         except ValueError as exc:
             raise ValueError(f'{where}: {exc}') from None
-        if len(faults) != 1:
-            raise ValueError(f'{where}: one fault per event, got {target!r}')
-        target = faults[0]
-    elif kind == 'switch':
-        try:
-            switches = parse_switch_faults(str(target))
-        except ValueError as exc:
-            raise ValueError(f'{where}: {exc}') from None
-        if len(switches) != 1:
-            raise ValueError(f'{where}: one switch fault per event, got {target!r}')
-        target = switches[0]
+        if len(parsed) != 1:
+            raise ValueError(f'{where}: one {kind} fault per event, got {target!r}')
+        target = parsed[0]
     elif kind in ('kill', 'freeze'):
         if target not in NODE_NAMES:
             raise ValueError(f'{where}: node {target!r} not one of {", ".join(NODE_NAMES)}')

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import List, Optional, Tuple
 
 from vla_bringup import graph
+from vla_bringup.demo_node import spin_until
 from vla_bringup.runner import GraphProcesses
 from vla_bringup.scenario import Finding, Record, Scenario, evaluate
 from vla_servo import modes as md
@@ -100,14 +101,6 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     rogue = {a: False for a in md.AXES}
     dead = {'supervisor': False, 'plant': False}
 
-    def spin_until(cond, timeout_s):
-        t_end = time.monotonic() + timeout_s
-        while time.monotonic() < t_end:
-            if cond():
-                return True
-            ex.spin_once(timeout_sec=0.01)
-        return cond()
-
     def plant_param(name: str, value: str) -> None:
         v = ParameterValue(type=ParameterType.PARAMETER_STRING, string_value=value)
         set_params.call_async(SetParameters.Request(parameters=[Parameter(name=name,
@@ -161,7 +154,7 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     rec = Record()
     try:
         procs.start()
-        up = spin_until(lambda: latest['status'] is not None and all(
+        up = spin_until(ex, lambda: latest['status'] is not None and all(
             getattr(latest['status'], f'{a}_mode') == md.MODE_STANDBY for a in md.AXES)
             and set_source.service_is_ready() and set_params.service_is_ready(),
             STANDBY_TIMEOUT_S)
@@ -172,7 +165,7 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
                         az_rad=math.radians(sc.target_deg['az']),
                         el_rad=math.radians(sc.target_deg['el']))
         future = set_source.call_async(SetSource.Request(source=source))
-        if not spin_until(future.done, 10.0) or not future.result().success:
+        if not spin_until(ex, future.done, 10.0) or not future.result().success:
             raise RuntimeError(f'{sc.name}: target refused: '
                                f'{future.result().message if future.done() else "no answer"}')
         if sc.mode != md.MODE_STANDBY:

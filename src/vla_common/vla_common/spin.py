@@ -12,6 +12,8 @@ layout of the runner and the launch file.
 
 import gc
 import os
+import signal
+import threading
 from typing import Callable, Optional, Sequence
 
 import rclpy
@@ -67,6 +69,16 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
     rclpy: that is a clean exit too when the context is already down; any other error is
     raised. The nodes are destroyed and the context shut down in every case.
     """
+    # Ctrl-C: rclpy's own handler (installed by init) shuts the context down, which ends
+    # the spin; it then chains to Python's handler, whose KeyboardInterrupt would surface
+    # inside whatever callback runs at that moment (the EventsExecutor logs it as FATAL
+    # "Exception in 'timers' callback"). A handler that only notes the signal keeps the
+    # stop quiet; one that arrives while the nodes are still being built (the numba
+    # kernels compile then) ends the process as soon as they are.
+    interrupted = []
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: interrupted.append(signum)) \
+        if main else None
     rclpy.init(args=args)
     nodes = []
     executor = None
@@ -86,7 +98,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
         gc.collect()
         gc.freeze()
         context = nodes[0].context if nodes else None
-        while rclpy.ok(context=context):
+        while rclpy.ok(context=context) and not interrupted:
             spin_slice(executor, 0.25)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -101,6 +113,8 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
         if executor is not None:
             executor.shutdown()
         rclpy.try_shutdown()
+        if main:
+            signal.signal(signal.SIGINT, previous)
     return 0
 
 
