@@ -10,8 +10,9 @@ Cases (flexible plant, worst-case wind, the memo's worst azimuth source, 50 Hz l
 - ``run_tracking``: vla_bringup.batch.run_tracking (compiled plant kernel through
   AntennaPlant.exchange, command stream precomputed by Tracker.samples); its one-off
   planning (Tracker.set_source + samples) and its loop are also timed apart.
-- ``servo cores``: the AxisLoop.step / CommandReference calls of that run replayed alone
-  (their share of the loop: the ceiling of the batch while they are pure Python).
+- ``servo cores``: the AxisServo calls of that run replayed alone (their share of the loop:
+  the ceiling of the batch while they are pure Python); ``supervisor core`` likewise for
+  the Supervisor calls (the reference loop has none).
 - ``run_many``: N Monte Carlo seeds in lockstep (PlantBank.exchange, one kernel call per
   loop sample for all antennas), serial and prange; antenna-seconds per CPU second.
 - ``plant bank``: the plant side alone, PlantBank.exchange for N antennas with held
@@ -38,7 +39,9 @@ from vla_plant.params import PlantParams, WindParams
 from vla_plant.plant import AntennaPlant, DriveInput, PlantBank
 from vla_servo.axis_loop import AxisLoop, AxisLoopParams, drive_saturation
 from vla_servo.axis_servo import AxisServo
+from vla_servo.modes import ModeParams
 from vla_servo.reference import CommandReference
+from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
 
 LAT = math.radians(34.0784)
 T0 = 1.8e9
@@ -139,13 +142,25 @@ class _Recorder:
         return call
 
 
+def _record(calls, obj, name, methods):
+    """Record the calls of ``obj``'s ``methods`` (instance attributes shadow them)."""
+    for method in methods:
+        def call(*args, _method=method, _bound=getattr(obj, method), **kwargs):
+            calls.append((name, _method, args, kwargs))
+            return _bound(*args, **kwargs)
+        setattr(obj, method, call)
+
+
 def servo_share(config):
-    """(loop CPU s, replayed servo-core CPU s) of one run_tracking loop."""
+    """(loop CPU s, replayed servo-core CPU s, replayed supervisor-core CPU s) of one
+    run_tracking loop."""
     dt, n, every = B._loop_shape(config)
     stream = B._command_stream(config, None, n, dt, every)
-    calls = []
+    calls, sup_calls = [], []
     run = B._Run(config, stream)
     run.servos = {a: _Recorder(calls, run.servos[a], a) for a in B.AXES}
+    _record(sup_calls, run.supervisor, 'sup', ('sample', 'tick', 'drive_enable'))
+    _record(sup_calls, run.supervisor.machine, 'machine', ('request_mode',))
     run.tick = run._make_tick()
     readings = run.plant.readings()
     for k in range(n):
@@ -164,7 +179,17 @@ def servo_share(config):
         for f, a, k in prepared:
             f(*a, **k)
         return time.process_time() - t0
-    return best(loop_only), min(replay() for _ in range(3))
+
+    def replay_supervisor():
+        sup = Supervisor(ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
+        objs = {'sup': sup, 'machine': sup.machine}
+        prepared = [(getattr(objs[o], m), a, k) for o, m, a, k in sup_calls]
+        t0 = time.process_time()
+        for f, a, k in prepared:
+            f(*a, **k)
+        return time.process_time() - t0
+    return (best(loop_only), min(replay() for _ in range(3)),
+            min(replay_supervisor() for _ in range(3)))
 
 
 def compile_times():
@@ -192,7 +217,7 @@ def main():
     t_new = best(lambda: B.run_tracking(cfg))
     dt, n, every = B._loop_shape(cfg)
     t_plan = best(lambda: B._command_stream(cfg, None, n, dt, every))
-    t_loop, t_servo = servo_share(cfg)
+    t_loop, t_servo, t_sup = servo_share(cfg)
     print(f'  reference (plain node-style loop)  {t_ref:7.3f} CPU s  {SIM_S / t_ref:8.0f}x')
     print(f'  run_tracking                       {t_new:7.3f} CPU s  {SIM_S / t_new:8.0f}x')
     print(f'    planning + command stream        {t_plan:7.3f} CPU s  (Tracker.set_source '
@@ -201,6 +226,9 @@ def main():
           f'({t_loop / n * 1e6:.1f} us per 20 ms sample)')
     print(f'    servo cores in it (replayed)     {t_servo:7.3f} CPU s  {SIM_S / t_servo:8.0f}x  '
           f'({t_servo / t_loop:.0%} of the loop: AxisServo.step, .pointing, .set_mode)')
+    print(f'    supervisor core in it (replayed) {t_sup:7.3f} CPU s  {SIM_S / t_sup:8.0f}x  '
+          f'({t_sup / t_loop:.0%} of the loop: Supervisor.sample, .tick, .drive_enable)')
+    print('  (the reference loop has no supervisor; run_tracking runs the supervisor core)')
 
     n_mc, mc_s = 16, 20.0
     cfgs = [B.BatchConfig(SOURCE, T0, mc_s, plant=PLANT, seed=s) for s in range(n_mc)]
