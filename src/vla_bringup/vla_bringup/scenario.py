@@ -179,17 +179,21 @@ def source_spec(name: str, frame_angles: Tuple[int, float, float],
     return SourceSpec(name, FRAME_HADEC, ha_rad=a, dec_rad=b, epoch_unix_s=epoch_unix_s)
 
 
-def _event(raw: dict, where: str) -> Event:
+def _kind_of(raw, kinds: tuple, extra: set, what: str, where: str) -> str:
+    """The one key of ``kinds`` in the mapping ``raw``; refuse other keys than ``extra``."""
     if not isinstance(raw, dict):
-        raise ValueError(f'{where}: an event is a mapping, got {raw!r}')
-    kinds = [k for k in EVENT_KINDS if k in raw]
-    if len(kinds) != 1:
-        raise ValueError(f'{where}: one of {", ".join(EVENT_KINDS)} per event, got '
-                         f'{sorted(raw)}')
-    kind = kinds[0]
-    unknown = set(raw) - {kind, 'at_s', 'for_s', 'share'}
+        raise ValueError(f'{where}: an {what} is a mapping, got {raw!r}')
+    found = [k for k in kinds if k in raw]
+    if len(found) != 1:
+        raise ValueError(f'{where}: one of {", ".join(kinds)} per {what}, got {sorted(raw)}')
+    unknown = set(raw) - {found[0]} - extra
     if unknown:
         raise ValueError(f'{where}: unknown keys {sorted(unknown)}')
+    return found[0]
+
+
+def _event(raw: dict, where: str) -> Event:
+    kind = _kind_of(raw, EVENT_KINDS, {'at_s', 'for_s', 'share'}, 'event', where)
     target = raw[kind]
     if kind in ('fault', 'switch'):
         parse = parse_faults if kind == 'fault' else parse_switch_faults
@@ -228,16 +232,8 @@ def _event(raw: dict, where: str) -> Event:
 
 
 def _expectation(raw: dict, where: str, first_event_s: float) -> Expectation:
-    if not isinstance(raw, dict):
-        raise ValueError(f'{where}: an expectation is a mapping, got {raw!r}')
-    kinds = [k for k in EXPECT_KINDS if k in raw]
-    if len(kinds) != 1:
-        raise ValueError(f'{where}: one of {", ".join(EXPECT_KINDS)} per expectation, got '
-                         f'{sorted(raw)}')
-    kind = kinds[0]
-    unknown = set(raw) - {kind, 'axis', 'within_s', 'after_s', 'until_s'}
-    if unknown:
-        raise ValueError(f'{where}: unknown keys {sorted(unknown)}')
+    kind = _kind_of(raw, EXPECT_KINDS, {'axis', 'within_s', 'after_s', 'until_s'},
+                    'expectation', where)
     axis = raw.get('axis', 'both')
     if axis not in ('az', 'el', 'both'):
         raise ValueError(f'{where}: axis {axis!r} not az, el or both')
