@@ -52,9 +52,10 @@ def test_the_node_is_spun_then_destroyed():
 
 
 def test_sigint_inside_a_callback_exits_0_without_an_exception_log(tmp_path):
-    # Ctrl-C lands inside a callback almost every time here (the timer's callback is busy
-    # 9 ms of every 10): the node must exit 0 and log no exception (the EventsExecutor
-    # logged a KeyboardInterrupt raised inside a callback as FATAL)
+    # Ctrl-C (and SIGTERM) lands inside a callback almost every time here (the timer's
+    # callback is busy 9 ms of every 10, and publishes): the node must exit 0 and log no
+    # exception (the EventsExecutor logged as FATAL a KeyboardInterrupt raised inside a
+    # callback, and a publish on the context the signal had shut down)
     import os
     import signal
     import subprocess
@@ -63,23 +64,26 @@ def test_sigint_inside_a_callback_exits_0_without_an_exception_log(tmp_path):
     script = tmp_path / 'busy_node.py'
     script.write_text(
         'import time, rclpy.node\n'
+        'from std_msgs.msg import Header\n'
         'from vla_common.spin import run_node\n'
         'class Busy(rclpy.node.Node):\n'
         '    def __init__(self):\n'
         '        super().__init__("busy_probe")\n'
+        '        self.pub = self.create_publisher(Header, "busy", 10)\n'
         '        self.create_timer(0.01, self.work)\n'
         '        print("up", flush=True)\n'
         '    def work(self):\n'
         '        t = time.monotonic()\n'
         '        while time.monotonic() - t < 0.009:\n'
         '            pass\n'
+        '        self.pub.publish(Header())\n'
         'raise SystemExit(run_node(Busy, args=[]))\n')
-    for _ in range(3):
+    for sig in (signal.SIGINT, signal.SIGINT, signal.SIGINT, signal.SIGTERM):
         proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, env=dict(os.environ))
         assert proc.stdout.readline().strip() == b'up'
         time.sleep(0.5)
-        proc.send_signal(signal.SIGINT)
+        proc.send_signal(sig)
         out = proc.communicate(timeout=10)[0].decode()
         assert proc.returncode == 0, out
         assert 'Exception' not in out and 'FATAL' not in out and 'Traceback' not in out, out
