@@ -134,3 +134,13 @@ def test_current_sensor_full_scale_and_hot_motors():
     assert p.sensors('az').motor_overload == (False, False)
     inject(p, 'az.motor:hot')
     assert p.sensors('az').motor_overload == (True, True)
+
+
+def test_reading_one_axis_leaves_the_other_axis_fault_alone():
+    # el read first after both encoders stick: az must stick at its own count, not at the
+    # blank the one-axis read used to pass for the other axis
+    p = plant()
+    inject(p, 'az.encoder:stuck, el.encoder:stuck')
+    p.sensors('el')
+    az = p.sensors('az').encoder_angle_rad
+    assert az == pytest.approx(0.5, abs=LSB_RAD)

@@ -28,6 +28,8 @@ from typing import Dict, List, NamedTuple, Optional
 
 import numpy as np
 
+from vla_plant import kernel as K
+
 AXES = ('az', 'el')
 HOT_LOAD = 2.25        # [1] per-unit heating of 150 % current held (thermal.Q_150)
 
@@ -114,8 +116,8 @@ def parse_faults(text: str) -> List[Fault]:
 class SensorFaults:
     """The reading-side faults of both axes, applied to the plant's reading rows.
 
-    ``rows`` are the kernel's R_* rows (both axes); only axes with a fault are touched, so a
-    plant without faults reads exactly as before (``active`` is False and nobody calls
+    Rows are the kernel's R_* reading rows; only axes with a fault are touched, so a plant
+    without faults reads exactly as before (``active`` is False and nobody calls
     :meth:`apply`).
     """
 
@@ -144,22 +146,29 @@ class SensorFaults:
             self._current[k] = full_scale_a
         self.active = bool(self._encoder or self._current)
 
-    def apply(self, rows: list, encode, r) -> list:
-        """Apply the faults to ``rows`` in place and return them.
+    def apply(self, rows: list, encode) -> list:
+        """Apply the faults to both axes' ``rows`` in place and return them.
 
         ``encode(angle_rad, k)`` returns (counts, decoded_rad, overlap_bits) of axis ``k``'s
-        encoder; ``r`` is the kernel module (its R_* indices).
+        encoder.
         """
-        for k, (mode, value) in self._encoder.items():
-            row = rows[k]
+        for k in set(self._encoder) | set(self._current):
+            self.apply_row(k, rows[k], encode)
+        return rows
+
+    def apply_row(self, k: int, row: list, encode) -> None:
+        """Apply axis ``k``'s faults to its reading ``row`` (kernel R_* layout) in place."""
+        fault = self._encoder.get(k)
+        if fault is not None:
+            mode, value = fault
             if mode == 'stuck':
-                held = self._held.setdefault(k, (row[r.R_COUNTS], row[r.R_ANGLE],
-                                                 row[r.R_OVERLAP]))
-                row[r.R_COUNTS], row[r.R_ANGLE], row[r.R_OVERLAP] = held
+                held = self._held.setdefault(k, (row[K.R_COUNTS], row[K.R_ANGLE],
+                                                 row[K.R_OVERLAP]))
+                row[K.R_COUNTS], row[K.R_ANGLE], row[K.R_OVERLAP] = held
             else:
                 shift = value if mode == 'jump' else value * self._rng.standard_normal()
-                row[r.R_COUNTS], row[r.R_ANGLE], row[r.R_OVERLAP] = encode(
-                    row[r.R_ANGLE] + shift, k)
-        for k, full_scale in self._current.items():
-            rows[k][r.R_CUR0] = rows[k][r.R_CUR1] = full_scale
-        return rows
+                row[K.R_COUNTS], row[K.R_ANGLE], row[K.R_OVERLAP] = encode(
+                    row[K.R_ANGLE] + shift, k)
+        full_scale = self._current.get(k)
+        if full_scale is not None:
+            row[K.R_CUR0] = row[K.R_CUR1] = full_scale

@@ -536,7 +536,7 @@ class AntennaPlant:
         return K.encode(float(angle_rad), int(iv[K.I_BITS]), bool(iv[K.I_AZIMUTH]))
 
     def _faulted(self, rows: list) -> list:
-        return self._sensor_faults.apply(rows, self._encode, K)
+        return self._sensor_faults.apply(rows, self._encode)
 
     def set_disturbance_torque(self, axis: str, torque_n_m: float) -> None:
         """Add a held torque [N m] on the antenna of ``axis`` to the wind (for studies)."""
@@ -669,11 +669,10 @@ class AntennaPlant:
         (counts, decoded, bits, tach, cur, temp, ovl, brake, power, limited, up, low,
          stow) = K.sensor_read(ax.f, ax.par, ax.iv, ax.sn)
         if self._sensor_faults.active:
-            rows = [[0.0] * K.NR, [0.0] * K.NR]
-            row = rows[ax.k]
+            row = [0.0] * K.NR
             row[K.R_COUNTS], row[K.R_ANGLE], row[K.R_OVERLAP] = counts, decoded, bits
             row[K.R_CUR0], row[K.R_CUR1] = cur
-            self._faulted(rows)
+            self._sensor_faults.apply_row(ax.k, row, self._encode)
             counts, decoded, bits = (int(row[K.R_COUNTS]), row[K.R_ANGLE],
                                      int(row[K.R_OVERLAP]))
             cur = (row[K.R_CUR0], row[K.R_CUR1])
