@@ -166,9 +166,3 @@ class AntennaCores:
         """The drive of ``axis`` is unpowered with both brakes set (its last reading)."""
         s = self.readings[axis]
         return not s.drive_power_on and all(s.brake_set)
-
-    def past_switch_rad(self, axis: str) -> float:
-        """[rad] how far the true axis angle is beyond its limit switch (<= 0 inside)."""
-        lp = self.loops[axis]
-        angle = getattr(self.plant.truth(), f'{axis}_axis_rad')
-        return max(angle - lp.upper_limit_rad, lp.lower_limit_rad - angle)
