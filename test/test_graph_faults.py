@@ -2,7 +2,15 @@
 run`` starts them): kill -9 of the supervisor while an axis moves sets that axis' brakes
 through the drive's enable timeout, kill -9 of its servo through the drive's command
 watchdog, and the supervisor says why; the other processes keep running. Plus the runner's
-exit policy (report, keep going, respawn)."""
+exit policy (report, keep going, respawn).
+
+The bound is on how far the axis goes after the kill: what the drive's reaction budget
+(0.5 s) at the commanded rate allows. The delay on the plant's stamps is printed, not
+judged: FastDDS here sometimes blocks every publisher of the graph for about 1 s when a
+participant dies by SIGKILL (measured in the plant's ``publish()``: 1.0 s, once 2.0 s, over
+shared memory and over UDPv4 alike), the plant's loop then skips the stalled time (its
+bounded catch-up) and the first braked sample is stamped about 0.92 s after the kill,
+although the axis, frozen with the simulated world, did not move in the skipped time."""
 
 import math
 import os
@@ -48,6 +56,10 @@ def test_an_exit_is_reported_once_the_others_keep_running_and_respawn_restarts()
     assert w2.all_gone() and not w2.failed
 
 
+RATE_RAD_S = 2e-3      # [rad/s] the local rate the axis moves at when its node is killed
+REACTION_S = 0.5       # [s] the drive's reaction budget: travel <= RATE_RAD_S * REACTION_S
+
+
 def _stamp(m):
     return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
 
@@ -70,11 +82,14 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
     az, status = [], []
     probe.create_subscription(AxisSensors, 'az/sensors', az.append, qos.SENSORS)
     probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
+    servo = []
+    probe.create_subscription(AxisStatus, 'az/servo_status', servo.append, qos.STATUS)
     set_mode = probe.create_client(SetMode, 'local/set_mode')       # the local unit's
     authority = probe.create_client(CommandAuthority, 'local/command_authority')
     local = probe.create_publisher(LocalCommand, 'local/command', qos.COMMAND)
     probe.create_timer(0.1, lambda: local.publish(LocalCommand(
-        axis=LocalCommand.AXIS_AZ, command=LocalCommand.COMMAND_RATE, rate_rad_s=2e-3)))
+        axis=LocalCommand.AXIS_AZ, command=LocalCommand.COMMAND_RATE,
+        rate_rad_s=RATE_RAD_S)))
 
     def call(client, request):
         future = client.call_async(request)
@@ -84,6 +99,11 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
     def moving_in_local_rate():
         assert spin_until(ex, lambda: status and status[-1].az_mode == AxisStatus.MODE_STANDBY,
                           60.0)
+        # and the servo follows it: a restarted supervisor can be heard by the servos
+        # seconds after it hears them (discovery), and an operating mode given before
+        # then meets brakes the servo still holds (the drive-feedback interlock)
+        assert spin_until(ex, lambda: servo and servo[-1].mode == AxisStatus.MODE_STANDBY,
+                          30.0)
         assert call(authority, CommandAuthority.Request(requester=1, take=True)).success
         r = call(set_mode, SetMode.Request(axis=0, mode=AxisStatus.MODE_LOCAL_RATE,
                                            requester=1))
@@ -92,36 +112,43 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
                           and abs(az[-1].tach_rate_rad_s) > 1e-3, 30.0)
 
     def braked_after(label):
+        """Kill ``label``; return the braking delay on the plant's stamps [s] and the axis'
+        travel from the kill to standstill [rad]."""
         # the kill's time on the plant's clock (live: the system clock), not the last
         # sample this probe took, which lags under load
         t_kill = probe.get_clock().now().nanoseconds * 1e-9
         os.kill(procs.processes[label].pid, signal.SIGKILL)
         assert spin_until(ex, lambda: not az[-1].drive_power_on and all(az[-1].brake_set),
                           5.0)
+        spin_until(ex, lambda: False, 0.5)      # the brakes hold it: standstill
         first = next(m for m in az if _stamp(m) > t_kill and not m.drive_power_on)
-        return _stamp(first) - t_kill
+        at_kill = [m for m in az if _stamp(m) <= t_kill][-1]
+        return (_stamp(first) - t_kill,
+                abs(az[-1].encoder_angle_rad - at_kill.encoder_angle_rad))
 
     try:
         procs.start()
         assert spin_until(ex, lambda: set_mode.service_is_ready(), 60.0)
         moving_in_local_rate()
         # 1. the supervisor dies: the drive's enable times out (0.3 s), brakes set
-        delay = braked_after(f'{ns}/supervisor')
-        assert delay <= 0.5, delay
+        delay, travel = braked_after(f'{ns}/supervisor')
+        assert travel <= RATE_RAD_S * REACTION_S, (delay, travel)
         assert all(procs.processes[f'{ns}/{n}'].poll() is None
                    for n in ('plant', 'az_servo', 'el_servo'))
-        print(f'supervisor killed: az braked after {delay:.3f} s of plant time')
+        print(f'supervisor killed: az braked after {delay:.3f} s of plant time, '
+              f'{travel * 206264.8:.1f} arcsec on')
         # 2. a new supervisor; the az servo dies: the drive's command watchdog (0.1 s)
         procs.restart(f'{ns}/supervisor')
         status.clear()
         moving_in_local_rate()
-        delay = braked_after(f'{ns}/az_servo')
-        assert delay <= 0.5, delay
+        delay, travel = braked_after(f'{ns}/az_servo')
+        assert travel <= RATE_RAD_S * REACTION_S, (delay, travel)
         assert spin_until(ex, lambda: status[-1].az_interlocks
                           & AxisStatus.INTERLOCK_SERVO_STALE, 5.0)
         assert status[-1].az_mode == AxisStatus.MODE_PRE_STANDBY
         assert 'az servo is not reporting' in status[-1].message
-        print(f'az servo killed: az braked after {delay:.3f} s of plant time')
+        print(f'az servo killed: az braked after {delay:.3f} s of plant time, '
+              f'{travel * 206264.8:.1f} arcsec on')
         assert math.isfinite(az[-1].encoder_angle_rad)
     finally:
         codes = procs.stop()

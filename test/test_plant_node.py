@@ -1,5 +1,8 @@
 """Short ROS tests of the plant node: topics, watchdog -> brakes, parameters, sim time."""
 
+import time
+
+from rcl_interfaces.msg import Log
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -98,6 +101,16 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         assert not res[0].successful and 'melted' in res[0].reason
         assert plant.set_parameters([Parameter('faults', value='')])[0].successful
         assert spin_until(ex, lambda: got['az'][-1].motor_current_a[0] != limit, 5.0)
+        # a stalled process (nothing spins for 0.6 s): the plant skips the time beyond its
+        # 0.1 s catch-up, so its stamps jump, and says so on /rosout
+        logs = []
+        probe.create_subscription(Log, '/rosout', logs.append, 100)
+        assert spin_until(ex, lambda: probe.count_publishers('/rosout') >= 2, 5.0)
+        n = len(got['az'])
+        time.sleep(0.6)
+        assert spin_until(ex, lambda: any('plant loop stalled' in m.msg for m in logs), 5.0)
+        stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got['az'][n - 1:]]
+        assert max(b - a for a, b in zip(stamps, stamps[1:])) >= 0.45
     finally:
         ex.shutdown()
         plant.destroy_node()

@@ -281,6 +281,12 @@ class PlantNode(Node):
         h = self._params.step_s
         behind = now - self._live_t0 - self._plant.time_s
         if behind > 0.1:
+            if self._ticks:        # not the first tick: the start-up before the spin
+                # a stalled process (seen: FastDDS blocking publish() ~1 s when a peer is
+                # killed): the simulated world stood still, the stamps jump
+                self.get_logger().warning(
+                    f'plant loop stalled {behind:.2f} s: {behind - 0.1:.2f} s of simulated '
+                    'time skipped', throttle_duration_sec=5.0)
             self._live_t0 += behind - 0.1
             behind = 0.1
         n = int(behind / h + 1e-9)
