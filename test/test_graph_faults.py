@@ -146,7 +146,9 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
         assert spin_until(ex, lambda: status[-1].az_interlocks
                           & AxisStatus.INTERLOCK_SERVO_STALE, 5.0)
         assert status[-1].az_mode == AxisStatus.MODE_PRE_STANDBY
-        assert 'az servo is not reporting' in status[-1].message
+        # said when it happened (a later status may be about the other axis: the same
+        # stall can make the el servo miss a beat too)
+        assert any('az servo is not reporting' in m.message for m in status)
         print(f'az servo killed: az braked after {delay:.3f} s of plant time, '
               f'{travel * 206264.8:.1f} arcsec on')
         assert math.isfinite(az[-1].encoder_angle_rad)
