@@ -45,6 +45,7 @@ from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSO
 AXES = ('az', 'el')
 RUNTIME_PLANT_PARAMS = ('az.failed_motor', 'el.failed_motor')
 CLOCK_SOURCES = ('self', 'sim_clock')
+LIVE_CATCH_UP_S = 0.1      # [s] live time: the most simulated time one tick catches up
 
 
 def to_time_msg(t_s: float) -> TimeMsg:
@@ -277,18 +278,19 @@ class PlantNode(Node):
     def _on_live_tick(self) -> None:
         now = self._now_s()
         # whole internal steps only (no remainder step, so no re-discretisation); the
-        # plant follows wall time, with a bounded catch-up of 0.1 s after a stall
+        # plant follows wall time, with a bounded catch-up after a stall
         h = self._params.step_s
         behind = now - self._live_t0 - self._plant.time_s
-        if behind > 0.1:
+        if behind > LIVE_CATCH_UP_S:
+            skipped = behind - LIVE_CATCH_UP_S
             if self._ticks:        # not the first tick: the start-up before the spin
                 # a stalled process (seen: FastDDS blocking publish() ~1 s when a peer is
                 # killed): the simulated world stood still, the stamps jump
                 self.get_logger().warning(
-                    f'plant loop stalled {behind:.2f} s: {behind - 0.1:.2f} s of simulated '
+                    f'plant loop stalled {behind:.2f} s: {skipped:.2f} s of simulated '
                     'time skipped', throttle_duration_sec=5.0)
-            self._live_t0 += behind - 0.1
-            behind = 0.1
+            self._live_t0 += skipped
+            behind = LIVE_CATCH_UP_S
         n = int(behind / h + 1e-9)
         self._watchdog(now)
         if n > 0:
