@@ -136,7 +136,7 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
         assert all(procs.processes[f'{ns}/{n}'].poll() is None
                    for n in ('plant', 'az_servo', 'el_servo'))
         print(f'supervisor killed: az braked after {delay:.3f} s of plant time, '
-              f'{travel * 206264.8:.1f} arcsec on')
+              f'{math.degrees(travel) * 3600.0:.1f} arcsec on')
         # 2. a new supervisor; the az servo dies: the drive's command watchdog (0.1 s)
         procs.restart(f'{ns}/supervisor')
         status.clear()
@@ -150,7 +150,7 @@ def test_killed_supervisor_and_servo_leave_the_axis_braked(ros_context, tmp_path
         # stall can make the el servo miss a beat too)
         assert any('az servo is not reporting' in m.message for m in status)
         print(f'az servo killed: az braked after {delay:.3f} s of plant time, '
-              f'{travel * 206264.8:.1f} arcsec on')
+              f'{math.degrees(travel) * 3600.0:.1f} arcsec on')
         assert math.isfinite(az[-1].encoder_angle_rad)
     finally:
         codes = procs.stop()
