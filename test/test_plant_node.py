@@ -12,7 +12,7 @@ from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTrut
 
 from conftest import spin_until
 from vla_plant.params import PlantParams
-from vla_plant.plant_node import PlantNode
+from vla_plant.plant_node import LIVE_CATCH_UP_S, PlantNode
 from vla_plant.qos import COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
 from vla_plant.sim_clock_node import SimClockNode
 
@@ -40,7 +40,10 @@ def test_live_topics_watchdog_and_parameters(ros_context):
     probe = Node('probe', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     got = {'az': [], 'el': [], 'truth': [], 'joints': []}
+    logs = []
     try:
+        # subscribed from the start: matched long before the plant warns
+        probe.create_subscription(Log, '/rosout', logs.append, 100)
         for a in ('az', 'el'):
             probe.create_subscription(AxisSensors, f'{a}/sensors',
                                       lambda m, a=a: got[a].append(m), SENSOR_QOS)
@@ -102,15 +105,15 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         assert plant.set_parameters([Parameter('faults', value='')])[0].successful
         assert spin_until(ex, lambda: got['az'][-1].motor_current_a[0] != limit, 5.0)
         # a stalled process (nothing spins for 0.6 s): the plant skips the time beyond its
-        # 0.1 s catch-up, so its stamps jump, and says so on /rosout
-        logs = []
-        probe.create_subscription(Log, '/rosout', logs.append, 100)
-        assert spin_until(ex, lambda: probe.count_publishers('/rosout') >= 2, 5.0)
+        # catch-up, so its stamps jump, and says so on /rosout
         n = len(got['az'])
-        time.sleep(0.6)
+        stall_s = 0.6
+        time.sleep(stall_s)
         assert spin_until(ex, lambda: any('plant loop stalled' in m.msg for m in logs), 5.0)
+        assert spin_until(ex, lambda: len(got['az']) > n, 5.0)
         stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got['az'][n - 1:]]
-        assert max(b - a for a, b in zip(stamps, stamps[1:])) >= 0.45
+        # the skipped time, less one 50 Hz sample period of slack
+        assert max(b - a for a, b in zip(stamps, stamps[1:])) >= stall_s - LIVE_CATCH_UP_S - 0.05
     finally:
         ex.shutdown()
         plant.destroy_node()
