@@ -153,7 +153,8 @@ def test_params_file_matches_the_node_and_the_spec():
     from vla_ephemeris.ephemeris_node import _FLOAT_PARAMS, tracker_params_from
     path = Path(__file__).resolve().parents[1] / 'src/vla_bringup/config/ephemeris.yaml'
     values = yaml.safe_load(path.read_text())['/**/ephemeris']['ros__parameters']
-    declared = set(_FLOAT_PARAMS) | {'lookahead_n', 'allow_over_the_top', 'allow_unwind'}
+    declared = set(_FLOAT_PARAMS) | {'lookahead_n', 'allow_over_the_top', 'allow_unwind',
+                                     'pointing_model_file'}
     assert set(values) <= declared
     p = tracker_params_from(values)
     assert p.az_v_max_rad_s == pytest.approx(20.0 / 60.0 * math.pi / 180.0, rel=1e-12)
@@ -161,3 +162,50 @@ def test_params_file_matches_the_node_and_the_spec():
     assert (p.az_min_rad, p.az_max_rad) == pytest.approx((-1.5 * math.pi, 1.5 * math.pi))
     assert (p.el_min_rad, p.el_max_rad) == pytest.approx((math.radians(5), math.radians(125)))
     assert p.site_lat_rad == pytest.approx(math.radians(34.0784))
+
+
+def test_the_pointing_model_file_loads_at_run_time_and_a_bad_one_changes_nothing(
+        ros_context, tmp_path):
+    import yaml
+    from rclpy.parameter import Parameter
+    from std_srvs.srv import Trigger
+    good = tmp_path / 'model.yaml'
+    good.write_text(yaml.safe_dump({'version': 'fit A', 'terms_arcsec': {'IA': 12.0}}))
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text(yaml.safe_dump({'version': 'fit B', 'terms_arcsec': {'QQ': 1.0}}))
+    node = EphemerisNode(context=ros_context)
+    peer = rclpy.create_node('ephemeris_model_peer', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    statuses = []
+    try:
+        peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+        res = node.set_parameters([Parameter('pointing_model_file', value=str(good))])
+        assert res[0].successful
+        assert node.tracker.pointing_model.terms_rad['IA'] == pytest.approx(
+            12.0 * math.pi / 180.0 / 3600.0)
+        assert spin_until(ex, lambda: any(s.pointing_model == 'fit A' for s in statuses), 5.0)
+        last = [s for s in statuses if s.pointing_model == 'fit A'][-1]
+        assert list(last.pointing_terms) == ['IA'] and len(last.pointing_terms_rad) == 1
+        for path, words in ((bad, 'QQ'), (tmp_path / 'missing.yaml', 'missing')):
+            res = node.set_parameters([Parameter('pointing_model_file', value=str(path))])
+            assert not res[0].successful and words in res[0].reason
+            assert node.tracker.pointing_model.version == 'fit A'
+        # the file edited in place: the service reloads it
+        good.write_text(yaml.safe_dump({'version': 'fit C', 'terms_arcsec': {'TF': -5.0}}))
+        client = peer.create_client(Trigger, 'reload_pointing_model')
+        assert client.wait_for_service(timeout_sec=5.0)
+        fut = client.call_async(Trigger.Request())
+        assert spin_until(ex, fut.done, 5.0)
+        assert fut.result().success and 'fit C' in fut.result().message
+        assert node.tracker.pointing_model.version == 'fit C'
+        good.write_text('version: [unclosed')
+        fut = client.call_async(Trigger.Request())
+        assert spin_until(ex, fut.done, 5.0)
+        assert not fut.result().success and 'unchanged' in fut.result().message
+        assert node.tracker.pointing_model.version == 'fit C'
+    finally:
+        ex.shutdown()
+        peer.destroy_node()
+        node.destroy_node()

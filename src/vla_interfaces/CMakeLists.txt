@@ -19,6 +19,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/LocalCommand.msg"
   "msg/PlantTruth.msg"
   "msg/GreeReading.msg"
+  "msg/PointingObservation.msg"
   "srv/SetSource.srv"
   "srv/SetMode.srv"
   "srv/SetOverride.srv"

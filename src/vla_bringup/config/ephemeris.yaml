@@ -40,3 +40,5 @@
     rate_hz: 20.0                    # [Hz] pointing_command rate (read-only)
     lookahead_s: 1.0                 # [s] span of the look-ahead samples
     lookahead_n: 5                   # [1] look-ahead samples per command
+    # Pointing model (vla_ephemeris.pointing_model; fitted by vla_ephemeris.pointing_fit).
+    pointing_model_file: ''          # [path] YAML model file; '' = none (set at run time)

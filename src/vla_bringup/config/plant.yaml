@@ -96,3 +96,14 @@
       mean_torque_n_m: 0.0        # memo Eq. 2.11: C_w (V0^2 + <V1^2>), C_w = 200 lb s^2/ft = 2918.7 N m/(m/s)^2
       gust_rms_torque_n_m: 35793.59383512  # memo Eq. 2.17 / spec 3.2.8: beta = 26,400 ft-lb x 1.35582
       break_rad_s: 0.36           # memo Eq. 2.18 / spec 3.2.8: wg
+    mount:                        # geometric errors, TPOINT names [rad] (vla_plant.mount); 0 = perfect
+      ia_rad: 0.0                 # IA: azimuth encoder zero offset
+      ie_rad: 0.0                 # IE: elevation encoder zero offset
+      ca_rad: 0.0                 # CA: collimation, beam not square to the elevation axis
+      npae_rad: 0.0               # NPAE: elevation axis not square to the azimuth axis
+      an_rad: 0.0                 # AN: azimuth axis tilted toward north
+      aw_rad: 0.0                 # AW: azimuth axis tilted toward west
+      tf_rad: 0.0                 # TF: tube flexure, beam raised by TF cos(el)
+      aces_rad: 0.0               # ACES: azimuth encoder eccentricity, sin(az)
+      acec_rad: 0.0               # ACEC: azimuth encoder eccentricity, cos(az)
+      eces_rad: 0.0               # ECES: elevation encoder eccentricity, sin(el)

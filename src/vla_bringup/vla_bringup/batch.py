@@ -33,8 +33,9 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from vla_ephemeris.tracker import (FRAME_AZEL, STATE_TRACKING, SkyTrack, SourceSpec,
-                                   Tracker, TrackerParams)
+from vla_ephemeris.pointing_model import PointingModel
+from vla_ephemeris.tracker import (FRAME_AZEL, NO_MODEL, STATE_TRACKING, SkyTrack,
+                                   SourceSpec, Tracker, TrackerParams)
 from vla_plant.kernel import R_ANGLE, R_BRAKE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, \
     R_OVL0, R_OVL1, R_POWER, R_STOW, R_TACH, R_UP0, R_UP1
 from vla_plant.drive_guard import DriveGuard
@@ -154,9 +155,10 @@ class _Stream:
 
 
 def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams],
-                    n_steps: int, dt_s: float, pointing_every: int) -> _Stream:
+                    n_steps: int, dt_s: float, pointing_every: int,
+                    pointing_model: PointingModel = NO_MODEL) -> _Stream:
     """Plan the track and evaluate the whole 20 Hz command stream in one call."""
-    tracker = Tracker(tracker_params or TrackerParams())
+    tracker = Tracker(tracker_params or TrackerParams(), pointing_model)
     az0, el0 = source_position(config.source, config.start_unix_s, tracker.params)
     az0 += config.start_offset_rad[0]
     el0 += config.start_offset_rad[1]
@@ -302,9 +304,11 @@ def _loop_shape(config: BatchConfig):
     return dt_s, n_steps, pointing_every
 
 
-def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = None
-                 ) -> BatchResult:
+def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = None,
+                 pointing_model: PointingModel = NO_MODEL) -> BatchResult:
     """Simulate the closed loop tracking ``config.source``; return the recorded series.
+
+    ``pointing_model``: the ephemeris' pointing model (vla_ephemeris.pointing_model).
 
     Raises
     ------
@@ -313,7 +317,7 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
     """
     dt_s, n_steps, pointing_every = _loop_shape(config)
     run = _Run(config, _command_stream(config, tracker_params, n_steps, dt_s,
-                                       pointing_every))
+                                       pointing_every, pointing_model))
     tick = run.tick
     exchange = run.plant.exchange
     readings = run.plant.readings()
@@ -324,7 +328,8 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
 
 
 def run_many(configs: Sequence[BatchConfig], tracker_params: Optional[TrackerParams] = None,
-             parallel: bool = False) -> List[BatchResult]:
+             parallel: bool = False, pointing_model: PointingModel = NO_MODEL
+             ) -> List[BatchResult]:
     """Simulate many antennas or Monte Carlo runs in lockstep; results as ``run_tracking``.
 
     Every run has its own plant, loops and references, exactly as in
@@ -356,7 +361,8 @@ def run_many(configs: Sequence[BatchConfig], tracker_params: Optional[TrackerPar
         pe = _loop_shape(c)[2]
         key = (c.source, c.start_unix_s, tuple(c.start_offset_rad), pe)
         if key not in streams:
-            streams[key] = _command_stream(c, tracker_params, n_steps, dt_s, pe)
+            streams[key] = _command_stream(c, tracker_params, n_steps, dt_s, pe,
+                                           pointing_model)
         runs.append(_Run(c, streams[key]))
     bank = PlantBank([r.plant for r in runs], parallel=parallel)
     ticks = [r.tick for r in runs]

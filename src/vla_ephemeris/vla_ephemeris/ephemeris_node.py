@@ -7,7 +7,12 @@ Thin adapter around :class:`vla_ephemeris.tracker.Tracker` (the core does all th
   the present position a slew starts from: its last sensed encoder angles, extrapolated at
   the sensed rates (no 50 Hz sensor stream for a value used only when planning);
 * publishes ``pointing_command`` (PointingCommand: current + look-ahead) at ``rate_hz`` and
-  ``source_status`` (SourceStatus, TRANSIENT_LOCAL) for every source and on state changes.
+  ``source_status`` (SourceStatus, TRANSIENT_LOCAL) for every source and on state changes;
+* applies the pointing model (``vla_ephemeris.pointing_model``) of the file named by the
+  ``pointing_model_file`` parameter to every command; setting the parameter (or calling
+  ``reload_pointing_model``, std_srvs/Trigger, after the file changed) loads it at run
+  time; a file that does not load is refused with the reason and the model in force stays.
+  ``source_status`` names the model's version and terms.
 
 Time is the node clock (wall or /clock with use_sim_time), in Unix seconds.
 """
@@ -24,10 +29,12 @@ from rclpy.node import Node
 from vla_common.spin import run_node
 from vla_interfaces.msg import (AntennaStatus, PointingCommand, PointingSample, Source,
                                 SourceStatus)
+from std_srvs.srv import Trigger
 from vla_interfaces.srv import SetSource
 
 from . import qos
-from .tracker import SourceSpec, Tracker, TrackerParams
+from .pointing_model import PointingModel
+from .tracker import NO_MODEL, SourceSpec, Tracker, TrackerParams
 
 _DEG = math.pi / 180.0
 # antenna_status comes at 1 Hz: a read-back older than 3 periods is not the present position
@@ -109,6 +116,11 @@ def spec_from_msg(msg, t_now_s):
                       duration_s=msg.duration_s)
 
 
+def load_pointing_model(path):
+    """The model of the file ``path`` ('' = none); OSError or ValueError say why not."""
+    return PointingModel.load(path) if path else NO_MODEL
+
+
 def _stamp(t_s):
     sec = math.floor(t_s)
     return Time(sec=int(sec), nanosec=min(int(round((t_s - sec) * 1e9)), 999999999))
@@ -128,6 +140,9 @@ def status_to_msg(st):
     m.time_to_set_s = float(st.time_to_set_s)
     m.keyhole_start_s = float(st.keyhole_start_s)
     m.keyhole_end_s = float(st.keyhole_end_s)
+    m.pointing_model = st.pointing_model
+    m.pointing_terms = [n for n, _ in st.pointing_terms_rad]
+    m.pointing_terms_rad = [float(v) for _, v in st.pointing_terms_rad]
     return m
 
 
@@ -154,7 +169,15 @@ class EphemerisNode(Node):
             description='[bool] use elevations beyond 90 deg (travel to el_max_rad)'))
         self.declare_parameter('allow_unwind', True, ParameterDescriptor(
             description='[bool] unwind the cable wrap (360 deg slew) when a track needs it'))
-        self.tracker = Tracker(tracker_params_from(self._values()))
+        self.declare_parameter('pointing_model_file', '', ParameterDescriptor(
+            description="[path] pointing model (YAML: version, terms_arcsec); '' = none. "
+                        'Set it, or call reload_pointing_model, to load it at run time'))
+        # a model that does not load stops the start: pointing without it would be off by
+        # the model's terms while looking right
+        model = load_pointing_model(self.get_parameter('pointing_model_file').value)
+        self.tracker = Tracker(tracker_params_from(self._values()), model)
+        if not model.empty:
+            self.get_logger().info(f'pointing model {model.describe()}')
         # Planning takes about a third of a second of CPU: sources from the topic are
         # planned on a worker thread, newest first (a source superseded before its turn is
         # dropped, and said so), so a burst never stalls the 20 Hz pointing stream; the
@@ -177,6 +200,7 @@ class EphemerisNode(Node):
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna,
                                  qos.LATCHED)
         self.create_service(SetSource, 'set_source', self._on_set_source)
+        self.create_service(Trigger, 'reload_pointing_model', self._on_reload_model)
         period = 1.0 / self.get_parameter('rate_hz').value
         self.timer = self.create_timer(period, self._on_timer)
 
@@ -189,12 +213,37 @@ class EphemerisNode(Node):
 
     def _on_set(self, params):
         over = {p.name: p.value for p in params}
+        model = None
         try:
             new = tracker_params_from(self._values(over))
-        except (ValueError, TypeError) as exc:
+            if 'pointing_model_file' in over:
+                model = load_pointing_model(over['pointing_model_file'])
+        except (OSError, ValueError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.tracker.update_params(new)   # applies to the next source
+        if model is not None:
+            self._apply_model(model)
         return SetParametersResult(successful=True)
+
+    def _apply_model(self, model):
+        t = self._now_s()
+        with self._plan_lock:
+            self.tracker.set_pointing_model(model, t)
+            st = self.tracker.status(t)
+        self.get_logger().info(f'pointing model now {model.describe()}')
+        self.status_pub.publish(status_to_msg(st))
+
+    def _on_reload_model(self, request, response):
+        path = self.get_parameter('pointing_model_file').value
+        try:
+            model = load_pointing_model(path)
+        except (OSError, ValueError) as exc:
+            response.success, response.message = False, f'model unchanged: {exc}'
+            self.get_logger().error(f'reload_pointing_model: {response.message}')
+            return response
+        self._apply_model(model)
+        response.success, response.message = True, model.describe()
+        return response
 
     # -- inputs
     def _now_s(self):

@@ -30,6 +30,7 @@ import numpy as np
 from .astrometry import ApparentPlace, Site, Weather, VLA_HEIGHT_M, VLA_LAT_DEG, VLA_LON_DEG
 from .geometry import AzElState, SIDEREAL_RATE_RAD_S, hadec_to_azel_state, max_elevation_rad
 from .keyhole import infeasible_mask, runs
+from .pointing_model import PointingModel
 from .slew import Phase, intercept, min_time_phases, rest_to_rest_time
 from .wrap import Branch, candidate_branches, stop_point, unwrap_near
 
@@ -47,6 +48,8 @@ STATE_UNREACHABLE = 3
 STATE_KEYHOLE = 4
 STATE_SET = 5
 STATE_STOPPED = 6
+
+NO_MODEL = PointingModel()
 
 _DEG = math.pi / 180.0
 _DEG_PER_MIN = _DEG / 60.0
@@ -150,6 +153,8 @@ class TrackStatus:
     time_to_set_s: float = math.inf
     keyhole_start_s: float = math.nan
     keyhole_end_s: float = math.nan
+    pointing_model: str = ''          # version of the model applied ('' none)
+    pointing_terms_rad: tuple = ()    # its non-zero terms, (name, value [rad]) pairs
 
 
 @dataclass(frozen=True)
@@ -187,11 +192,14 @@ class SkyTrack:
         Start of the plan grid [s].
     span_s : float
         Length of the plan grid [s].
+    model : PointingModel
+        Applied to the axis angles (:meth:`on_branch`); may be replaced while tracking.
     """
 
-    def __init__(self, spec, params, t0_unix_s, span_s):
+    def __init__(self, spec, params, t0_unix_s, span_s, model=NO_MODEL):
         import erfa
         self.spec = spec
+        self.model = model
         self.lat = params.site_lat_rad
         w = params.weather
         if w.pressure_hpa > 0.0:
@@ -232,11 +240,19 @@ class SkyTrack:
         """Axis (az, el) position, rate, acceleration arrays for ``branch`` at times t."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         s = self.azel(t)
-        az = unwrap_near(s.az_rad, np.interp(t, self.t, self.az_unwrapped))
-        az_ax, el_ax = branch.axes(az, s.el_rad)
+        return self.on_branch(s, unwrap_near(s.az_rad, np.interp(t, self.t, self.az_unwrapped)),
+                              branch)
+
+    def on_branch(self, s, az_unwrapped, branch):
+        """Encoder (az, el) (position, rate, acceleration) for the sky state ``s`` with its
+        unwrapped azimuth, on ``branch``, through the pointing model."""
+        az_ax, el_ax = branch.axes(az_unwrapped, s.el_rad)
         sgn = -1.0 if branch.over_the_top else 1.0
-        return ((az_ax, s.az_rate_rad_s, s.az_accel_rad_s2),
-                (el_ax, sgn * s.el_rate_rad_s, sgn * s.el_accel_rad_s2))
+        az = (az_ax, s.az_rate_rad_s, s.az_accel_rad_s2)
+        el = (el_ax, sgn * s.el_rate_rad_s, sgn * s.el_accel_rad_s2)
+        if self.model.empty:
+            return az, el
+        return self.model.encoder_state(az, el)
 
 
 @dataclass(frozen=True)
@@ -276,10 +292,30 @@ class Tracker:
     params : TrackerParams
     """
 
-    def __init__(self, params=TrackerParams()):
+    def __init__(self, params=TrackerParams(), pointing_model=NO_MODEL):
         self._plan = None
         self.limit_clips = 0
+        self.pointing_model = pointing_model
         self.update_params(params)
+
+    def set_pointing_model(self, model, t_unix_s):
+        """Apply ``model`` to every command from ``t_unix_s`` [s] on.
+
+        A sky track follows it at once: its command steps by the change of the model (tens
+        of arcseconds), which the servo's reference shaper takes within the rate and
+        acceleration limits. A fixed position is re-planned to its corrected place from the
+        present command.
+        """
+        self.pointing_model = model
+        pl = self._plan
+        if pl is None:
+            return
+        if pl.sky is not None:
+            pl.sky.model = model
+        elif pl.note != 'stopped':
+            c = self.command(t_unix_s)
+            self._plan = self._plan_fixed(pl.spec, t_unix_s, ((c.az_rad, c.az_rate_rad_s),
+                                                              (c.el_rad, c.el_rate_rad_s)))
 
     def update_params(self, params):
         """Use ``params`` for the next plan; the current track goes on as planned."""
@@ -438,15 +474,8 @@ class Tracker:
                 q = pl.pieces[ax][j]
                 if isinstance(q, _Follow):
                     k = sky['pos'][m]
-                    s, br = sky['s'], q.branch
-                    sgn = -1.0 if br.over_the_top else 1.0
-                    if ax == 0:
-                        out[:, 0, m] = (sky['az'][k] + br.az_offset_rad, s.az_rate_rad_s[k],
-                                        s.az_accel_rad_s2[k])
-                    else:
-                        el = np.pi - s.el_rad[k] if br.over_the_top else s.el_rad[k]
-                        out[:, 1, m] = (el, sgn * s.el_rate_rad_s[k],
-                                        sgn * s.el_accel_rad_s2[k])
+                    out[:, ax, m] = pl.sky.on_branch(take_state(sky['s'], k), sky['az'][k],
+                                                     q.branch)[ax]
                 else:
                     tq = ts[m]
                     p, v, a = q.state(np.clip(tq, q.t0_s, q.t1_s))
@@ -470,8 +499,11 @@ class Tracker:
     def status(self, t_unix_s):
         """TrackStatus of the current track at ``t_unix_s`` [s]."""
         pl = self._plan
+        model = self.pointing_model
+        with_model = {'pointing_model': model.version, 'pointing_terms_rad': tuple(
+            (n, v) for n, v in model.terms_rad.items() if v)}
         if pl is None:
-            return TrackStatus(t_unix_s, state=STATE_IDLE, reason='no source')
+            return TrackStatus(t_unix_s, state=STATE_IDLE, reason='no source', **with_model)
         t = t_unix_s
         state = self._state(t)
         br, turns = Branch(), 0
@@ -490,7 +522,7 @@ class Tracker:
         return TrackStatus(t, name=pl.spec.name, accepted=True, reason=self._reason(state, t),
                            state=state, az_wrap_turns=turns, over_the_top=br.over_the_top,
                            acquisition_time_s=max(pl.t_acquired - t, 0.0), time_to_set_s=tts,
-                           keyhole_start_s=ks, keyhole_end_s=ke)
+                           keyhole_start_s=ks, keyhole_end_s=ke, **with_model)
 
     # ------------------------------------------------------------------ internals
     def _reason(self, state, t):
@@ -567,14 +599,18 @@ class Tracker:
         cands = [az_sky + 2 * math.pi * k for k in range(-2, 3)]
         cands = [a for a in cands if lim.az_lo <= a <= lim.az_hi]
         az_t = min(cands, key=lambda a: abs(a - start[0][0]))
+        k = int(round((az_t - az_sky) / (2 * math.pi)))
+        # the pointing model on the axis angles, kept inside travel
+        d_az, d_el = self.pointing_model.offsets(az_t, spec.el_rad)
+        az_t = min(lim.az_hi, max(lim.az_lo, az_t + float(d_az)))
+        el_t = min(lim.el_hi, max(lim.el_lo, spec.el_rad + float(d_el)))
         pieces, t_arr = [], t0
-        for ax, target in ((0, az_t), (1, spec.el_rad)):
+        for ax, target in ((0, az_t), (1, el_t)):
             v_max, a_max = self._limits(ax)
             (p, v) = start[ax]
             ph = min_time_phases(p, v, target, 0.0, v_max, a_max, t0)
             t_arr = max(t_arr, ph[-1].t1_s if ph else t0)
             pieces.append(ph + [Phase(ph[-1].t1_s if ph else t0, math.inf, target, 0.0, 0.0)])
-        k = int(round((az_t - az_sky) / (2 * math.pi)))
         b = Branch(k, ott)
         return _Plan(spec, None, pieces, t0, t_arr, t_arr, branches=[(t0, math.inf, b, k)])
 
@@ -593,7 +629,7 @@ class Tracker:
     def _plan_sky(self, spec, t0, start):
         p = self.params
         span = p.rise_search_s + p.plan_horizon_s
-        sky = SkyTrack(spec, p, t0, span)
+        sky = SkyTrack(spec, p, t0, span, self.pointing_model)
         st = sky.state
         vis = st.el_rad >= self._lim.el_lo
         # A pass shorter than a minute (setting right now) is skipped for the next rise.
@@ -758,8 +794,13 @@ class Tracker:
         return True
 
 
-def replace_slice(state, i0, i1):
-    """An AzElState restricted to samples [i0, i1)."""
-    return AzElState(*(getattr(state, f)[i0:i1] for f in (
+def take_state(state, index):
+    """An AzElState restricted to the samples ``index`` (a slice or index array)."""
+    return AzElState(*(np.asarray(getattr(state, f))[index] for f in (
         'az_rad', 'el_rad', 'az_rate_rad_s', 'el_rate_rad_s', 'az_accel_rad_s2',
         'el_accel_rad_s2')))
+
+
+def replace_slice(state, i0, i1):
+    """An AzElState restricted to samples [i0, i1)."""
+    return take_state(state, slice(i0, i1))

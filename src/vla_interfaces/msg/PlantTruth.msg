@@ -13,3 +13,5 @@ float64 az_accel_rad_s2          # [rad/s^2]
 float64 el_accel_rad_s2
 float64 az_wind_torque_n_m       # [N m] wind torque on the axis (mean + gust)
 float64 el_wind_torque_n_m
+float64 az_sky_rad               # [rad] where the beam points on the sky: the boresight through
+float64 el_sky_rad               # [rad] the mount's geometric errors (az in (-pi, pi])

@@ -22,3 +22,6 @@ float64 acquisition_time_s   # [s] predicted slew time to acquire, from header.s
 float64 time_to_set_s        # [s] until the source sets below the elevation limit (inf: never)
 float64 keyhole_start_s      # [s] from header.stamp to the start of an infeasible window (NaN: none)
 float64 keyhole_end_s        # [s] from header.stamp to its end (NaN: none)
+string pointing_model        # version of the pointing model applied to the commands ('' none)
+string[] pointing_terms      # its non-zero TPOINT terms (vla_ephemeris.pointing_model) ...
+float64[] pointing_terms_rad # ... and their values [rad]

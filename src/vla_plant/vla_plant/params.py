@@ -272,6 +272,40 @@ class WindParams:
         return self
 
 
+_ARCSEC = math.pi / 180.0 / 3600.0
+_MOUNT_RANGE = (-3600.0 * _ARCSEC, 3600.0 * _ARCSEC)     # [rad] +-1 deg
+
+
+def _m(text):
+    return _f(0.0, 'rad', f'TPOINT {text}; chosen: 0', *_MOUNT_RANGE)
+
+
+@dataclass(frozen=True)
+class MountParams:
+    """The mount's geometric errors, named as TPOINT names them (vla_plant.mount builds the
+    beam from them; vla_ephemeris.pointing_model holds their first-order signatures)."""
+
+    ia_rad: float = _m('IA: azimuth encoder zero offset')
+    ie_rad: float = _m('IE: elevation encoder zero offset')
+    ca_rad: float = _m('CA: collimation, beam not square to the elevation axis')
+    npae_rad: float = _m('NPAE: elevation axis not square to the azimuth axis')
+    an_rad: float = _m('AN: azimuth axis tilted toward north')
+    aw_rad: float = _m('AW: azimuth axis tilted toward west')
+    tf_rad: float = _m('TF: tube flexure, beam raised by TF cos(el)')
+    aces_rad: float = _m('ACES: azimuth encoder eccentricity, sin(az) part')
+    acec_rad: float = _m('ACEC: azimuth encoder eccentricity, cos(az) part')
+    eces_rad: float = _m('ECES: elevation encoder eccentricity, sin(el) part')
+
+    def __post_init__(self):
+        """Validate the ranges."""
+        _check_range('mount', self)
+
+    @property
+    def perfect(self) -> bool:
+        """True when the mount has no geometric error."""
+        return not any(getattr(self, f.name) for f in fields(self))
+
+
 @dataclass(frozen=True)
 class PlantParams:
     """The whole plant: both axes, model fidelity, internal step, wind."""
@@ -279,6 +313,7 @@ class PlantParams:
     az: AxisParams = field(default_factory=AxisParams)
     el: AxisParams = field(default_factory=elevation_defaults)
     wind: WindParams = field(default_factory=WindParams)
+    mount: MountParams = field(default_factory=MountParams)
     fidelity: str = field(default='flexible', metadata={
         'unit': '', 'src': 'rigid memo Eq. 1.16-1.24; flexible Eq. 1.35-1.38; '
         'geared Eq. 1.45-1.48'})
@@ -299,7 +334,8 @@ class PlantParams:
     def to_dict(self) -> Dict[str, object]:
         """Flat dict of the node's parameter names (``az.inertia_kg_m2`` ...)."""
         out: Dict[str, object] = {'fidelity': self.fidelity, 'step_s': self.step_s}
-        for prefix, obj in (('az', self.az), ('el', self.el), ('wind', self.wind)):
+        for prefix in _GROUPS:
+            obj = getattr(self, prefix)
             for f in fields(obj):
                 out[f'{prefix}.{f.name}'] = getattr(obj, f.name)
         return out
@@ -308,8 +344,9 @@ class PlantParams:
     def describe(name: str) -> Tuple[str, str, Tuple[float, float]]:
         """Return (unit, source, range) of a flat parameter name, for node descriptors."""
         prefix, _, short = name.rpartition('.')
-        cls = {'az': AxisParams, 'el': AxisParams, 'wind': WindParams, '': PlantParams}[prefix]
-        for f in fields(cls):
+        if prefix not in _GROUPS and prefix != '':
+            raise ValueError(f'unknown plant parameter {name!r}')
+        for f in fields(_GROUPS.get(prefix, PlantParams)):
             if f.name == short:
                 return (f.metadata.get('unit', ''), f.metadata.get('src', ''),
                         f.metadata.get('range', (-math.inf, math.inf)))
@@ -325,15 +362,13 @@ class PlantParams:
             On an unknown name or an invalid value (the message names both).
         """
         base = cls()
-        groups: Dict[str, Dict[str, object]] = {'az': {}, 'el': {}, 'wind': {}, '': {}}
+        groups: Dict[str, Dict[str, object]] = {g: {} for g in (*_GROUPS, '')}
         for key, value in d.items():
             prefix, _, short = key.rpartition('.')
             if prefix not in groups:
                 raise ValueError(f'unknown plant parameter {key!r}')
-            target = {'az': AxisParams, 'el': AxisParams, 'wind': WindParams,
-                      '': PlantParams}[prefix]
-            names = {f.name: f for f in fields(target)}
-            if short not in names or (prefix == '' and short in ('az', 'el', 'wind')):
+            names = {f.name: f for f in fields(_GROUPS.get(prefix, PlantParams))}
+            if short not in names or (prefix == '' and short in _GROUPS):
                 raise ValueError(f'unknown plant parameter {key!r}')
             default = names[short].default
             if isinstance(default, int) and not isinstance(default, bool):
@@ -346,5 +381,9 @@ class PlantParams:
                     raise ValueError(f'{key} = {value!r} must be a number')
                 value = float(value)
             groups[prefix][short] = value
-        return cls(az=replace(base.az, **groups['az']), el=replace(base.el, **groups['el']),
-                   wind=replace(base.wind, **groups['wind']), **groups[''])
+        return cls(**{g: replace(getattr(base, g), **groups[g]) for g in _GROUPS},
+                   **groups[''])
+
+
+# the parameter groups of PlantParams: flat names '<group>.<field>'
+_GROUPS = {'az': AxisParams, 'el': AxisParams, 'wind': WindParams, 'mount': MountParams}

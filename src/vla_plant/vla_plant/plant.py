@@ -46,6 +46,7 @@ import numpy as np
 from vla_plant import kernel as K
 from vla_plant.faults import Fault, HOT_LOAD, SensorFaults
 from vla_plant.models import build_model
+from vla_plant.mount import MountGeometry
 from vla_plant.params import AxisParams, PlantParams, WindParams
 from vla_plant.thermal import MotorThermal
 from vla_plant.wind import GustTorque
@@ -140,7 +141,12 @@ class AxisSensorReading:
 
 @dataclass(frozen=True)
 class PlantTruthState:
-    """The true state; field names as PlantTruth.msg (plus ``time_s``)."""
+    """The true state; field names as PlantTruth.msg (plus ``time_s``).
+
+    ``az_sky_rad`` / ``el_sky_rad``: where the beam points on the sky, the boresight through
+    the mount's geometric errors (vla_plant.mount); with a perfect mount, the boresight
+    itself as a sky direction (az in (-pi, pi], over the top folded back).
+    """
 
     time_s: float
     az_axis_rad: float
@@ -153,6 +159,8 @@ class PlantTruthState:
     el_accel_rad_s2: float
     az_wind_torque_n_m: float
     el_wind_torque_n_m: float
+    az_sky_rad: float = math.nan
+    el_sky_rad: float = math.nan
 
 
 def encode(angle_rad: float, bits: int, azimuth: bool) -> Tuple[int, float, int]:
@@ -321,6 +329,7 @@ class AntennaPlant:
                  az0_rad: float = 0.0, el0_rad: float = math.pi / 2.0):
         """Build the plant; the drive starts in its fail-safe state (no power, brakes set)."""
         self.params = params if params is not None else PlantParams()
+        self._mount = MountGeometry(self.params.mount)
         for name, a0 in (('az0_rad', az0_rad), ('el0_rad', el0_rad)):
             if not _finite(a0):
                 raise ValueError(f'{name} = {a0!r} must be finite [rad]')
@@ -688,8 +697,10 @@ class AntennaPlant:
         return (self._time_s,) + K.truth_readout(self._fs, self._par, self._iv)
 
     def truth(self) -> PlantTruthState:
-        """The true state (analysis only)."""
-        return PlantTruthState(*self.truth_values())
+        """The true state (analysis only), with the beam's sky direction."""
+        values = self.truth_values()
+        az_sky, el_sky = self._mount.sky(values[3], values[4])
+        return PlantTruthState(*values, float(az_sky), float(el_sky))
 
 
 class PlantBank:

@@ -397,7 +397,7 @@ class PlantNode(Node):
         pt.header.stamp = stamp
         for name in ('az_axis_rad', 'el_axis_rad', 'az_boresight_rad', 'el_boresight_rad',
                      'az_rate_rad_s', 'el_rate_rad_s', 'az_accel_rad_s2', 'el_accel_rad_s2',
-                     'az_wind_torque_n_m', 'el_wind_torque_n_m'):
+                     'az_wind_torque_n_m', 'el_wind_torque_n_m', 'az_sky_rad', 'el_sky_rad'):
             setattr(pt, name, getattr(tr, name))
         self._pub_truth.publish(pt)
         js = JointState()
