@@ -49,3 +49,32 @@ def test_the_node_is_spun_then_destroyed():
 
     assert run_node(_Node, args=[]) == 0
     assert events == ['spun', 'destroyed'] and not rclpy.ok()
+
+
+@pytest.mark.parametrize('module,arg,words', [
+    ('vla_plant.plant_node', 'az.inertia_kg_m2:=-5.0',
+     ['az.inertia_kg_m2 = -5.0', '[1.0, inf]']),
+    ('vla_ephemeris.ephemeris_node', 'keyhole_fraction:=5.0',
+     ['keyhole_fraction = 5.0', 'Min: 0.1, Max: 1.0']),
+    ('vla_ephemeris.ephemeris_node', 'pointing_model_file:=/nonexistent/m.yaml',
+     ['pointing_model_file', '/nonexistent/m.yaml', 'No such file']),
+], ids=['plant-range', 'declared-range', 'model-file'])
+def test_a_bad_parameter_at_start_is_one_line_and_exit_2(module, arg, words):
+    # finding: `-p az.inertia_kg_m2:=-5.0` ended in a Python traceback
+    import subprocess
+    import sys
+    res = subprocess.run([sys.executable, '-m', module, '--ros-args', '-p', arg],
+                         capture_output=True, text=True, timeout=120)
+    assert res.returncode == 2, res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and 'not started' in lines[0], res.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+
+
+def test_a_start_error_raises_system_exit_2_and_shuts_down():
+    def factory():
+        raise ValueError('x = 3 outside [0, 1]')
+    with pytest.raises(SystemExit) as info:
+        run_node(factory, args=[])
+    assert info.value.code == 2 and not rclpy.ok()

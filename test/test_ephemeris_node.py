@@ -1,6 +1,7 @@
 """ROS test of the ephemeris node: a source in, an accepted status and commands out; a bad
 source is rejected and the command stream goes on unchanged."""
 
+import logging
 import math
 import time
 
@@ -15,17 +16,24 @@ from vla_ephemeris import qos
 from vla_ephemeris.ephemeris_node import EphemerisNode
 
 
-def test_node_accepts_rejects_and_streams(ros_context):
+def test_node_accepts_rejects_and_streams(ros_context, caplog):
+    from rcl_interfaces.msg import Log
+    caplog.set_level(logging.DEBUG)
     node = EphemerisNode(context=ros_context)
     peer = rclpy.create_node('ephemeris_test_peer', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(node)
     ex.add_node(peer)
-    statuses, commands = [], []
+    statuses, commands, rejected, logs = [], [], [], []
     try:
+        peer.create_subscription(Log, '/rosout', logs.append, 100)
         peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+        peer.create_subscription(SourceStatus, 'source_rejected', rejected.append, qos.COMMAND)
         peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
                                  qos.COMMAND)
+        # a latched status from the start: idle, before any source
+        assert spin_until(ex, lambda: statuses, 5.0)
+        assert statuses[0].state == SourceStatus.STATE_IDLE and statuses[0].name == ''
         src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
         status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
         client = peer.create_client(SetSource, 'set_source')
@@ -53,11 +61,22 @@ def test_node_accepts_rejects_and_streams(ros_context):
         n_before = len(commands)
         bad = Source(name='bogus', frame=Source.FRAME_HADEC, dec_rad=2.0)
         src_pub.publish(bad)
-        assert spin_until(ex, lambda: any(s.name == 'bogus' for s in statuses), 5.0)
-        rej = [s for s in statuses if s.name == 'bogus'][-1]
+        assert spin_until(ex, lambda: any(s.name == 'bogus' for s in rejected), 5.0)
+        rej = [s for s in rejected if s.name == 'bogus'][-1]
         assert not rej.accepted and 'dec' in rej.reason
         assert spin_until(ex, lambda: len(commands) >= n_before + 3, 5.0)
         assert all(c.source_name == '3C286' for c in commands[n_before:])
+        # the rejection is told once, on /rosout through the node's logger; the core logs
+        # nothing of its own (it used Python logging: printed twice, never on /rosout)
+        assert spin_until(ex, lambda: any("'bogus' rejected" in m.msg for m in logs), 5.0)
+        assert sum("'bogus' rejected" in m.msg for m in logs) == 1
+        assert not [r for r in caplog.records if r.name.startswith('vla_ephemeris')]
+        # the latched status still describes the track in force, for a late joiner too
+        assert all(s.name == '3C286' and s.accepted for s in statuses[1:])
+        late = []
+        peer.create_subscription(SourceStatus, 'source_status', late.append, qos.LATCHED)
+        assert spin_until(ex, lambda: late, 5.0)
+        assert late[-1].name == '3C286' and late[-1].accepted
 
         # The service answers inline with the same status.
         assert client.wait_for_service(timeout_sec=5.0)

@@ -5,6 +5,7 @@ recorder, and read back with the ``mcap`` library's ``mcap_ros2`` decoder, which
 the message definitions stored in the bag: every field must come back intact.
 """
 
+import contextlib
 import json
 import os
 import pathlib
@@ -231,15 +232,16 @@ def test_node_records_across_a_publisher_restart(ros_context, tmp_path):
     assert latched_msgs == ['latched before the recorder started']
 
 
-def test_sigterm_flushes_every_message_sent(ros_context, tmp_path):
-    """SIGTERM a recorder subprocess mid-stream: every message sent before is in the bag."""
+@contextlib.contextmanager
+def recorder_process_and_publisher(ros_context, bag_dir):
+    """A recorder subprocess recording into ``bag_dir`` and a KEEP_ALL AxisStatus publisher
+    on az/servo_status it has subscribed to: yields (process, publisher)."""
     from conftest import spin_until
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.qos import HistoryPolicy, QoSProfile
     from vla_interfaces.msg import AxisStatus
 
-    bag_dir = tmp_path / 'bag'
     proc = subprocess.Popen(
         [sys.executable, '-m', 'vla_bringup.recorder_node', '--ros-args',
          '-p', f'bag_path:={bag_dir}', '-p', 'discovery_period_s:=0.1'],
@@ -252,6 +254,19 @@ def test_sigterm_flushes_every_message_sent(ros_context, tmp_path):
                                     QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1))
         assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 20.0), \
             'the recorder subprocess never subscribed'
+        yield proc, pub
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        node.destroy_node()
+
+
+def test_sigterm_flushes_every_message_sent(ros_context, tmp_path):
+    """SIGTERM a recorder subprocess mid-stream: every message sent before is in the bag."""
+    from vla_interfaces.msg import AxisStatus
+
+    bag_dir = tmp_path / 'bag'
+    with recorder_process_and_publisher(ros_context, bag_dir) as (proc, pub):
         sent_before_term = None
         for seq in range(400):
             if seq == 300:
@@ -261,10 +276,6 @@ def test_sigterm_flushes_every_message_sent(ros_context, tmp_path):
             time.sleep(0.002)
         out, _ = proc.communicate(timeout=30)
         assert proc.returncode == 0, out.decode()
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-        node.destroy_node()
     seqs = [d.interlocks for t, _, d in read_mcap(bag_dir) if t == '/az/servo_status']
     assert set(range(sent_before_term)) <= set(seqs), (
         f'missing: {sorted(set(range(sent_before_term)) - set(seqs))[:10]}')
@@ -317,3 +328,81 @@ def test_node_records_only_the_listed_topics(ros_context, tmp_path):
     decoded = read_mcap(tmp_path / 'bag')
     assert {t for t, _, _ in decoded} == {'/ea02/az/servo_status'}
     assert [d.error_rad for _, _, d in decoded] == [0.0, 1.0, 2.0, 3.0, 4.0]
+
+
+def test_a_sim_time_bag_is_on_the_sim_clock_from_its_first_message(ros_context, tmp_path):
+    # finding: messages before the first /clock were stamped with the wall clock (2026)
+    # and the rest with sim time (2023): a metadata duration of 3.09 years
+    import yaml
+    from builtin_interfaces.msg import Time
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+    from vla_interfaces.msg import AxisStatus
+
+    from vla_bringup.recorder_node import RecorderNode
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    peer = Node('sim_peer', namespace='ea05', context=ros_context)
+    rec = RecorderNode(context=ros_context, namespace='ea05', parameter_overrides=[
+        Parameter('bag_path', value=str(tmp_path / 'bag')),
+        Parameter('topics', value=['az/servo_status']),
+        Parameter('discovery_period_s', value=0.1), Parameter('use_sim_time', value=True)])
+    executor.add_node(peer)
+    executor.add_node(rec)
+    t0_ns = 1_700_000_000 * 10 ** 9
+    try:
+        pub = peer.create_publisher(AxisStatus, 'az/servo_status', 100)
+        clock = peer.create_publisher(Clock, '/clock', 10)
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0
+                          and clock.get_subscription_count() > 0, 10.0)
+        for k in range(5):                            # before any /clock
+            pub.publish(AxisStatus(error_rad=float(k)))
+        assert spin_until(executor, lambda: len(rec._held) == 5, 5.0)
+        for k in range(5, 15):                        # 0.1 s of sim time per message
+            stamp = t0_ns + (k - 5) * 10 ** 8
+            clock.publish(Clock(clock=Time(sec=stamp // 10 ** 9, nanosec=stamp % 10 ** 9)))
+            assert spin_until(executor, lambda: rec.get_clock().now().nanoseconds == stamp,
+                              5.0)
+            pub.publish(AxisStatus(error_rad=float(k)))
+            assert spin_until(executor, lambda: rec.bag.message_count == k + 1, 5.0)
+    finally:
+        peer.destroy_node()
+        rec.destroy_node()
+    info = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())[
+        'rosbag2_bagfile_information']
+    assert info['message_count'] == 15
+    assert info['starting_time']['nanoseconds_since_epoch'] == t0_ns
+    assert info['duration']['nanoseconds'] == 9 * 10 ** 8          # the run's: 0.9 s
+
+
+def test_a_bag_cut_by_sigkill_is_recovered_by_reindex(ros_context, tmp_path):
+    """SIGKILL a recording recorder: reindex rebuilds the bag, at most 1 s lost."""
+    from rosbags.highlevel import AnyReader
+    from vla_interfaces.msg import AxisStatus
+
+    bag_dir = tmp_path / 'bag'
+    sent_at = []
+    with recorder_process_and_publisher(ros_context, bag_dir) as (proc, pub):
+        start = time.monotonic()
+        while time.monotonic() - start < 3.0:
+            pub.publish(AxisStatus(interlocks=len(sent_at)))
+            sent_at.append(time.monotonic())
+            time.sleep(0.005)
+        proc.kill()
+        killed_at = time.monotonic()
+        proc.communicate(timeout=30)
+    assert not (bag_dir / 'metadata.yaml').exists()
+    res = subprocess.run([sys.executable, '-m', 'vla_bringup.recorder', 'reindex',
+                          str(bag_dir)], capture_output=True, text=True, timeout=60)
+    assert res.returncode == 0, res.stderr
+    assert (bag_dir / 'bag.mcap.cut').exists()                   # nothing deleted
+    with AnyReader([bag_dir]) as reader:                          # rosbags opens it
+        seqs = [reader.deserialize(raw, c.msgtype).interlocks
+                for c, _, raw in reader.messages()]
+    assert seqs == list(range(len(seqs))) and seqs
+    lost_s = killed_at - sent_at[seqs[-1]]
+    assert lost_s <= 1.0, (lost_s, len(seqs), len(sent_at))
+    print(f'recovered {len(seqs)} of {len(sent_at)} messages; the last {lost_s:.2f} s lost')

@@ -14,7 +14,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/launch', glob('launch/*.py')),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config', glob('config/*.yaml') + glob('config/*.json')),
         ('share/' + package_name + '/scenarios', glob('scenarios/*.yaml')),
     ],
     install_requires=['setuptools'],
@@ -27,6 +27,7 @@ setup(
         'console_scripts': [
             'runner = vla_bringup.runner:main',
             'recorder = vla_bringup.recorder_node:main',
+            'foxglove_bridge = vla_bringup.foxglove_bridge_node:main',
             'report = vla_bringup.report:main',
             'studies = vla_bringup.studies:main',
             'demo = vla_bringup.demo:main',

@@ -22,3 +22,4 @@
     # stops earlier once none arrived for 0.25 s), then close the bag. Well inside the
     # runner's 8 s SIGINT -> SIGTERM escalation.
     shutdown_drain_s: 2.0
+    flush_period_s: 0.5              # [s] the bag goes to disk this often: the most a SIGKILL loses

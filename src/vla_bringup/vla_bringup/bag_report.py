@@ -13,6 +13,7 @@ deviation about the mean, and max |error|, in arcsec. The spec's error budget
 
 from __future__ import annotations
 
+import logging
 import math
 import pathlib
 from collections.abc import Callable
@@ -21,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import interpolate, signal
 
+_LOG = logging.getLogger(__name__)
 RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
 AXES = ('az', 'el')
 
@@ -216,8 +218,12 @@ def read_run(bag_path, namespace: str | None = None,
     """
     from rosbags.highlevel import AnyReader
 
-    from vla_bringup.recorder import make_typestore
+    from vla_bringup.recorder import make_typestore, reindex
 
+    if not (pathlib.Path(bag_path) / 'metadata.yaml').exists() and \
+            list(pathlib.Path(bag_path).glob('*.mcap')):
+        _LOG.warning('%s has no metadata.yaml (its recorder was killed): reindexing', bag_path)
+        reindex(bag_path)
     rows: dict[tuple[str, str], list[dict]] = {}
     with AnyReader([pathlib.Path(bag_path)], default_typestore=make_typestore()) as reader:
         roles = {}

@@ -45,6 +45,7 @@ class DemoOperator(Node):
         self.mode_client = self.create_client(SetMode, 'set_mode')
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna, LATCHED)
         self.create_subscription(SourceStatus, 'source_status', self._on_source, LATCHED)
+        self.create_subscription(SourceStatus, 'source_rejected', self._on_source, COMMAND)
         self.create_subscription(AxisStatus, 'az/servo_status',
                                  lambda m: self._on_axis('az', m), TELEMETRY)
         self.create_subscription(AxisStatus, 'el/servo_status',

@@ -253,8 +253,109 @@ class BagRecorder:
         """Messages written so far (all topics)."""
         return sum(r.count for r in self.topics.values())
 
+    def flush(self) -> None:
+        """Put every message written so far on disk (MCAP: close the pending chunk).
+
+        rosbags' MCAP writer keeps a chunk in memory until it holds 1 MiB; a recorder
+        killed with SIGKILL loses that chunk. Called every ``flush_period_s`` by the node,
+        this bounds the loss to that period; :func:`reindex` recovers the rest. (sqlite3
+        commits at close only: nothing to do here.)
+        """
+        storage = getattr(self._writer, 'storage', None)
+        if self.closed or storage is None or not hasattr(storage, 'close_chunk'):
+            return
+        if storage.chunk.bio.tell():
+            storage.close_chunk()
+        storage.bio.flush()
+
     def close(self) -> None:
         """Flush the storage and write metadata.yaml (idempotent)."""
         if not self.closed:
             self.closed = True
             self._writer.close()
+
+
+# ------------------------------------------------------------------ recovery
+
+
+def reindex(bag_path, typestore=None) -> dict[str, int]:
+    """Recover a bag whose recorder was killed (``ros2 bag reindex``): no metadata.yaml,
+    an MCAP without summary. Returns the messages recovered per topic.
+
+    Every complete record of the MCAP file is read in order (the ``mcap`` stream reader;
+    it stops at the cut, inside the last chunk, which is lost); the messages are written
+    into a new MCAP file of the same name with its summary and metadata.yaml, and the cut
+    file is kept beside it as ``<name>.mcap.cut`` (nothing is deleted). The offered QoS
+    profiles of the topics are not recovered.
+
+    Raises
+    ------
+    ValueError
+        The bag has its metadata.yaml (nothing to recover) or no MCAP file.
+    """
+    import shutil
+    import tempfile
+
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    bag = pathlib.Path(bag_path)
+    if (bag / 'metadata.yaml').exists():
+        raise ValueError(f'{bag} has its metadata.yaml: nothing to reindex')
+    files = sorted(bag.glob('*.mcap'))
+    if len(files) != 1:
+        raise ValueError(f'{bag}: expected one .mcap file, found {len(files)}')
+    cut = files[0].with_suffix('.mcap.cut')
+    files[0].rename(cut)
+    store = typestore or make_typestore()
+    schemas: dict[int, str] = {}
+    topics: dict[int, str] = {}
+    counts: dict[str, int] = {}
+    with tempfile.TemporaryDirectory(dir=bag.parent) as tmp:
+        out = BagRecorder(pathlib.Path(tmp) / bag.name, store)
+        try:
+            with open(cut, 'rb') as f:
+                try:
+                    for rec in StreamReader(f).records:
+                        if isinstance(rec, Schema):
+                            schemas[rec.id] = rec.name
+                        elif isinstance(rec, Channel):
+                            reason = out.add_topic(rec.topic, schemas.get(rec.schema_id, ''))
+                            if reason is None:
+                                topics[rec.id] = rec.topic
+                            else:
+                                _LOG.warning('%s not recovered: %s', rec.topic, reason)
+                        elif isinstance(rec, Message) and rec.channel_id in topics:
+                            out.write(topics[rec.channel_id], rec.log_time, rec.data)
+                            counts[topics[rec.channel_id]] = \
+                                counts.get(topics[rec.channel_id], 0) + 1
+                except (McapError, EOFError, ValueError, OSError) as exc:
+                    _LOG.info('%s: stream ends at the cut (%s)', cut, type(exc).__name__)
+        finally:
+            out.close()
+        for item in out.path.iterdir():
+            shutil.move(str(item), str(bag / item.name))
+    return counts
+
+
+def main(argv=None) -> int:
+    """``python -m vla_bringup.recorder reindex BAG``: recover a bag cut by SIGKILL."""
+    import argparse
+    import sys
+    ap = argparse.ArgumentParser(prog='python -m vla_bringup.recorder')
+    sub = ap.add_subparsers(dest='command', required=True)
+    sub.add_parser('reindex', help='rebuild metadata.yaml and the MCAP summary of a cut '
+                   'bag').add_argument('bag')
+    args = ap.parse_args(argv)
+    try:
+        counts = reindex(args.bag)
+    except (OSError, ValueError) as exc:
+        print(f'reindex: {exc}', file=sys.stderr)
+        return 2
+    print(f'{args.bag}: {sum(counts.values())} messages recovered on {len(counts)} topics')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -10,6 +10,14 @@ Parameters (all read-only; see ``config/recorder.yaml``):
   queue_depth (int)            subscription history depth per topic
   shutdown_drain_s (double)    [s] after SIGINT/SIGTERM keep taking messages for at most
                                this long (less once none arrive for 0.25 s), then close
+  flush_period_s (double)      [s] how often the bag is put on disk: a recorder killed
+                               with SIGKILL loses at most this much (recover the bag with
+                               ``python -m vla_bringup.recorder reindex BAG``)
+
+Timestamps: the node clock, on one clock for the whole bag. With ``use_sim_time`` the
+messages that arrive before the first /clock are held and written stamped with the first
+sim time, so a sim-time bag never mixes the wall clock in (its metadata duration is the
+run's).
 
 Subscriptions are created with ``raw=True`` (serialized CDR, no deserialisation) using
 the type found by discovery, and are never destroyed: when a node of the graph is
@@ -32,6 +40,7 @@ import time
 import rclpy
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 ParameterType)
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -45,6 +54,10 @@ def import_message_class(msgtype: str):
     """The rclpy message class of ``pkg/msg/Type`` (raises ImportError/AttributeError)."""
     package, _, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+# sim time: messages held for the first /clock at most (then the wall clock stamps them)
+HELD_MAX = 100000
 
 
 class RecorderNode(Node):
@@ -73,6 +86,10 @@ class RecorderNode(Node):
         self.declare_parameter('shutdown_drain_s', 2.0, ParameterDescriptor(
             description='[s] longest drain after a shutdown signal', read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0)]))
+        self.declare_parameter('flush_period_s', 0.5, ParameterDescriptor(
+            description='[s] the bag is put on disk this often (the most a SIGKILL loses)',
+            read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=10.0)]))
 
         path = self.get_parameter('bag_path').value or time.strftime(
             'bags/vla_%Y%m%d_%H%M%S', time.gmtime())
@@ -85,14 +102,21 @@ class RecorderNode(Node):
         self.drain_s = self.get_parameter('shutdown_drain_s').value
 
         self.bag = core.BagRecorder(path, core.make_typestore(), storage)   # raises if exists
+        self._sim_time = bool(self.get_parameter('use_sim_time').value)
+        self._held = []          # sim time: (topic, data) received before the first /clock
         self._subs = {}
         self._refused: set[str] = set()
         self.last_receive_monotonic = time.monotonic()
         self.get_logger().info(f'recording into {self.bag.path} ({storage}); topics: '
                                f'{self._include or "all"}')
         self.discover()
+        # discovery and flush run on the steady clock: a sim clock that has not started, or
+        # stands still, must not stop them (the first messages come before the first /clock)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(self.get_parameter('discovery_period_s').value,
-                                        self.discover)
+                                        self.discover, clock=steady)
+        self._flush_timer = self.create_timer(self.get_parameter('flush_period_s').value,
+                                              self.bag.flush, clock=steady)
 
     def discover(self) -> None:
         """Subscribe to every selected topic not yet recorded (called periodically)."""
@@ -133,11 +157,24 @@ class RecorderNode(Node):
         self.get_logger().info(f'recording {topic} [{msgtype}]')
 
     def _on_message(self, topic: str, data: bytes) -> None:
-        stamp_ns = self.get_clock().now().nanoseconds
-        if stamp_ns <= 0:          # sim time before the first /clock: use the wall clock
-            stamp_ns = time.time_ns()
-        self.bag.write(topic, stamp_ns, data)
         self.last_receive_monotonic = time.monotonic()
+        stamp_ns = self.get_clock().now().nanoseconds
+        if stamp_ns <= 0:
+            if self._sim_time and len(self._held) < HELD_MAX:
+                self._held.append((topic, bytes(data)))   # until the first /clock
+                return
+            stamp_ns = time.time_ns()     # wall time: no sim clock, or too long without
+        if self._held:
+            self._write_held(stamp_ns)
+        self.bag.write(topic, stamp_ns, data)
+
+    def _write_held(self, stamp_ns: int) -> None:
+        """Write the messages held before the first /clock, stamped ``stamp_ns``."""
+        held, self._held = self._held, []
+        for topic, data in held:
+            self.bag.write(topic, stamp_ns, data)
+        self.get_logger().info(f'{len(held)} messages received before the first /clock '
+                               'written at its time')
 
     def drain(self, executor, quiet_s: float = 0.25) -> None:
         """Take queued messages after a shutdown request.
@@ -161,6 +198,9 @@ class RecorderNode(Node):
 
     def destroy_node(self):
         """Close the bag (flush + metadata) before the node goes."""
+        if self._held:            # the sim clock never started: the only clock is the wall
+            self.get_logger().warning('no /clock came: messages stamped with the wall clock')
+            self._write_held(time.time_ns())
         self.bag.close()
         self.get_logger().info(f'bag closed: {self.bag.path}, {self.bag.message_count} '
                                f'messages on {len(self.bag.topics)} topics')

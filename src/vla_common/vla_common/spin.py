@@ -12,14 +12,23 @@ layout of the runner and the launch file.
 
 import gc
 import os
+import re
+import signal
+import sys
+import threading
 from typing import Callable, Optional, Sequence
 
 import rclpy
+from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 EXECUTOR_ENV = 'VLA_EXECUTOR'
+# rclpy's text of a declared parameter's refusal: value, reason, name
+_RCLPY_INVALID = re.compile(r'Invalid parameter value \((.*)\) for parameter\. '
+                            r'Reason: (.*): ([^:]+)$', re.S)
 EXECUTORS = ('events', 'single')
 
 
@@ -46,34 +55,78 @@ def make_executor(kind: Optional[str] = None, context=None):
     return SingleThreadedExecutor(context=context)
 
 
-def spin_slice(executor, duration_s: float) -> None:
-    """Serve the executor's events for ``duration_s`` [s] of wall time, then return.
+def spin_slice(executor, duration_s: float, until: Optional[Future] = None) -> None:
+    """Serve the executor's events for ``duration_s`` [s] of wall time, then return (or as
+    soon as ``until`` completes).
 
-    The EventsExecutor serves them all inside one C++ call; the SingleThreadedExecutor
-    serves one (its ``spin_once``).
+    The EventsExecutor serves them all inside one C++ call (whose timeout is only checked
+    when its queue runs empty: a saturated node returns when ``until`` completes); the
+    SingleThreadedExecutor serves one (its ``spin_once``).
     """
     if isinstance(executor, SingleThreadedExecutor):
         executor.spin_once(timeout_sec=duration_s)
     else:
-        executor.spin_until_future_complete(Future(), timeout_sec=duration_s)
+        executor.spin_until_future_complete(until or Future(), timeout_sec=duration_s)
+
+
+def start_error_text(exc: BaseException) -> str:
+    """One line saying why a node refused to start on its parameters."""
+    text = str(exc)
+    found = _RCLPY_INVALID.match(text)
+    if isinstance(exc, InvalidParameterValueException) and found:
+        value, reason, name = found.groups()
+        return f'parameter {name} = {value} refused: {reason}'
+    return text
 
 
 def run_nodes(factories: Sequence[Callable[[], Node]],
               args: Optional[Sequence[str]] = None) -> int:
     """Init rclpy, build every node with its factory, spin them on one executor; return 0.
 
-    Ctrl-C and an external shutdown end the spin quietly. A SIGINT/SIGTERM that shuts the
-    context down while the executor takes a message surfaces in Jazzy as a RuntimeError from
-    rclpy: that is a clean exit too when the context is already down; any other error is
-    raised. The nodes are destroyed and the context shut down in every case.
+    Signals (SIGINT: Ctrl-C, ``ros2 launch``; SIGTERM: the runner, launch's escalation):
+    rclpy's own handlers are not installed in the main thread. While the nodes are being
+    built (imports, numba compiles: seconds) a signal raises KeyboardInterrupt at once, as
+    Python's default does, so a stop during the start never waits for the build. Once they
+    spin, a signal only completes a future that ends the spin slice as soon as the callback
+    running then returns; then the nodes are destroyed and the context shut down. So no
+    callback ever runs on a context that is down, and no KeyboardInterrupt surfaces inside
+    one: rclpy's handler shut the context down at once, and the EventsExecutor logged the
+    callback's failure FATAL or let a pybind11 "Unable to convert call argument" escape
+    (exit 1; seen in CI). An external shutdown ends the spin quietly; a RuntimeError once
+    the context is down is a clean exit too; any other error is raised. The nodes are
+    destroyed and the context shut down in every case.
+
+    A node that refuses its parameters at start (a value outside its range, a file that
+    does not load: ValueError, OSError or an rclpy ParameterException from its constructor)
+    ends the process with one line on stderr naming the parameter, its value and the
+    reason, and exit code 2 (SystemExit), not a traceback.
     """
-    rclpy.init(args=args)
+    main = threading.current_thread() is threading.main_thread()
+    stop = Future()             # completed by SIGINT / SIGTERM once the nodes spin
+
+    def abort(signum, frame):
+        raise KeyboardInterrupt
+
+    def note(signum, frame):
+        if not stop.done():
+            stop.set_result(signum)
+
+    previous = {}
+    if main:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous[sig] = signal.signal(sig, abort)
     nodes = []
     executor = None
     try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if main else None)
         executor = make_executor()
         for factory in factories:
-            nodes.append(factory())
+            try:
+                nodes.append(factory())
+            except (ValueError, OSError, ParameterException) as exc:
+                name = getattr(factory, '__name__', 'node')
+                print(f'{name}: not started: {start_error_text(exc)}', file=sys.stderr)
+                raise SystemExit(2) from None     # console script or python -m alike
             executor.add_node(nodes[-1])
         # A Python loop of bounded spins, not spin(): the wheel's EventsExecutor.spin() runs
         # no timer and holds off SIGINT (measured here); returning every 0.25 s lets Python's
@@ -85,9 +138,11 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
         # a composed antenna's profile).
         gc.collect()
         gc.freeze()
+        for sig in previous:
+            signal.signal(sig, note)
         context = nodes[0].context if nodes else None
-        while rclpy.ok(context=context):
-            spin_slice(executor, 0.25)
+        while rclpy.ok(context=context) and not stop.done():
+            spin_slice(executor, 0.25, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except RuntimeError:
@@ -101,6 +156,8 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
         if executor is not None:
             executor.shutdown()
         rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0
 
 

@@ -6,8 +6,12 @@ Thin adapter around :class:`vla_ephemeris.tracker.Tracker` (the core does all th
 * subscribes ``antenna_status`` (the supervisor's latched status, 1 Hz and on change) for
   the present position a slew starts from: its last sensed encoder angles, extrapolated at
   the sensed rates (no 50 Hz sensor stream for a value used only when planning);
-* publishes ``pointing_command`` (PointingCommand: current + look-ahead) at ``rate_hz`` and
-  ``source_status`` (SourceStatus, TRANSIENT_LOCAL) for every source and on state changes;
+* publishes ``pointing_command`` (PointingCommand: current + look-ahead) at ``rate_hz``;
+  ``source_status`` (SourceStatus, TRANSIENT_LOCAL): the track in force, at start (idle),
+  for every accepted source and on state changes, so a late joiner always reads what is
+  tracked; ``source_rejected`` (SourceStatus, an event: reliable, volatile) for every
+  refused source, with the reason (also the ``set_source`` response), the track in force
+  unchanged;
 * applies the pointing model (``vla_ephemeris.pointing_model``) of the file named by the
   ``pointing_model_file`` parameter to every command; setting the parameter (or calling
   ``reload_pointing_model``, std_srvs/Trigger, after the file changed) loads it at run
@@ -117,8 +121,16 @@ def spec_from_msg(msg, t_now_s):
 
 
 def load_pointing_model(path):
-    """The model of the file ``path`` ('' = none); OSError or ValueError say why not."""
-    return PointingModel.load(path) if path else NO_MODEL
+    """The model of the file ``path`` ('' = none); ValueError names the parameter and why
+    the file does not load."""
+    if not path:
+        return NO_MODEL
+    try:
+        return PointingModel.load(path)
+    except OSError as exc:
+        raise ValueError(f'pointing_model_file = {path!r}: {exc.strerror or exc}') from None
+    except ValueError as exc:
+        raise ValueError(f'pointing_model_file = {exc}') from None
 
 
 def _stamp(t_s):
@@ -194,6 +206,8 @@ class EphemerisNode(Node):
         self._last_state = None
         self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
         self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
+        self.rejected_pub = self.create_publisher(SourceStatus, 'source_rejected', qos.COMMAND)
+        self._clips_reported = 0
         self.create_subscription(Source, 'source', self._on_source, qos.COMMAND)
         # The present position only matters when a slew is planned: the supervisor's
         # latched antenna_status carries it (1 Hz and on change), not every sensor sample.
@@ -203,6 +217,7 @@ class EphemerisNode(Node):
         self.create_service(Trigger, 'reload_pointing_model', self._on_reload_model)
         period = 1.0 / self.get_parameter('rate_hz').value
         self.timer = self.create_timer(period, self._on_timer)
+        self.status_pub.publish(status_to_msg(self.tracker.status(self._now_s())))
 
     # -- parameters
     def _values(self, overrides=None):
@@ -218,7 +233,7 @@ class EphemerisNode(Node):
             new = tracker_params_from(self._values(over))
             if 'pointing_model_file' in over:
                 model = load_pointing_model(over['pointing_model_file'])
-        except (OSError, ValueError, TypeError) as exc:
+        except (ValueError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.tracker.update_params(new)   # applies to the next source
         if model is not None:
@@ -237,7 +252,7 @@ class EphemerisNode(Node):
         path = self.get_parameter('pointing_model_file').value
         try:
             model = load_pointing_model(path)
-        except (OSError, ValueError) as exc:
+        except ValueError as exc:
             response.success, response.message = False, f'model unchanged: {exc}'
             self.get_logger().error(f'reload_pointing_model: {response.message}')
             return response
@@ -299,10 +314,11 @@ class EphemerisNode(Node):
                          accepted=False, reason=f'internal error: {exc}')
         if st.accepted:
             self.get_logger().info(f'source {st.name!r} accepted: {st.reason}')
+            self.status_pub.publish(status_to_msg(st))
+            self._last_state = st.state
         else:
             self.get_logger().warning(f'source {st.name!r} rejected: {st.reason}')
-        self.status_pub.publish(status_to_msg(st))
-        self._last_state = self.tracker.status(t).state
+            self.rejected_pub.publish(status_to_msg(st))
         return st
 
     def _on_source(self, msg):
@@ -358,6 +374,11 @@ class EphemerisNode(Node):
             msg.current = sample_to_msg(cur)
             msg.lookahead = [sample_to_msg(s) for s in ahead]
             self.cmd_pub.publish(msg)
+            if self.tracker.limit_clips > self._clips_reported:
+                self.get_logger().error(
+                    f'{self.tracker.limit_clips - self._clips_reported} command samples '
+                    'outside travel clipped (the plan left travel: a planner fault)')
+                self._clips_reported = self.tracker.limit_clips
             st = self.tracker.status(t)
             if st.state != self._last_state:
                 self._last_state = st.state

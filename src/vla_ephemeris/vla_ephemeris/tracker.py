@@ -21,7 +21,6 @@ inside, and the status says so. ``command(t)`` never returns angles outside trav
 clip guards the plan and is counted in ``limit_clips``; the tests require it to stay 0).
 """
 
-import logging
 import math
 from dataclasses import dataclass, field, replace
 
@@ -33,8 +32,6 @@ from .keyhole import infeasible_mask, runs
 from .pointing_model import PointingModel
 from .slew import Phase, intercept, min_time_phases, rest_to_rest_time
 from .wrap import Branch, candidate_branches, stop_point, unwrap_near
-
-_log = logging.getLogger(__name__)
 
 FRAME_HADEC = 0          # Source.FRAME_HADEC
 FRAME_RADEC_J2000 = 1    # Source.FRAME_RADEC_J2000
@@ -402,7 +399,6 @@ class Tracker:
             except (ValueError, FloatingPointError) as exc:   # never let bad input escape
                 plan, reason = None, f'planning failed: {exc}'
         if plan is None:
-            _log.warning('source %r rejected: %s', spec.name, reason)
             cur = self.status(t_unix_s)
             return replace(cur, name=spec.name, accepted=False, reason=reason)
         self._plan = plan
@@ -447,8 +443,9 @@ class Tracker:
     def samples(self, ts):
         """PointingSamples at the times ``ts`` [s] (one sky evaluation for all of them).
 
-        Angles never leave travel: a last-resort clip (counted in ``limit_clips``, logged)
-        guards the plan, which is built to stay inside.
+        Angles never leave travel: a last-resort clip (counted in ``limit_clips``, which
+        the node reports) guards the plan, which is built to stay inside. The core logs
+        nothing: its callers say what happened, through their own loggers.
         """
         pl = self._plan
         ts = np.atleast_1d(np.asarray(ts, dtype=float))
@@ -488,7 +485,6 @@ class Tracker:
         if bad.any():
             # Last-resort guard: never command through a limit.
             self.limit_clips += int(np.count_nonzero(bad))
-            _log.error('%d command samples outside travel clipped', int(np.count_nonzero(bad)))
             out[0, 0] = np.clip(az, prm.az_min_rad, prm.az_max_rad)
             out[0, 1] = np.clip(el, prm.el_min_rad, prm.el_max_rad)
             out[1:, :, bad] = 0.0

@@ -381,8 +381,15 @@ class PlantParams:
                     raise ValueError(f'{key} = {value!r} must be a number')
                 value = float(value)
             groups[prefix][short] = value
-        return cls(**{g: replace(getattr(base, g), **groups[g]) for g in _GROUPS},
-                   **groups[''])
+        built = {}
+        for g in _GROUPS:
+            try:
+                built[g] = replace(getattr(base, g), **groups[g])
+            except ValueError as exc:      # name the parameter as the user wrote it
+                text = str(exc)
+                raise ValueError(g + text[text.index('.'):] if text.startswith(
+                    ('axis.', 'wind.', 'mount.')) else text) from None
+        return cls(**built, **groups[''])
 
 
 # the parameter groups of PlantParams: flat names '<group>.<field>'

@@ -133,10 +133,13 @@ class ServoNode(Node):
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter('always')
             margins = check_design(p)     # raises ValueError if unstable: node refuses
-        for w in caught:
-            self.get_logger().warning(str(w.message))
+        # the design's notes once, in one line; the margins belong in the design report
+        if caught:
+            self.get_logger().warning(
+                f'{len(caught)} design note(s): ' + ' | '.join(str(w.message) for w in caught)
+                + ' (margins: python -m vla_servo.design)')
         for fid, m in margins.items():
-            self.get_logger().info(
+            self.get_logger().debug(
                 f'{fid}: PM {m.phase_margin_deg:.1f} deg, GM {m.gain_margin_db:.1f} dB, '
                 f'wc {m.crossover_rad_s:.3f} rad/s, M {m.peak_m:.3f}')
 

@@ -21,7 +21,7 @@ from vla_interfaces.msg import AntennaStatus, AxisSensors, DriveEnable
 from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
 
 from vla_servo import qos
-from vla_servo.diagnostics import diagnostic_hardware_id
+from vla_servo.diagnostics import diagnostic_hardware_id, diagnostic_level
 from vla_servo.modes import (AXES, Decision, INTERLOCK_MOTOR_THERMAL, MODE_EMERGENCY_OFF,
                              MODE_NAMES, ModeParams, REQUESTER_LOCAL, REQUESTER_NAMES,
                              REQUESTER_REMOTE, interlock_text)
@@ -248,7 +248,7 @@ class SupervisorNode(Node):
             st.hardware_id = diagnostic_hardware_id(self.get_namespace(), a)
             bits = mc.interlocks(a)
             thermal = bool(bits & INTERLOCK_MOTOR_THERMAL)
-            st.level = DiagnosticStatus.ERROR if bits else DiagnosticStatus.OK
+            st.level = bytes([diagnostic_level(mc.mode(a), bits)])
             text = f'{MODE_NAMES[mc.mode(a)]}; interlocks: {interlock_text(bits)}'
             if thermal:
                 text += '; MOTOR THERMAL OVERLOAD (spec 3.2.4.1.3)'
