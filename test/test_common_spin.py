@@ -53,7 +53,7 @@ def test_the_node_is_spun_then_destroyed():
 
 @pytest.mark.parametrize('module,arg,words', [
     ('vla_plant.plant_node', 'az.inertia_kg_m2:=-5.0',
-     ['az.inertia_kg_m2 = -5.0', '[1.0, inf]']),
+     ['az.inertia_kg_m2 = -5.0', 'Min: 1.0, Max: inf']),
     ('vla_ephemeris.ephemeris_node', 'keyhole_fraction:=5.0',
      ['keyhole_fraction = 5.0', 'Min: 0.1, Max: 1.0']),
     ('vla_ephemeris.ephemeris_node', 'pointing_model_file:=/nonexistent/m.yaml',

@@ -254,3 +254,21 @@ def test_two_plants_follow_one_sim_clock(ros_context):
         ex.shutdown()
         for node in plants + [clock, servo]:
             node.destroy_node()
+
+
+def test_every_numeric_parameter_declares_its_range(ros_context):
+    # finding: 48 numeric plant parameters declared no range (a one-sided range such as
+    # [1, inf] was left out), so `ros2 param describe` showed none and a bad value only
+    # failed deep in the model
+    node = PlantNode(context=ros_context)
+    try:
+        names = [n for n, p in node._parameters.items() if n != 'use_sim_time'
+                 and isinstance(p.value, (int, float)) and not isinstance(p.value, bool)]
+        assert len(names) > 80
+        bare = [n for n, d in zip(names, node.describe_parameters(names))
+                if not d.floating_point_range and not d.integer_range]
+        assert bare == []
+        res = node.set_parameters([Parameter('az.failed_motor', value=7)])
+        assert not res[0].successful
+    finally:
+        node.destroy_node()

@@ -92,8 +92,10 @@ class AxisParams:
         191835.0, 'N m', 'spec 3.2.7.1.3: each brake stalls its motor at rated torque '
         '(K_T I_rated n)', 0.0)
     # --- travel (spec 3.2.1.4, 3.2.1.6)
-    lower_limit_rad: float = _f(math.radians(-270.0), 'rad', 'spec 3.2.1.4: -270 deg')
-    upper_limit_rad: float = _f(math.radians(270.0), 'rad', 'spec 3.2.1.4: +270 deg')
+    lower_limit_rad: float = _f(math.radians(-270.0), 'rad', 'spec 3.2.1.4: -270 deg',
+                                -2.0 * math.pi, 2.0 * math.pi)
+    upper_limit_rad: float = _f(math.radians(270.0), 'rad', 'spec 3.2.1.4: +270 deg',
+                                -2.0 * math.pi, 2.0 * math.pi)
     override_travel_rad: float = _f(math.radians(2.0), 'rad', 'brief: 2 deg beyond', 0.0)
     limit_switch_spread_rad: float = _f(
         math.radians(0.01), 'rad', 'chosen: the second switch of each redundant pair trips '
@@ -103,7 +105,8 @@ class AxisParams:
         'trip, 150 % of the 20 deg/min slew (spec 3.2.7.1), behind the supervisor 125 %',
         1e-5, 1.0)
     hard_stop_margin_rad: float = _f(math.radians(3.0), 'rad', 'brief: 3 deg beyond', 0.0)
-    stow_angle_rad: float = _f(0.0, 'rad', 'spec 3.2.7.5: az reference / el zenith')
+    stow_angle_rad: float = _f(0.0, 'rad', 'spec 3.2.7.5: az reference / el zenith',
+                               -2.0 * math.pi, 2.0 * math.pi)
     stow_tolerance_rad: float = _f(
         math.radians(0.1), 'rad', 'chosen: pin insertion window', 0.0, 0.1)
     # --- sensors (spec 3.2.6)
@@ -111,7 +114,8 @@ class AxisParams:
         'unit': 'bit', 'src': 'spec 3.2.6: 17-bit encoder', 'range': (8, 32)})
     tach_noise_rad_s: float = _f(2.0e-6, 'rad/s', 'chosen: tach noise rms per sample', 0.0)
     current_noise_a: float = _f(0.01, 'A', 'chosen: current sense noise rms', 0.0)
-    wind_torque_scale: float = _f(1.0, '1', 'chosen: lever-arm factor on the wind torque')
+    wind_torque_scale: float = _f(1.0, '1', 'chosen: lever-arm factor on the wind torque '
+                                  '(negative: the torque reversed)', -10.0, 10.0)
     # --- motor thermal model (spec 3.2.7.1.1 duty cycle, 3.2.4.1.3 overload signal)
     ambient_temperature_k: float = _f(293.15, 'K', 'chosen: 20 C cooling air', 1.0)
     rated_temperature_rise_k: float = _f(60.0, 'K', 'chosen: winding rise at 100%', 0.0)
@@ -247,8 +251,10 @@ class WindParams:
       (Eq. 2.11); wg = 0.36 rad/s (the worst-case break).
     """
 
-    preset: str = field(default='worst_case', metadata={'unit': '', 'src': 'brief presets'})
-    mean_torque_n_m: float = _f(0.0, 'N m', 'memo Eq. 2.11: C_w (V0^2 + <V1^2>)')
+    preset: str = field(default='worst_case', metadata={
+        'unit': '', 'src': 'one of calm, worst_case, gusty_20_30_mph, custom (custom: the '
+        'numbers below)'})
+    mean_torque_n_m: float = _f(0.0, 'N m', 'memo Eq. 2.11: C_w (V0^2 + <V1^2>)', -1e7, 1e7)
     gust_rms_torque_n_m: float = _f(26400.0 * FT_LB, 'N m', 'memo Eq. 2.17: beta', 0.0)
     break_rad_s: float = _f(0.36, 'rad/s', 'memo Eq. 2.18: wg (spec 3.2.8)', 1e-6, 1e3)
 

@@ -187,7 +187,8 @@ class PlantNode(Node):
     # -- helpers -------------------------------------------------------------------------
     def _declare(self, name, default, text, rng, read_only=True):
         d = ParameterDescriptor(description=text, read_only=read_only)
-        if rng is not None and isinstance(default, float) and all(map(math.isfinite, rng)):
+        # a one-sided range (e.g. [1, inf]) is declared too: rcl checks it as it is
+        if rng is not None and isinstance(default, float) and any(map(math.isfinite, rng)):
             d.floating_point_range = [FloatingPointRange(
                 from_value=float(rng[0]), to_value=float(rng[1]), step=0.0)]
         elif rng is not None and isinstance(default, int) and not isinstance(default, bool):
