@@ -1,5 +1,7 @@
 """vla_common.run_node: the shutdown cases every node's main() shares."""
 
+import time
+
 import pytest
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -78,3 +80,29 @@ def test_a_start_error_raises_system_exit_2_and_shuts_down():
     with pytest.raises(SystemExit) as info:
         run_node(factory, args=[])
     assert info.value.code == 2 and not rclpy.ok()
+
+
+def test_a_signal_during_the_entry_points_import_ends_the_process_with_0(tmp_path):
+    # finding: a SIGINT while a node's modules import ended the process with -2
+    import os
+    import signal
+    import subprocess
+    import sys
+    slow = tmp_path / 'slow_node.py'
+    slow.write_text('import time\nopen(__file__ + ".importing", "w").close()\n'
+                    'time.sleep(30)\n\ndef main():\n    return 5\n')
+    code = ('import sys; sys.path.insert(0, sys.argv[1]); from vla_common.entry import run; '
+            "sys.exit(run('slow_node:main'))")
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        proc = subprocess.Popen([sys.executable, '-c', code, str(tmp_path)])
+        deadline = time.monotonic() + 60.0
+        while not os.path.exists(str(slow) + '.importing') and time.monotonic() < deadline:
+            time.sleep(0.05)
+        proc.send_signal(sig)
+        assert proc.wait(timeout=30) == 0
+        os.remove(str(slow) + '.importing')
+    # without a signal the entry point's own code runs
+    fast = tmp_path / 'fast_node.py'
+    fast.write_text('def main():\n    return 5\n')
+    code = code.replace('slow_node', 'fast_node')
+    assert subprocess.run([sys.executable, '-c', code, str(tmp_path)]).returncode == 5

@@ -116,6 +116,7 @@ def test_worst_azimuth_acceleration_at_87p5_deg_against_erfa_differences():
     ha = np.linspace(-0.1, 0.1, 4001)
     _, _, acc, _ = erfa_fd(ha, np.full_like(ha, dec), LAT, SIDEREAL_RATE_RAD_S, h=1.0)
     assert ours == pytest.approx(np.max(np.abs(acc)), rel=1e-5)
+    assert round(np.max(np.abs(acc)), 9) == 1.281e-6     # the README's figure, from erfa
     # The peak is off the meridian (about 7 minutes either side), not at transit.
     assert 0.02 < abs(ha_peak) < 0.04
     # Documented disagreement: at 34.08 deg the peak is below the memo's 1.29e-6 (see the

@@ -6,6 +6,7 @@ proportional loop i = (J / (n K_T tau_r)) (w_cmd - omega) + i_ff (spec 3.2.4.1),
 closed form over each held position-loop sample.
 """
 
+from dataclasses import replace
 import math
 import warnings
 
@@ -419,3 +420,14 @@ def test_blend_takes_low_frequency_from_gree():
     assert pos == pytest.approx(1.0 + 1e-4, abs=1e-9)
     assert b.gree_minus_encoder_rad == pytest.approx(1e-4)
     assert PositionBlender('gree').position(0.0, 1.0, 0.005) == 1.0   # no GREE: encoder
+
+
+def test_the_design_report_shows_no_margins_for_an_unstable_loop():
+    # finding: `python -m vla_servo.design` printed PM/GM/M for loops it flagged unstable
+    p = AxisLoopParams.for_axis('el')
+    one = replace(p, gear_stiffness_n_m_rad=p.gear_stiffness_n_m_rad / 2.0)
+    unstable = design.margins(one, 'geared', 0)
+    assert not unstable.stable          # the README's "unstable with one train unloaded"
+    assert 'n/a' in design.margins_text(unstable) and 'deg' not in design.margins_text(unstable)
+    stable = design.margins(p, 'rigid', 0)
+    assert f'{stable.phase_margin_deg:6.1f} deg' in design.margins_text(stable)

@@ -192,3 +192,37 @@ def test_monte_carlo_through_plant_and_servo_cores():
     assert r is not None, 'vla_plant / vla_servo cores are not importable'
     assert abs(r['var_ratio'] - 1.0) < 4.0 * r['rel_std']
     assert r['rel_std'] < 0.2
+
+
+def _three_sigma_arcsec_by_frequency(p):
+    """3-sigma [arcsec] of theta/T_w from the Cramer derivation, |H|^2 times the gust
+    spectrum 2 wg beta^2 / (w^2 + wg^2) integrated over w (both independent of the code)."""
+    num, den = _cramer_tf(p)
+    w = np.concatenate([np.linspace(1e-6, 5.0, 200001), np.logspace(np.log10(5.0001), 4, 100001)])
+    h2 = np.abs(num(1j * w) / den(1j * w)) ** 2
+    s_t = 2.0 * p.wg_rad_s * p.beta_n_m ** 2 / (w ** 2 + p.wg_rad_s ** 2)
+    variance = 2.0 * np.trapezoid(h2 * s_t, w) / (2.0 * math.pi)
+    return 3.0 * math.sqrt(variance) * 180.0 / math.pi * 3600.0
+
+
+def test_the_readme_wind_numbers():
+    # README "Where the models disagree": 3.54 arcsec rigid with J = J_a + n^2 J_m, 17.9
+    # with J_a alone, 63.6 with the antenna spring, 116 with the gear train, a factor 14.8
+    # flexible/rigid at wc = 1.5. The rigid cases as a spring too stiff to matter (1e13).
+    stiff = {'model': 'flexible', 'k_s_n_m_rad': 1e13}
+    got = {'rigid': _three_sigma_arcsec_by_frequency(NOMINAL.replace(**stiff)),
+           'rigid_ja': _three_sigma_arcsec_by_frequency(NOMINAL.replace(j_m_kg_m2=1e-12,
+                                                                        **stiff)),
+           'flexible': _three_sigma_arcsec_by_frequency(NOMINAL.replace(model='flexible')),
+           'gear': _three_sigma_arcsec_by_frequency(NOMINAL.replace(model='gear'))}
+    assert round(got['rigid'], 2) == 3.54
+    assert round(got['rigid_ja'], 1) == 17.9
+    assert round(got['flexible'], 1) == 63.6
+    assert round(got['gear']) == 116
+    ratio = (_three_sigma_arcsec_by_frequency(NOMINAL.replace(model='flexible', wc_rad_s=1.5))
+             / _three_sigma_arcsec_by_frequency(NOMINAL.replace(wc_rad_s=1.5, **stiff)))
+    assert round(ratio, 1) == 14.8
+    # and the code's own figures agree with the derivation
+    assert wa.wind_three_sigma_arcsec(NOMINAL) == pytest.approx(got['rigid'], rel=3e-3)
+    assert wa.wind_three_sigma_arcsec(NOMINAL.replace(model='flexible')) == pytest.approx(
+        got['flexible'], rel=1e-4)

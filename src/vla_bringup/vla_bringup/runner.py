@@ -41,14 +41,15 @@ from vla_bringup.graph import (LAYOUTS, RECORDER, NodeLaunch, antenna_namespaces
 
 def node_command(entry: NodeLaunch) -> List[str]:
     """Return the command line that runs ``entry`` as its own Python process."""
-    module, function = entry.spec.entry_point.split(':')
-    code = f'import sys; from {module} import {function} as m; sys.exit(m())'
+    code = ('import sys; from vla_common.entry import run; '
+            f'sys.exit(run({entry.spec.entry_point!r}))')
     return [sys.executable, '-c', code] + list(entry.args)
 
 
 def container_command(entries: Sequence[NodeLaunch]) -> List[str]:
     """Return the command line that runs all ``entries`` in one process (composed)."""
-    code = 'import sys; from vla_bringup.container import main as m; sys.exit(m())'
+    code = ("import sys; from vla_common.entry import run; "
+            "sys.exit(run('vla_bringup.container:main'))")
     payload = json.dumps(container_entries(entries))
     return [sys.executable, '-c', code, '--entries-json', payload]
 

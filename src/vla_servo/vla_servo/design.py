@@ -333,6 +333,15 @@ def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid', wg_rad_s: float =
     return float(math.sqrt((sel @ cov @ sel.T)[0, 0]))
 
 
+def margins_text(m: LoopMargins) -> str:
+    """The margins of a loop in words; n/a where the closed loop is unstable (a margin or
+    a peak of an unstable loop means nothing)."""
+    if not m.stable:
+        return 'stable False: PM n/a, GM n/a, M n/a (the closed loop is unstable)'
+    return (f'stable True  PM {m.phase_margin_deg:6.1f} deg GM {m.gain_margin_db:5.1f} dB '
+            f'wc {m.crossover_rad_s:6.3f} rad/s M {m.peak_m:.3f} at {m.peak_m_rad_s:.2f} rad/s')
+
+
 def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
            lead_ratio: float = 2.5) -> str:
     """Return a text report of margins, M and wind error for both axes (all fidelities)."""
@@ -362,15 +371,11 @@ def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
                     if enc == 'antenna' and fid == 'rigid':
                         continue
                     m = margins(q, fid, delay, encoder=enc)
-                    lines.append(
-                        f'    {fid:8s} delay {delay} enc {enc:11s}: stable {m.stable!s:5s} '
-                        f'PM {m.phase_margin_deg:6.1f} deg GM {m.gain_margin_db:5.1f} dB '
-                        f'wc {m.crossover_rad_s:6.3f} rad/s M {m.peak_m:.3f} at '
-                        f'{m.peak_m_rad_s:.2f} rad/s')
+                    lines.append(f'    {fid:8s} delay {delay} enc {enc:11s}: '
+                                 + margins_text(m))
             one = replace(q, gear_stiffness_n_m_rad=q.gear_stiffness_n_m_rad / 2.0)
-            m = margins(one, 'geared', 0)
-            lines.append(f'    geared, one train unloaded (K_g/2): stable {m.stable} '
-                         f'M {m.peak_m:.3f} at {m.peak_m_rad_s:.2f} rad/s')
+            lines.append('    geared, one train unloaded (K_g/2): '
+                         + margins_text(margins(one, 'geared', 0)))
             for fid in FIDELITIES:
                 s = wind_sigma_rad(q, fid)
                 lines.append(f'    wind 3-sigma {fid:8s} (boresight, wg 0.36, beta 26400 '

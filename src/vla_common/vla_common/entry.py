@@ -1,0 +1,47 @@
+"""A process's entry: a SIGINT while the node's modules still import ends it with 0.
+
+A node process spends its first seconds importing (rclpy, numpy, numba and the compiled
+kernels: 1.2-1.6 s for the plant and the GREE here, longer under load) before
+``run_nodes`` installs its signal handling. A Ctrl-C in that window raised
+KeyboardInterrupt in the import, outside any handler, and the process died of SIGINT (exit
+-2). :func:`run` imports the entry point inside a guard instead; this module itself
+imports nothing heavy. (A signal in the interpreter's own start, before any of this code
+runs, still kills it: measured 1 in 40 stops during start.)
+
+    python -c "import sys; from vla_common.entry import run; \\
+               sys.exit(run('vla_plant.plant_node:main'))" --ros-args ...
+"""
+
+import importlib
+import signal
+
+
+def run(target: str) -> int:
+    """Import ``module:function`` and return what calling it returns; 0 when a SIGINT or
+    SIGTERM arrives during the import (nothing had started yet).
+
+    A signal that lands inside a C extension's initialisation (rclpy's pybind11 module)
+    surfaces as ImportError "initialization failed": that is a stop too when a signal came.
+    """
+    module, _, function = target.partition(':')
+    signals = []
+
+    def stop(signum, frame):
+        signals.append(signum)
+        raise KeyboardInterrupt
+
+    previous = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        main = getattr(importlib.import_module(module), function)
+    except KeyboardInterrupt:
+        return 0
+    except ImportError:
+        if signals:
+            return 0
+        raise
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if signals:
+        return 0
+    return main()
