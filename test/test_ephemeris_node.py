@@ -16,134 +16,129 @@ from vla_ephemeris import qos
 from vla_ephemeris.ephemeris_node import EphemerisNode
 
 
-def test_node_accepts_rejects_and_streams(ros_context, caplog):
-    from rcl_interfaces.msg import Log
-    caplog.set_level(logging.DEBUG)
+@pytest.fixture
+def ephemeris_and_peer(ros_context):
+    """The ephemeris node and a peer node on one executor, destroyed after the test."""
     node = EphemerisNode(context=ros_context)
     peer = rclpy.create_node('ephemeris_test_peer', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(node)
     ex.add_node(peer)
+    yield node, peer, ex
+    ex.shutdown()
+    peer.destroy_node()
+    node.destroy_node()
+
+
+def source_publisher_at_rest(node, peer, ex):
+    """A ``source`` publisher of ``peer``, once the supervisor's read-back (at rest at
+    (0.1, 0.7) rad, sensed now) has reached the ephemeris ``node``."""
+    src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
+    status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+    assert spin_until(ex, lambda: src_pub.get_subscription_count() > 0
+                      and status_pub.get_subscription_count() > 0, 5.0)
+    status_pub.publish(AntennaStatus(
+        position_stamp=node.get_clock().now().to_msg(), az_position_rad=0.1,
+        el_position_rad=0.7, az_rate_rad_s=0.0, el_rate_rad_s=0.0))
+    assert spin_until(ex, lambda: node._sensed is not None, 5.0)
+    return src_pub
+
+
+def test_node_accepts_rejects_and_streams(ephemeris_and_peer, caplog):
+    from rcl_interfaces.msg import Log
+    caplog.set_level(logging.DEBUG)
+    node, peer, ex = ephemeris_and_peer
     statuses, commands, rejected, logs = [], [], [], []
-    try:
-        peer.create_subscription(Log, '/rosout', logs.append, 100)
-        peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
-        peer.create_subscription(SourceStatus, 'source_rejected', rejected.append, qos.COMMAND)
-        peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
-                                 qos.COMMAND)
-        # a latched status from the start: idle, before any source
-        assert spin_until(ex, lambda: statuses, 5.0)
-        assert statuses[0].state == SourceStatus.STATE_IDLE and statuses[0].name == ''
-        src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
-        status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
-        client = peer.create_client(SetSource, 'set_source')
-        assert spin_until(ex, lambda: src_pub.get_subscription_count() > 0
-                          and status_pub.get_subscription_count() > 0, 5.0)
-        # The supervisor's read-back: at rest at (0.1, 0.7) rad, sensed now.
-        status_pub.publish(AntennaStatus(
-            position_stamp=node.get_clock().now().to_msg(), az_position_rad=0.1,
-            el_position_rad=0.7, az_rate_rad_s=0.0, el_rate_rad_s=0.0))
-        assert spin_until(ex, lambda: node._sensed is not None, 5.0)
+    peer.create_subscription(Log, '/rosout', logs.append, 100)
+    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+    peer.create_subscription(SourceStatus, 'source_rejected', rejected.append, qos.COMMAND)
+    peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
+                             qos.COMMAND)
+    # a latched status from the start: idle, before any source
+    assert spin_until(ex, lambda: statuses, 5.0)
+    assert statuses[0].state == SourceStatus.STATE_IDLE and statuses[0].name == ''
+    src_pub = source_publisher_at_rest(node, peer, ex)
+    client = peer.create_client(SetSource, 'set_source')
 
-        good = Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5, dec_rad=0.53)
-        src_pub.publish(good)
-        assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
-                          5.0)
-        assert spin_until(ex, lambda: len(commands) >= 3, 5.0)
-        last = commands[-1]
-        assert last.source_name == '3C286'
-        assert len(last.lookahead) == 5
-        stamps = [s.stamp.sec + 1e-9 * s.stamp.nanosec for s in last.lookahead]
-        assert stamps == sorted(stamps)
-        # Slewing from the encoder position (0.1, 0.7) rad, at most v_max away by now.
-        assert abs(last.current.el_rad - 0.7) < 0.1
+    good = Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5, dec_rad=0.53)
+    src_pub.publish(good)
+    assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
+                      5.0)
+    assert spin_until(ex, lambda: len(commands) >= 3, 5.0)
+    last = commands[-1]
+    assert last.source_name == '3C286'
+    assert len(last.lookahead) == 5
+    stamps = [s.stamp.sec + 1e-9 * s.stamp.nanosec for s in last.lookahead]
+    assert stamps == sorted(stamps)
+    # Slewing from the encoder position (0.1, 0.7) rad, at most v_max away by now.
+    assert abs(last.current.el_rad - 0.7) < 0.1
 
-        n_before = len(commands)
-        bad = Source(name='bogus', frame=Source.FRAME_HADEC, dec_rad=2.0)
-        src_pub.publish(bad)
-        assert spin_until(ex, lambda: any(s.name == 'bogus' for s in rejected), 5.0)
-        rej = [s for s in rejected if s.name == 'bogus'][-1]
-        assert not rej.accepted and 'dec' in rej.reason
-        assert spin_until(ex, lambda: len(commands) >= n_before + 3, 5.0)
-        assert all(c.source_name == '3C286' for c in commands[n_before:])
-        # the rejection is told once, on /rosout through the node's logger; the core logs
-        # nothing of its own (it used Python logging: printed twice, never on /rosout)
-        assert spin_until(ex, lambda: any("'bogus' rejected" in m.msg for m in logs), 5.0)
-        assert sum("'bogus' rejected" in m.msg for m in logs) == 1
-        assert not [r for r in caplog.records if r.name.startswith('vla_ephemeris')]
-        # the latched status still describes the track in force, for a late joiner too
-        assert all(s.name == '3C286' and s.accepted for s in statuses[1:])
-        late = []
-        peer.create_subscription(SourceStatus, 'source_status', late.append, qos.LATCHED)
-        assert spin_until(ex, lambda: late, 5.0)
-        assert late[-1].name == '3C286' and late[-1].accepted
+    n_before = len(commands)
+    bad = Source(name='bogus', frame=Source.FRAME_HADEC, dec_rad=2.0)
+    src_pub.publish(bad)
+    assert spin_until(ex, lambda: any(s.name == 'bogus' for s in rejected), 5.0)
+    rej = [s for s in rejected if s.name == 'bogus'][-1]
+    assert not rej.accepted and 'dec' in rej.reason
+    assert spin_until(ex, lambda: len(commands) >= n_before + 3, 5.0)
+    assert all(c.source_name == '3C286' for c in commands[n_before:])
+    # the rejection is told once, on /rosout through the node's logger; the core logs
+    # nothing of its own (it used Python logging: printed twice, never on /rosout)
+    assert spin_until(ex, lambda: any("'bogus' rejected" in m.msg for m in logs), 5.0)
+    assert sum("'bogus' rejected" in m.msg for m in logs) == 1
+    assert not [r for r in caplog.records if r.name.startswith('vla_ephemeris')]
+    # the latched status still describes the track in force, for a late joiner too
+    assert all(s.name == '3C286' and s.accepted for s in statuses[1:])
+    late = []
+    peer.create_subscription(SourceStatus, 'source_status', late.append, qos.LATCHED)
+    assert spin_until(ex, lambda: late, 5.0)
+    assert late[-1].name == '3C286' and late[-1].accepted
 
-        # The service answers inline with the same status.
-        assert client.wait_for_service(timeout_sec=5.0)
-        fut = client.call_async(SetSource.Request(source=Source(
-            name='nan', frame=Source.FRAME_RADEC_J2000, ra_rad=math.nan, dec_rad=0.1)))
-        assert spin_until(ex, fut.done, 5.0)
-        res = fut.result()
-        assert not res.success and 'finite' in res.message
-        assert res.status.name == 'nan' and not res.status.accepted
-        fut = client.call_async(SetSource.Request(source=Source(
-            name='frame9', frame=9)))
-        assert spin_until(ex, fut.done, 5.0)
-        assert not fut.result().success and 'frame' in fut.result().message
-        assert node.tracker.source_name == '3C286'
-    finally:
-        ex.shutdown()
-        peer.destroy_node()
-        node.destroy_node()
+    # The service answers inline with the same status.
+    assert client.wait_for_service(timeout_sec=5.0)
+    fut = client.call_async(SetSource.Request(source=Source(
+        name='nan', frame=Source.FRAME_RADEC_J2000, ra_rad=math.nan, dec_rad=0.1)))
+    assert spin_until(ex, fut.done, 5.0)
+    res = fut.result()
+    assert not res.success and 'finite' in res.message
+    assert res.status.name == 'nan' and not res.status.accepted
+    fut = client.call_async(SetSource.Request(source=Source(
+        name='frame9', frame=9)))
+    assert spin_until(ex, fut.done, 5.0)
+    assert not fut.result().success and 'frame' in fut.result().message
+    assert node.tracker.source_name == '3C286'
 
 
-def test_a_burst_of_sources_never_stalls_the_pointing_stream(ros_context):
+def test_a_burst_of_sources_never_stalls_the_pointing_stream(ephemeris_and_peer):
     # review finding: 100 sources in 5 ms stalled the stream for 0.545 s (planning ran in
     # the callback), past the servos' 0.5 s stale timeout
-    node = EphemerisNode(context=ros_context)
-    peer = rclpy.create_node('ephemeris_burst_peer', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(peer)
+    node, peer, ex = ephemeris_and_peer
     arrivals = []
-    try:
-        peer.create_subscription(PointingCommand, 'pointing_command',
-                                 lambda m: arrivals.append((time.monotonic(), m)),
-                                 qos.COMMAND)
-        src_pub = peer.create_publisher(Source, 'source', qos.COMMAND)
-        status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
-        assert spin_until(ex, lambda: src_pub.get_subscription_count() > 0
-                          and status_pub.get_subscription_count() > 0, 5.0)
-        status_pub.publish(AntennaStatus(
-            position_stamp=node.get_clock().now().to_msg(), az_position_rad=0.1,
-            el_position_rad=0.7, az_rate_rad_s=0.0, el_rate_rad_s=0.0))
-        assert spin_until(ex, lambda: node._sensed is not None, 5.0)
-        src_pub.publish(Source(name='first', frame=Source.FRAME_HADEC, ha_rad=-0.5,
-                               dec_rad=0.53))
-        assert spin_until(ex, lambda: arrivals and arrivals[-1][1].source_name == 'first',
-                          10.0)
-        # 100 sources as the subscription delivers them (its depth-10 queue would keep
-        # only 10): each callback returns at once, the worker plans the newest
-        t_burst = time.monotonic()
-        for k in range(100):
-            # RA/Dec sources on the far side of the wrap: astrometry and an unwind to plan
-            node._on_source(Source(name=f'burst{k}', frame=Source.FRAME_RADEC_J2000,
-                                   ra_rad=(1.0 + 0.05 * k) % (2 * math.pi),
-                                   dec_rad=0.2 + 0.005 * k))
-        # (not planning 100 sources, about 3 s here; the worker holds the GIL between
-        # Python's 5 ms switches, so each call may wait that long)
-        assert time.monotonic() - t_burst < 1.0
-        t_after = time.monotonic()       # the executor spins again: the worker plans now
-        assert spin_until(ex, lambda: arrivals[-1][1].source_name == 'burst99', 20.0)
-        spin_until(ex, lambda: False, 0.5)
-        during = [t for t, _ in arrivals if t >= t_after]
-        gaps = [b - a for a, b in zip(during, during[1:])]
-        assert max(gaps) < 0.25, max(gaps)             # 20 Hz, never near the 0.5 s stale
-        assert node.tracker.source_name == 'burst99'   # the newest one is tracked
-    finally:
-        ex.shutdown()
-        peer.destroy_node()
-        node.destroy_node()
+    peer.create_subscription(PointingCommand, 'pointing_command',
+                             lambda m: arrivals.append((time.monotonic(), m)),
+                             qos.COMMAND)
+    src_pub = source_publisher_at_rest(node, peer, ex)
+    src_pub.publish(Source(name='first', frame=Source.FRAME_HADEC, ha_rad=-0.5,
+                           dec_rad=0.53))
+    assert spin_until(ex, lambda: arrivals and arrivals[-1][1].source_name == 'first',
+                      10.0)
+    # 100 sources as the subscription delivers them (its depth-10 queue would keep
+    # only 10): each callback returns at once, the worker plans the newest
+    t_burst = time.monotonic()
+    for k in range(100):
+        # RA/Dec sources on the far side of the wrap: astrometry and an unwind to plan
+        node._on_source(Source(name=f'burst{k}', frame=Source.FRAME_RADEC_J2000,
+                               ra_rad=(1.0 + 0.05 * k) % (2 * math.pi),
+                               dec_rad=0.2 + 0.005 * k))
+    # (not planning 100 sources, about 3 s here; the worker holds the GIL between
+    # Python's 5 ms switches, so each call may wait that long)
+    assert time.monotonic() - t_burst < 1.0
+    t_after = time.monotonic()       # the executor spins again: the worker plans now
+    assert spin_until(ex, lambda: arrivals[-1][1].source_name == 'burst99', 20.0)
+    spin_until(ex, lambda: False, 0.5)
+    during = [t for t, _ in arrivals if t >= t_after]
+    gaps = [b - a for a, b in zip(during, during[1:])]
+    assert max(gaps) < 0.25, max(gaps)             # 20 Hz, never near the 0.5 s stale
+    assert node.tracker.source_name == 'burst99'   # the newest one is tracked
 
 
 def test_parameter_changes_are_validated(ros_context):
@@ -184,7 +179,7 @@ def test_params_file_matches_the_node_and_the_spec():
 
 
 def test_the_pointing_model_file_loads_at_run_time_and_a_bad_one_changes_nothing(
-        ros_context, tmp_path):
+        ephemeris_and_peer, tmp_path):
     import yaml
     from rclpy.parameter import Parameter
     from std_srvs.srv import Trigger
@@ -192,39 +187,30 @@ def test_the_pointing_model_file_loads_at_run_time_and_a_bad_one_changes_nothing
     good.write_text(yaml.safe_dump({'version': 'fit A', 'terms_arcsec': {'IA': 12.0}}))
     bad = tmp_path / 'bad.yaml'
     bad.write_text(yaml.safe_dump({'version': 'fit B', 'terms_arcsec': {'QQ': 1.0}}))
-    node = EphemerisNode(context=ros_context)
-    peer = rclpy.create_node('ephemeris_model_peer', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(peer)
+    node, peer, ex = ephemeris_and_peer
     statuses = []
-    try:
-        peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
-        res = node.set_parameters([Parameter('pointing_model_file', value=str(good))])
-        assert res[0].successful
-        assert node.tracker.pointing_model.terms_rad['IA'] == pytest.approx(
-            12.0 * math.pi / 180.0 / 3600.0)
-        assert spin_until(ex, lambda: any(s.pointing_model == 'fit A' for s in statuses), 5.0)
-        last = [s for s in statuses if s.pointing_model == 'fit A'][-1]
-        assert list(last.pointing_terms) == ['IA'] and len(last.pointing_terms_rad) == 1
-        for path, words in ((bad, 'QQ'), (tmp_path / 'missing.yaml', 'missing')):
-            res = node.set_parameters([Parameter('pointing_model_file', value=str(path))])
-            assert not res[0].successful and words in res[0].reason
-            assert node.tracker.pointing_model.version == 'fit A'
-        # the file edited in place: the service reloads it
-        good.write_text(yaml.safe_dump({'version': 'fit C', 'terms_arcsec': {'TF': -5.0}}))
-        client = peer.create_client(Trigger, 'reload_pointing_model')
-        assert client.wait_for_service(timeout_sec=5.0)
-        fut = client.call_async(Trigger.Request())
-        assert spin_until(ex, fut.done, 5.0)
-        assert fut.result().success and 'fit C' in fut.result().message
-        assert node.tracker.pointing_model.version == 'fit C'
-        good.write_text('version: [unclosed')
-        fut = client.call_async(Trigger.Request())
-        assert spin_until(ex, fut.done, 5.0)
-        assert not fut.result().success and 'unchanged' in fut.result().message
-        assert node.tracker.pointing_model.version == 'fit C'
-    finally:
-        ex.shutdown()
-        peer.destroy_node()
-        node.destroy_node()
+    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+    res = node.set_parameters([Parameter('pointing_model_file', value=str(good))])
+    assert res[0].successful
+    assert node.tracker.pointing_model.terms_rad['IA'] == pytest.approx(
+        12.0 * math.pi / 180.0 / 3600.0)
+    assert spin_until(ex, lambda: any(s.pointing_model == 'fit A' for s in statuses), 5.0)
+    last = [s for s in statuses if s.pointing_model == 'fit A'][-1]
+    assert list(last.pointing_terms) == ['IA'] and len(last.pointing_terms_rad) == 1
+    for path, words in ((bad, 'QQ'), (tmp_path / 'missing.yaml', 'missing')):
+        res = node.set_parameters([Parameter('pointing_model_file', value=str(path))])
+        assert not res[0].successful and words in res[0].reason
+        assert node.tracker.pointing_model.version == 'fit A'
+    # the file edited in place: the service reloads it
+    good.write_text(yaml.safe_dump({'version': 'fit C', 'terms_arcsec': {'TF': -5.0}}))
+    client = peer.create_client(Trigger, 'reload_pointing_model')
+    assert client.wait_for_service(timeout_sec=5.0)
+    fut = client.call_async(Trigger.Request())
+    assert spin_until(ex, fut.done, 5.0)
+    assert fut.result().success and 'fit C' in fut.result().message
+    assert node.tracker.pointing_model.version == 'fit C'
+    good.write_text('version: [unclosed')
+    fut = client.call_async(Trigger.Request())
+    assert spin_until(ex, fut.done, 5.0)
+    assert not fut.result().success and 'unchanged' in fut.result().message
+    assert node.tracker.pointing_model.version == 'fit C'

@@ -22,8 +22,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import interpolate, signal
 
+from vla_common.units import RAD_TO_ARCSEC
+
 _LOG = logging.getLogger(__name__)
-RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
 AXES = ('az', 'el')
 
 # Spec Section V 3.2.8: three-sigma axis error [arcsec], (az, el).

@@ -21,9 +21,9 @@ import numpy as np
 
 from vla_bringup.graph import LAYOUTS, NODES, default_param_files, plan, sim_time_parameters
 from vla_bringup.runner import GraphProcesses
+from vla_common.units import RAD_TO_ARCSEC
 
 SETTLE_S = 10.0  # [s] after the ephemeris reports TRACKING, before errors count
-RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
 VLA_LATITUDE_RAD = math.radians(34.0784)
 
 

@@ -62,6 +62,7 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     from rclpy.context import Context
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+    from rclpy.qos import QoSProfile
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
     from vla_interfaces.msg import (AntennaStatus, AxisSensors, DriveCommand, PlantTruth,
@@ -83,9 +84,18 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     probe = Node('scenario_probe', namespace=ns, context=context)
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(probe)
-    latest = {'status': None, 'az': None, 'el': None, 'truth': None}
-    probe.create_subscription(AntennaStatus, 'antenna_status',
-                              lambda m: latest.__setitem__('status', m), qos.LATCHED)
+    latest = {'status': None, 'az': None, 'el': None, 'truth': None,
+              'bits': {a: 0 for a in md.AXES}}
+
+    def on_status(m):
+        # every interlock raised since the last sample counts, however briefly: one that
+        # drops the axis clears with the mode change a tick later, between two samples
+        latest['status'] = m
+        for a in md.AXES:
+            latest['bits'][a] |= getattr(m, f'{a}_interlocks')
+    # a queue deeper than the latched depth 1, so no status is overwritten before it is read
+    probe.create_subscription(AntennaStatus, 'antenna_status', on_status, QoSProfile(
+        depth=50, reliability=qos.LATCHED.reliability, durability=qos.LATCHED.durability))
     for a in md.AXES:
         probe.create_subscription(AxisSensors, f'{a}/sensors',
                                   lambda m, a=a: latest.__setitem__(a, m), qos.SENSORS)
@@ -221,7 +231,8 @@ def _sample(rec: Record, t: float, latest: dict, dead: dict) -> None:
     for a in md.AXES:
         s = latest[a]
         rec.mode[a].append(getattr(status, f'{a}_mode'))
-        rec.interlocks[a].append(getattr(status, f'{a}_interlocks'))
+        rec.interlocks[a].append(getattr(status, f'{a}_interlocks') | latest['bits'][a])
+        latest['bits'][a] = 0
         rec.braked[a].append(not s.drive_power_on and all(s.brake_set))
         rec.angle_rad[a].append(getattr(truth, f'{a}_axis_rad'))
         rec.rate_rad_s[a].append(getattr(truth, f'{a}_rate_rad_s'))

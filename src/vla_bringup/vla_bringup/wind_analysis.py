@@ -45,9 +45,10 @@ import control
 import numpy as np
 from scipy import linalg
 
+from vla_common.units import RAD_TO_ARCSEC
+
 FT_LB_TO_N_M = 1.3558179483          # 1 ft-lb = 1.3558179483 N m
 SLUG_FT2_TO_KG_M2 = 1.3558179483     # 1 slug ft^2 = 1.3558179483 kg m^2
-RAD_TO_ARCSEC = 180.0 / math.pi * 3600.0
 
 MODELS = ('rigid', 'flexible', 'gear')
 

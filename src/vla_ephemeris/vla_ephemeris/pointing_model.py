@@ -40,7 +40,9 @@ from typing import Callable, Dict, Mapping, Tuple
 import numpy as np
 import yaml
 
-ARCSEC = math.pi / 180.0 / 3600.0     # [rad] one arcsecond
+from vla_common.units import ARCSEC_RAD
+
+ARCSEC = ARCSEC_RAD                   # [rad] one arcsecond (the fit and the run use it)
 
 
 # name -> (dA basis, dE basis, what it is): dA = sum_k p_k fA_k(A, E), dE likewise

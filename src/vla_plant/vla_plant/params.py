@@ -278,8 +278,7 @@ class WindParams:
         return self
 
 
-_ARCSEC = math.pi / 180.0 / 3600.0
-_MOUNT_RANGE = (-3600.0 * _ARCSEC, 3600.0 * _ARCSEC)     # [rad] +-1 deg
+_MOUNT_RANGE = (-math.radians(1.0), math.radians(1.0))     # [rad] +-1 deg
 
 
 def _m(text):

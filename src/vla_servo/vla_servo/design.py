@@ -38,6 +38,8 @@ import control
 import numpy as np
 from scipy.linalg import solve_continuous_lyapunov
 
+from vla_common.units import RAD_TO_ARCSEC
+
 from vla_servo.axis_loop import (AxisLoopParams, compensation_constants,
                                  compensator_coefficients)
 
@@ -351,7 +353,7 @@ def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
         lines.append(f'memo Eq. 1.15 wc={crossover_rad_s} r={r}: PM '
                      f'{mm.phase_margin_deg:.1f} deg at {mm.crossover_rad_s:.3f} rad/s, M '
                      f'{mm.peak_m:.3f} at {mm.peak_m_rad_s:.2f} rad/s')
-    arcsec = 180.0 / math.pi * 3600.0
+    arcsec = RAD_TO_ARCSEC
     for axis in axes:
         p = AxisLoopParams.for_axis(axis, crossover_rad_s=crossover_rad_s,
                                     lead_ratio=lead_ratio)

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import math
 from typing import Tuple
 
-ARCSEC = math.pi / 180.0 / 3600.0
+from vla_common.units import ARCSEC_RAD as ARCSEC
 
 
 @dataclass(frozen=True)

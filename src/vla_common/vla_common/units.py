@@ -1,0 +1,6 @@
+"""Angle units at the user's edge, defined once: the code and the wire use radians."""
+
+import math
+
+ARCSEC_RAD = math.pi / 180.0 / 3600.0      # [rad] one arcsecond
+RAD_TO_ARCSEC = 1.0 / ARCSEC_RAD           # [arcsec] per radian (206,264.8)
