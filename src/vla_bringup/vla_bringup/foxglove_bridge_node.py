@@ -22,12 +22,11 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
     ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from vla_bringup import recorder as core
 from vla_bringup.foxglove_view import FoxgloveBridge
-from vla_bringup.recorder_node import import_message_class
+from vla_bringup.recorder_node import import_message_class, matching_profile, new_topics
 from vla_common.spin import run_node
 
 JOINT_STATES = 'joint_states'
@@ -78,14 +77,8 @@ class FoxgloveBridgeNode(Node):
 
     def discover(self) -> None:
         """Serve every selected topic not yet served (called periodically)."""
-        chosen, _ = core.select_topics(self.get_topic_names_and_types(), self._include,
-                                       self._exclude)
-        for topic, msgtype in chosen.items():
-            if topic in self._subs or (topic, msgtype) in self._refused:
-                continue
-            infos = self.get_publishers_info_by_topic(topic)
-            if not infos:
-                continue
+        known = (lambda t, m: t in self._subs or (t, m) in self._refused)
+        for topic, msgtype, infos in new_topics(self, self._include, self._exclude, known):
             reason = self.bridge.add_topic(topic, msgtype)
             if reason is None:
                 try:
@@ -103,17 +96,10 @@ class FoxgloveBridgeNode(Node):
                 self.bridge.robot_description(ns, self._now_ns())
 
     def _subscribe(self, topic, msgtype, infos) -> None:
-        reliable, transient = core.subscription_qos(
-            [(i.qos_profile.reliability.value, i.qos_profile.durability.value)
-             for i in infos])
-        qos = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=10,
-            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if transient
-            else DurabilityPolicy.VOLATILE)
         self._subs[topic] = self.create_subscription(
             import_message_class(msgtype), topic,
-            lambda data, t=topic: self.bridge.forward(t, self._now_ns(), data), qos, raw=True)
+            lambda data, t=topic: self.bridge.forward(t, self._now_ns(), data),
+            matching_profile(infos, 10), raw=True)
 
     def _on_joints(self, namespace: str, msg: JointState) -> None:
         pos = dict(zip(msg.name, msg.position))

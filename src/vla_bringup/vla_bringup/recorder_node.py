@@ -50,6 +50,31 @@ from vla_bringup import recorder as core
 from vla_common.spin import make_executor, spin_slice
 
 
+def new_topics(node: Node, include, exclude, known):
+    """The selected topics (``core.select_topics``) that have a publisher and that
+    ``known(topic, msgtype)`` does not know: (topic, msgtype, publisher infos) each. A topic
+    with only subscribers so far has no QoS to match: it comes again on a later call."""
+    chosen, warnings = core.select_topics(node.get_topic_names_and_types(), include, exclude)
+    for w in warnings:
+        node.get_logger().warning(w, throttle_duration_sec=30.0)
+    for topic, msgtype in chosen.items():
+        if not known(topic, msgtype):
+            infos = node.get_publishers_info_by_topic(topic)
+            if infos:
+                yield topic, msgtype, infos
+
+
+def matching_profile(infos, depth: int) -> QoSProfile:
+    """A KEEP_LAST ``depth`` subscription profile that matches every offered publisher
+    (reliable / transient local only when all offer it: ``core.subscription_qos``)."""
+    reliable, transient = core.subscription_qos(
+        [(i.qos_profile.reliability.value, i.qos_profile.durability.value) for i in infos])
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if transient else DurabilityPolicy.VOLATILE)
+
+
 def import_message_class(msgtype: str):
     """The rclpy message class of ``pkg/msg/Type`` (raises ImportError/AttributeError)."""
     package, _, name = msgtype.split('/')
@@ -120,16 +145,8 @@ class RecorderNode(Node):
 
     def discover(self) -> None:
         """Subscribe to every selected topic not yet recorded (called periodically)."""
-        chosen, warnings = core.select_topics(self.get_topic_names_and_types(),
-                                              self._include, self._exclude)
-        for w in warnings:
-            self.get_logger().warning(w, throttle_duration_sec=30.0)
-        for topic, msgtype in chosen.items():
-            if topic in self._subs or (topic, msgtype) in self._refused:
-                continue
-            infos = self.get_publishers_info_by_topic(topic)
-            if not infos:
-                continue            # only subscribers so far: QoS unknown, try again later
+        known = (lambda t, m: t in self._subs or (t, m) in self._refused)
+        for topic, msgtype, infos in new_topics(self, self._include, self._exclude, known):
             try:
                 self._subscribe(topic, msgtype, infos)
             except Exception as exc:   # noqa: BLE001 - a bad topic must not stop recording
@@ -141,19 +158,13 @@ class RecorderNode(Node):
             q.history.value, q.depth, q.reliability.value, q.durability.value,
             q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
             q.liveliness_lease_duration.nanoseconds) for q in (i.qos_profile for i in infos)]
-        reliable, transient = core.subscription_qos(
-            [(q.reliability.value, q.durability.value) for q in offered])
         reason = self.bag.add_topic(topic, msgtype, offered)
         if reason is not None:
             raise ValueError(reason)
-        qos = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=self._depth,
-            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL if transient
-            else DurabilityPolicy.VOLATILE)
         self._subs[topic] = self.create_subscription(
             import_message_class(msgtype), topic,
-            lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+            lambda data, t=topic: self._on_message(t, data),
+            matching_profile(infos, self._depth), raw=True)
         self.get_logger().info(f'recording {topic} [{msgtype}]')
 
     def _on_message(self, topic: str, data: bytes) -> None:
