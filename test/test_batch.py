@@ -95,7 +95,7 @@ def _reference_run(config):
     from vla_servo import modes as md
     from vla_servo.axis_loop import AxisLoop, OPERATING_MODES, drive_saturation
     from vla_servo.axis_servo import shaper_limits
-    from vla_servo.reference import CommandReference
+    from vla_servo.reference import CommandReference, EncoderInterpolator
     from vla_servo.shaper import ReferenceShaper
     from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
     dt = 1.0 / config.rate_hz
@@ -114,6 +114,7 @@ def _reference_run(config):
     refs = {a: CommandReference() for a in ('az', 'el')}
     shapers = {a: ReferenceShaper(shaper_limits(AxisLoopParams.for_axis(a)))
                for a in ('az', 'el')}
+    interpolators = {a: EncoderInterpolator(2.0 * math.pi / (1 << 17)) for a in ('az', 'el')}
     out = {'t': [], 'acquired': None}
     for a in ('az', 'el'):
         out[a] = []
@@ -138,8 +139,12 @@ def _reference_run(config):
             if out['acquired'] is None and tracker.status(t_unix).state == STATE_TRACKING:
                 out['acquired'] = t_s
         drives, rows = {}, {}
+        # (the servo's sample period comes from the stamps, as AxisServo takes it)
+        dt_stamps = t_s - (k - 1) * dt if k else dt
         for a in ('az', 'el'):
             s = sensed[a]
+            # the shaft between the encoder's counts, from the tach (every sample)
+            pos = interpolators[a].position(s.encoder_angle_rad, s.tach_rate_rad_s, dt_stamps)
             mode = sup.machine.mode(a)
             if mode != config.mode:
                 # (standby, pre-standby: no reference, the loop idle, brakes set)
@@ -150,26 +155,23 @@ def _reference_run(config):
                 rows[a] = (math.nan, s.encoder_angle_rad, o.error_rad,
                            sum(s.motor_current_a))
                 continue
-            r = refs[a].at(t_s, shapers[a].stopping_point(s.encoder_angle_rad,
-                                                          s.tach_rate_rad_s))
+            r = refs[a].at(t_s, shapers[a].stopping_point(pos, s.tach_rate_rad_s))
             if mode in OPERATING_MODES and (not s.drive_power_on or any(s.brake_set)):
                 # the drive not yet following: the loop waits at zero rate and asks for
                 # power and release
                 loops[a].reset()
                 shapers[a].reset()
                 drives[a] = DriveInput(True, True)
-                rows[a] = (math.nan, s.encoder_angle_rad, r.position_rad - s.encoder_angle_rad,
+                rows[a] = (math.nan, s.encoder_angle_rad, r.position_rad - pos,
                            sum(s.motor_current_a))
                 continue
-            # (the servo's sample period comes from the stamps, as AxisServo takes it)
-            dt_stamps = t_s - (k - 1) * dt if k else dt
             x, v, acc = shapers[a].step(r.position_rad, r.rate_rad_s, r.accel_rad_s2,
-                                        dt_stamps, s.encoder_angle_rad, s.tach_rate_rad_s)
-            o = loops[a].step(mode, x, v, acc,
-                              s.encoder_angle_rad, s.tach_rate_rad_s, dt,
+                                        dt_stamps, pos, s.tach_rate_rad_s)
+            o = loops[a].step(mode, x, v, acc, pos, s.tach_rate_rad_s, dt_stamps,
                               limit_upper=any(s.limit_upper), limit_lower=any(s.limit_lower),
                               drive_saturation=drive_saturation(s.current_limited,
-                                                                s.motor_current_a))
+                                                                s.motor_current_a),
+                              encoder_rad=s.encoder_angle_rad)
             drives[a] = DriveInput(o.power_on, o.brakes_released,
                                    rate_command_rad_s=o.rate_command_rad_s,
                                    current_feedforward_a=o.current_feedforward_a)

@@ -15,11 +15,25 @@ from vla_bringup.runner import GraphProcesses, node_command
 TOP = Path(__file__).resolve().parents[1]
 
 
-def test_every_node_has_an_installed_entry_point():
+def test_every_node_has_an_installed_entry_point_that_guards_its_import():
+    # finding (issue 13): the `ros2 run` executables imported their node module directly,
+    # so a Ctrl-C in ros2 launch's first seconds ended them with -2; each now runs its
+    # node's entry point through vla_common.entry.run, as the runner does
+    import importlib
     setup_text = {p.parent.name: p.read_text() for p in (TOP / 'src').glob('*/setup.py')}
     for spec in graph.NODES + (graph.RECORDER, graph.SIM_CLOCK, graph.CONTAINER):
-        entry = f"'{spec.executable} = {spec.entry_point}'"
+        entry = f"'{spec.executable} = {spec.package}.console:{spec.executable}'"
         assert entry in setup_text[spec.package], f'{spec.name}: {entry} not in setup.py'
+        console = importlib.import_module(f'{spec.package}.console')
+        assert getattr(console, spec.executable).target == spec.entry_point
+
+
+def test_a_launch_record_word_chooses_the_recorder():
+    # finding (issue 11): `record:=` cannot be left empty (ros2 launch refuses "name:=")
+    for word in ('false', 'None', 'off', ''):
+        assert graph.recorder_parameters(word) is None
+    assert graph.recorder_parameters('true') == {'bag_path': ''}
+    assert graph.recorder_parameters(' out/bag1 ') == {'bag_path': 'out/bag1'}
 
 
 def test_ros_args_namespace_params_and_overrides():

@@ -106,3 +106,11 @@ def test_a_signal_during_the_entry_points_import_ends_the_process_with_0(tmp_pat
     fast.write_text('def main():\n    return 5\n')
     code = code.replace('slow_node', 'fast_node')
     assert subprocess.run([sys.executable, '-c', code, str(tmp_path)]).returncode == 5
+
+
+def test_a_console_entry_runs_its_target_through_the_guard(tmp_path, monkeypatch):
+    from vla_common.entry import console
+    (tmp_path / 'fast_node.py').write_text('def main():\n    return 5\n')
+    monkeypatch.syspath_prepend(str(tmp_path))
+    entry = console('fast_node:main')
+    assert entry.target == 'fast_node:main' and entry() == 5

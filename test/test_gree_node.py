@@ -62,3 +62,20 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
         ex.shutdown()
         node.destroy_node()
         peer.destroy_node()
+
+
+def test_every_word_parameter_lists_its_choices(ros_context):
+    # finding (issue 11): descriptions used internal words instead of listing the choices
+    from vla_gree.params import GreeParams
+    node = GreeNode(context=ros_context)
+    try:
+        words = {k: v for k, v in GreeParams().to_dict().items() if isinstance(v, str)}
+        assert set(words) == {'integrator', 'motor.drive', 'accel.mode'}
+        names = ['model.' + k for k in words]
+        for key, d in zip(words, node.describe_parameters(names)):
+            choices = {'integrator': ('exponential', 'rk4'),
+                       'motor.drive': ('current', 'voltage'),
+                       'accel.mode': ('gravity', 'specific_force')}[key]
+            assert all(c in d.description for c in choices), d.description
+    finally:
+        node.destroy_node()

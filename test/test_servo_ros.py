@@ -137,3 +137,30 @@ def test_supervisor_and_servo(ros_context):
         ex.shutdown()
         for n in (sup, servo, probe):
             n.destroy_node()
+
+
+def test_the_design_notes_are_one_concise_warning(ros_context):
+    # finding (issue 11): every start printed several design WARNs (M 1.44, el unstable with
+    # one gear train unloaded) that belong in the design report
+    from vla_servo.servo_node import ServoNode
+
+    servo = ServoNode(axis='el', context=ros_context)
+    try:
+        said = []
+
+        class Logger:
+            def warning(self, text, **kw):
+                said.append(('warn', text))
+
+            def debug(self, text, **kw):
+                said.append(('debug', text))
+        servo.get_logger = Logger
+        servo._check(servo.params)
+        warns = [text for level, text in said if level == 'warn']
+        assert len(warns) == 1 and '\n' not in warns[0]
+        assert warns[0].endswith('(margins: python -m vla_servo.design)')
+        assert 'one train' in warns[0] or 'unloaded' in warns[0]
+        assert len(warns[0]) < 600
+        assert any(level == 'debug' and 'PM' in text for level, text in said)
+    finally:
+        servo.destroy_node()

@@ -10,7 +10,7 @@ import pytest
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput
 from vla_servo.axis_loop import (AxisLoopParams, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
-from vla_servo.axis_servo import AxisServo, shaper_limits
+from vla_servo.axis_servo import AxisServo, AxisServoConfig, shaper_limits
 from vla_servo.shaper import ReferenceShaper, ShaperLimits
 
 DEG = math.pi / 180.0
@@ -75,15 +75,14 @@ def test_limits_refuse_a_degenerate_envelope():
         ShaperLimits(V, A, 1.0, 1.0)
 
 
-def _closed_loop(axis, mode, command, seconds, start_rad, shaped=True):
+def _closed_loop(axis, mode, command, seconds, start_rad, interpolate=True):
     """AxisServo + the flexible plant (calm), as the graph runs them at 50 Hz; return the
     servo, the plant, the servo's references, and the boresight rate of every 1 ms step."""
     plant = AntennaPlant(PlantParams.from_dict({'fidelity': FIDELITY,
                                                 'wind.preset': 'calm'}), seed=1,
                          **{f'{axis}0_rad': start_rad})
-    servo = AxisServo(AxisLoopParams.for_axis(axis), axis=axis)
-    if not shaped:          # the servo as it was: the reference straight to the loop
-        servo.shaper.step = lambda x, v, a, dt, xm, vm: (x, v, a)
+    servo = AxisServo(AxisLoopParams.for_axis(axis),
+                      AxisServoConfig(encoder_interpolation=interpolate), axis=axis)
     refs, rates = [], []
     for k in range(int(seconds / DT)):
         t = k * DT
@@ -110,26 +109,49 @@ def _envelope(refs):
     return max(map(abs, v)) / V, max(map(abs, acc)) / A
 
 
-def _mean_accel_peak(rates, window_s=0.5):
+def _mean_accel_peak(rates, window_s=1.0):
+    """[rad/s^2] the largest boresight acceleration in means over ``window_s`` (1 s: the
+    structural modes at 2.0 and 2.8 Hz average out; the antenna's motion does not)."""
     n = int(window_s / 0.001)
     return max(abs(b - a) for a, b in zip(rates, rates[n:])) / window_s
 
 
-def test_a_10_deg_local_position_step_stays_in_the_envelope():
-    # review finding: 514x the acceleration and 1.45x the rate of spec 3.2.7.1
+@pytest.mark.parametrize('axis, start_rad, step_deg', [
+    ('az', 1.0, 10.0), ('el', 0.6, 10.0),
+    ('az', 1.0, -30.0),                        # reaches 20 deg/min: a leg at full speed
+    ('el', 0.6 + 4.5 / 3600 * DEG, 10.0),      # starts half an encoder count off its reading
+])
+def test_a_local_position_step_keeps_the_boresight_within_the_envelope(axis, start_rad,
+                                                                       step_deg):
+    # review finding: a 10 deg step gave 514x the acceleration and 1.45x the rate of spec
+    # 3.2.7.1; done-means of issue 13: the boresight acceleration within 1.1x
+    target = start_rad + step_deg * DEG
+
     def command(servo, t):
         if t == 1.0:
-            assert servo.local_position(1.0 + 10.0 * DEG) == ''
-    servo, plant, refs, rates = _closed_loop('az', MODE_LOCAL_POSITION, command, 110.0, 1.0)
+            assert servo.local_position(target) == ''
+    t_move = (2.0 * math.sqrt(abs(step_deg) * DEG / A) if abs(step_deg) * DEG < V * V / A
+              else abs(step_deg) * DEG / V + V / A)
+    servo, plant, refs, rates = _closed_loop(axis, MODE_LOCAL_POSITION, command,
+                                             t_move + 12.0, start_rad)
     v_ref, a_ref = _envelope(refs)
     assert v_ref <= 1.0 + 1e-6 and a_ref <= 1.0 + 1e-3       # the reference: exactly
     assert max(map(abs, rates)) <= 1.02 * V                    # the boresight rate
-    assert plant.truth().az_axis_rad == pytest.approx(1.0 + 10.0 * DEG, abs=5.0 / 3600 * DEG)
-    # The boresight acceleration (0.5 s means) against the unshaped servo in the same run:
-    # the flexible plant hunts at its 2 Hz mode after any move, shaped or not (README,
-    # "Where the models disagree"), so the 1.1x of the spec is not met at the boresight.
-    _, _, _, raw = _closed_loop('az', MODE_LOCAL_POSITION, command, 110.0, 1.0, shaped=False)
-    assert _mean_accel_peak(rates) * 50.0 < _mean_accel_peak(raw)
+    assert _mean_accel_peak(rates) <= 1.1 * A                  # and its acceleration
+    assert getattr(plant.truth(), f'{axis}_axis_rad') == pytest.approx(
+        target, abs=5.0 / 3600 * DEG)
+
+
+def test_the_raw_encoder_counts_through_the_loop_break_the_envelope():
+    # What the tach interpolation removes (vla_servo.reference.EncoderInterpolator): the
+    # memo's loop on the raw 17-bit counts follows their quantisation error, which beats
+    # slowly at 50 counts/s (495 arcsec/s at 50 Hz).
+    def command(servo, t):
+        if t == 1.0:
+            assert servo.local_position(1.0 + 10.0 * DEG) == ''
+    _, _, _, raw = _closed_loop('az', MODE_LOCAL_POSITION, command, 110.0, 1.0,
+                                interpolate=False)
+    assert _mean_accel_peak(raw) > 1.5 * A
 
 
 def test_reentry_into_remote_after_a_restart_stays_within_the_limits():
@@ -188,3 +210,43 @@ def test_catching_a_slew_late_never_overshoots_its_end():
         assert abs(a) <= A * (1 + 1e-6)
     assert max(xs) <= dist + 1.0 * DEG / 3600.0         # no overshoot past 1 arcsec
     assert xs[-1] == pytest.approx(dist, abs=1e-9) and vs[-1] == 0.0
+
+
+def test_a_smoothed_step_ramps_its_acceleration_and_stays_in_the_envelope():
+    # The moving average of N samples turns each acceleration step of the bang-bang profile
+    # into a ramp over N samples: |change of a| per sample <= 2 A / N (+A to -A).
+    n = 50
+    s = ReferenceShaper(ShaperLimits(V, A, -270.0 * DEG, 270.0 * DEG, smoothing_samples=n))
+    d = 10.0 * DEG
+    out = _run(s, d, int((2.0 * math.sqrt(d / A) + 5.0) / DT))
+    xs, vs, accs = zip(*out)
+    assert max(map(abs, vs)) <= V * (1 + 1e-9)
+    second = [(c - 2.0 * b + a) / DT ** 2 for a, b, c in zip(xs, xs[1:], xs[2:])]
+    assert max(map(abs, second)) <= A * (1 + 1e-6)
+    assert max(map(abs, accs)) <= A * (1 + 1e-9)
+    jerk_steps = [abs(b - a) for a, b in zip(accs, accs[1:])]
+    assert max(jerk_steps) <= 2.0 * A / n * (1 + 1e-6)
+    assert xs[-1] == d and vs[-1] == 0.0 and not s.shaping
+
+
+def test_a_smoothed_shaper_engages_on_a_moving_axis_bumplessly():
+    # entering local position at full speed: the average starts on the axis at its rate
+    n = 50
+    s = ReferenceShaper(ShaperLimits(V, A, -270.0 * DEG, 270.0 * DEG, smoothing_samples=n))
+    x0 = 0.3
+    out = [s.step(x0 + 30.0 * DEG, 0.0, 0.0, DT, x0, V)]
+    assert out[0][0] == pytest.approx(x0, abs=1e-12) and out[0][1] == pytest.approx(V)
+    out += _run(s, x0 + 30.0 * DEG, int(200.0 / DT), x0, V)
+    xs = [x0 - V * DT] + [o[0] for o in out]
+    second = [(c - 2.0 * b + a) / DT ** 2 for a, b, c in zip(xs, xs[1:], xs[2:])]
+    assert max(map(abs, second)) <= A * (1 + 1e-6)
+    assert out[-1] == (x0 + 30.0 * DEG, 0.0, 0.0)
+    with pytest.raises(ValueError, match='at rest'):
+        s.step(1.0, 1e-4, 0.0, DT, 0.3, 0.0)
+
+
+def test_a_smoothed_approach_to_the_soft_limit_stops_on_it():
+    lim = ShaperLimits(V, A, -0.5, 0.5, smoothing_samples=50)
+    s = ReferenceShaper(lim)
+    xs = [s.step(2.0, 0.0, 0.0, DT, 0.5 - 30.0 * DEG, V)[0] for _ in range(20000)]
+    assert max(xs) <= 0.5 and xs[-1] == 0.5

@@ -26,13 +26,13 @@ setup(
     entry_points={
         'console_scripts': [
             'runner = vla_bringup.runner:main',
-            'recorder = vla_bringup.recorder_node:main',
-            'foxglove_bridge = vla_bringup.foxglove_bridge_node:main',
+            'recorder = vla_bringup.console:recorder',
+            'foxglove_bridge = vla_bringup.console:foxglove_bridge',
             'report = vla_bringup.report:main',
             'studies = vla_bringup.studies:main',
             'demo = vla_bringup.demo:main',
             'scenario = vla_bringup.scenario:main',
-            'antenna_container = vla_bringup.container:main',
+            'antenna_container = vla_bringup.console:antenna_container',
         ],
     },
 )

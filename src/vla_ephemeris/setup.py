@@ -24,7 +24,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'ephemeris = vla_ephemeris.ephemeris_node:main',
+            'ephemeris = vla_ephemeris.console:ephemeris',
         ],
     },
 )

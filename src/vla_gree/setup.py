@@ -24,7 +24,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'gree = vla_gree.gree_node:main',
+            'gree = vla_gree.console:gree',
         ],
     },
 )

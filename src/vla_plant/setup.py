@@ -24,8 +24,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'plant = vla_plant.plant_node:main',
-            'sim_clock = vla_plant.sim_clock_node:main',
+            'plant = vla_plant.console:plant',
+            'sim_clock = vla_plant.console:sim_clock',
         ],
     },
 )

@@ -24,8 +24,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'axis_servo = vla_servo.servo_node:main',
-            'supervisor = vla_servo.supervisor_node:main',
+            'axis_servo = vla_servo.console:axis_servo',
+            'supervisor = vla_servo.console:supervisor',
         ],
     },
 )

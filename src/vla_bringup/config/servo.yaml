@@ -33,6 +33,9 @@
     ff_accel_gain: 1.0                # feedforward of the ephemeris acceleration
     lower_limit_rad: -4.712389        # -270 deg, spec 3.2.1.4
     upper_limit_rad: 4.712389         # +270 deg
+    reference_smoothing_s: 1.0        # moving average of a shaped move (vla_servo.shaper)
+    encoder_bits: 17                  # spec 3.2.6: 9.9 arcsec per count
+    encoder_interpolation: true       # tach interpolation between counts (false: raw counts)
     command_timeout_s: 0.5            # no pointing command for 0.5 s (10 at 20 Hz): hold
     local_command_timeout_s: 1.0
 
@@ -65,6 +68,9 @@
     upper_limit_rad: 2.1816616        # +125 deg
     position_source: encoder          # encoder | gree | blend (GREE low-frequency truth)
     blend_tau_s: 10.0                 # [s] complementary-filter crossover of the blend
+    reference_smoothing_s: 1.0
+    encoder_bits: 17                  # spec 3.2.6
+    encoder_interpolation: true       # tach interpolation between counts (false: raw counts)
     command_timeout_s: 0.5
     local_command_timeout_s: 1.0
 

@@ -2,6 +2,7 @@
 
     ros2 launch vla_bringup antenna.launch.py namespace:=/ea01 use_sim_time:=false
     ros2 launch vla_bringup antenna.launch.py antennas:=8 layout:=per-antenna
+    ros2 launch vla_bringup antenna.launch.py namespace:=/ea01 record:=out/bag1
 
 The nodes, parameter files and processes come from vla_bringup.graph (``plan``,
 ``process_groups``), the same description the pip-only runner (python -m
@@ -18,14 +19,14 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from vla_bringup.graph import (CONTAINER, LAYOUTS, NODES, antenna_namespaces, container_entries,
-                               default_param_files, plan, process_groups, sim_time_parameters)
+                               default_param_files, plan, process_groups, recorder_parameters,
+                               sim_time_parameters)
 
 
 def _nodes(context):
     value = (lambda name: LaunchConfiguration(name).perform(context))
     sim_time = value('use_sim_time').lower() == 'true'
     layout = 'one-process' if value('one_process').lower() == 'true' else value('layout')
-    record = value('record')
     # as the runner's --respawn all: a process that exits is restarted after the delay
     # (by default launch reports it and keeps the others running, as the runner does)
     respawn = {'respawn': value('respawn').lower() == 'true',
@@ -36,7 +37,7 @@ def _nodes(context):
     if sim_time:
         overrides, per_node['plant'], clock = sim_time_parameters(namespaces=namespaces)
     entries = plan(NODES, namespaces, param_files, overrides, per_node, clock,
-                   {'bag_path': record} if record else None)
+                   recorder_parameters(value('record')))
     files = [str(p) for p in param_files]
     actions = []
     for group in process_groups(entries, layout):
@@ -69,8 +70,10 @@ def generate_launch_description():
         DeclareLaunchArgument('use_sim_time', default_value='false',
                               description='lockstep simulated time, one /clock for all '
                               'antennas'),
-        DeclareLaunchArgument('record', default_value='',
-                              description='bag directory to record into (empty: no recorder)'),
+        DeclareLaunchArgument('record', default_value='false',
+                              description="bag directory to record into; 'true': a new "
+                              "bags/vla_<UTC time>; 'false' (default), 'none' or 'off': no "
+                              'recorder'),
         DeclareLaunchArgument('respawn', default_value='false', choices=['true', 'false'],
                               description='true: restart a process that exits'),
         DeclareLaunchArgument('respawn_delay', default_value='2.0',

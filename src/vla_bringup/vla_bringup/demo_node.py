@@ -1,7 +1,7 @@
 """The demo's operator: a client node that commands the graph and measures the tracking.
 
 It does what an astronomer would do by hand: wait for standby, publish a source, switch
-both axes to remote position, and watch the servos' own error (command minus encoder,
+both axes to remote position, and watch the servos' own error (command minus measured position,
 AxisStatus.error_rad) while tracking. The true pointing error (command minus the plant's
 true boresight) is the bag report's business (vla_bringup.bag_report).
 """
@@ -160,7 +160,7 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
         for key, row in table.items():
             lines.append(f'  {key:<16}{row["n"]:>7}{row["rms_arcsec"]:>10.2f}'
                          f'{row["max_arcsec"]:>10.2f}')
-        lines.append('  servo_error: command minus encoder (17-bit encoder, 9.9 arcsec quantum)')
+        lines.append('  servo_error: command minus the 17-bit encoder interpolated by the tach')
         ok = all(row['n'] > 0 for row in table.values())
         return DemoResult(ok, '\n'.join(lines), node.errors)
     finally:

@@ -8,7 +8,7 @@ starting the graph cannot drift apart.
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Dict, List, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 
 @dataclass(frozen=True)
@@ -233,6 +233,23 @@ def plan(specs: Sequence[NodeSpec], namespaces: Sequence[str] = ('',),
         out.append(entry(RECORDER, namespaces[0] if len(namespaces) == 1 else '',
                          {**overrides, **recorder}))
     return out
+
+
+# The launch file's `record:=` words that mean no recorder: `ros2 launch` refuses an empty
+# value (`record:=` is a "malformed launch argument"), so "off" needs a word.
+NO_RECORDING = ('false', 'none', 'off', '')
+
+
+def recorder_parameters(record: str) -> Optional[Dict[str, object]]:
+    """The recorder's parameters for a launch ``record:=`` value, or None for no recorder.
+
+    'false' (the default), 'none' or 'off': no recorder; 'true': record into the recorder's
+    own default directory (bags/vla_<UTC date-time>); anything else: that bag directory.
+    """
+    word = record.strip()
+    if word.lower() in NO_RECORDING:
+        return None
+    return {'bag_path': '' if word.lower() == 'true' else word}
 
 
 LAYOUTS = ('per-node', 'per-antenna', 'one-process')

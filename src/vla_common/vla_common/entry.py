@@ -10,10 +10,14 @@ runs, still kills it: measured 1 in 40 stops during start.)
 
     python -c "import sys; from vla_common.entry import run; \\
                sys.exit(run('vla_plant.plant_node:main'))" --ros-args ...
+
+The ``ros2 run`` executables (setup.py console_scripts) go through the same guard: each
+package's ``console`` module names them with :func:`console`.
 """
 
 import importlib
 import signal
+from typing import Callable
 
 
 def run(target: str) -> int:
@@ -45,3 +49,13 @@ def run(target: str) -> int:
     if signals:
         return 0
     return main()
+
+
+def console(target: str) -> Callable[[], int]:
+    """Return a console-script entry point that runs ``module:function`` through
+    :func:`run` (the import guarded)."""
+    def entry() -> int:
+        return run(target)
+    entry.__doc__ = f'Run {target} with its import guarded (vla_common.entry.run).'
+    entry.target = target
+    return entry

@@ -21,7 +21,7 @@ from vla_common.spin import run_node
 from vla_interfaces.msg import GreeReading, PlantTruth
 
 from vla_gree.emulator import GreeEmulator, GreeStatus
-from vla_gree.params import GreeParams
+from vla_gree.params import CHOICES, GreeParams
 from vla_gree.qos import READING, TRUTH
 
 _UNITS = (('_kg_m2', 'kg m^2'), ('_n_m_rad', 'N m/rad'), ('_n_m_a', 'N m/A'),
@@ -56,9 +56,10 @@ class GreeNode(Node):
         defaults = GreeParams().to_dict()
         for key, value in defaults.items():
             name = key.rsplit('.', 1)[-1]
+            choices = f": one of {', '.join(CHOICES[key])}" if key in CHOICES else ''
             desc = ParameterDescriptor(
-                description=f'GREE model {key} [{_unit(name)}] (vla_gree.params, report '
-                            'Tables 1-2)', read_only=True)
+                description=f'GREE model {key} [{_unit(name)}]{choices} (vla_gree.params, '
+                            'report Tables 1-2)', read_only=True)
             if isinstance(value, float) and 'offset' in name:
                 desc.floating_point_range = [FloatingPointRange(from_value=-1.5,
                                                                 to_value=1.5)]

@@ -16,6 +16,9 @@ SECONDS_PER_DAY = 86400.0
 _ACCEL_MODES = ('gravity', 'specific_force')
 _MOTOR_DRIVES = ('current', 'voltage')
 _INTEGRATORS = ('exponential', 'rk4')
+# The parameters (GreeParams.to_dict keys) that take one of a fixed set of words.
+CHOICES = {'integrator': _INTEGRATORS, 'motor.drive': _MOTOR_DRIVES,
+           'accel.mode': _ACCEL_MODES}
 
 
 def _check_positive(obj, allow_zero=()):

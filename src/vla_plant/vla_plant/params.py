@@ -96,7 +96,8 @@ class AxisParams:
                                 -2.0 * math.pi, 2.0 * math.pi)
     upper_limit_rad: float = _f(math.radians(270.0), 'rad', 'spec 3.2.1.4: +270 deg',
                                 -2.0 * math.pi, 2.0 * math.pi)
-    override_travel_rad: float = _f(math.radians(2.0), 'rad', 'brief: 2 deg beyond', 0.0)
+    override_travel_rad: float = _f(math.radians(2.0), 'rad',
+                                    'chosen: 2 deg beyond the switch', 0.0)
     limit_switch_spread_rad: float = _f(
         math.radians(0.01), 'rad', 'chosen: the second switch of each redundant pair trips '
         'this much further out than the first (real pairs never trip together)', 0.0, 0.01)
@@ -104,7 +105,8 @@ class AxisParams:
         1.5 * math.radians(20.0) / 60.0, 'rad/s', "chosen: the drive's hardwired overspeed "
         'trip, 150 % of the 20 deg/min slew (spec 3.2.7.1), behind the supervisor 125 %',
         1e-5, 1.0)
-    hard_stop_margin_rad: float = _f(math.radians(3.0), 'rad', 'brief: 3 deg beyond', 0.0)
+    hard_stop_margin_rad: float = _f(math.radians(3.0), 'rad',
+                                     'chosen: 3 deg beyond the switch', 0.0)
     stow_angle_rad: float = _f(0.0, 'rad', 'spec 3.2.7.5: az reference / el zenith',
                                -2.0 * math.pi, 2.0 * math.pi)
     stow_tolerance_rad: float = _f(
@@ -322,7 +324,7 @@ class PlantParams:
     fidelity: str = field(default='flexible', metadata={
         'unit': '', 'src': 'rigid memo Eq. 1.16-1.24; flexible Eq. 1.35-1.38; '
         'geared Eq. 1.45-1.48'})
-    step_s: float = _f(1e-3, 's', 'brief: internal step (ZOH exact)', 1e-5, 0.01)
+    step_s: float = _f(1e-3, 's', 'chosen: internal step (ZOH exact)', 1e-5, 0.01)
 
     def __post_init__(self):
         """Validate the fidelity name and the step."""

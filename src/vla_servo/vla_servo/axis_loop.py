@@ -91,6 +91,14 @@ _AXIS_DEFAULTS = {
 }
 
 
+# The rate command is clipped this far above the reference's rate limit, so that the loop
+# can still correct while its reference runs at the limit (a slew at 20 deg/min): clipped at
+# the limit itself, the integrator froze for the whole constant-rate leg and the axis
+# overshot the deceleration's start at 1.3x the 15 deg/min^2. The drive's own overspeed
+# trip is 1.5x (vla_plant).
+RATE_COMMAND_HEADROOM = 1.02
+
+
 @dataclass(frozen=True)
 class AxisLoopParams:
     """Parameters of one axis loop (controller view of the plant + compensation).
@@ -135,6 +143,10 @@ class AxisLoopParams:
     upper_limit_rad: float = 270.0 * DEG          # [rad]
     soft_limit_margin_rad: float = 0.05 * DEG     # [rad] the shaped reference stops this far
     #   inside the switches (the ephemeris plans 0.1 deg inside: tracks never meet it)
+    reference_smoothing_s: float = 1.0            # [s] moving average of a shaped move
+    #   (vla_servo.shaper): chosen by measurement (test_shaper): 1 s, two periods of the az
+    #   structural mode and 2.8 of the el one, keeps a 10 deg step's boresight acceleration
+    #   within 1.06x of 15 deg/min^2 in 1 s means (0.36 s: 1.11x in el; none: 1.14x)
 
     def __post_init__(self):
         """Validate every field; raise ValueError naming the value and its valid range."""
@@ -154,6 +166,7 @@ class AxisLoopParams:
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
                 raise ValueError(f'{name}={v!r} must be finite and > 0')
         for name, lo, hi in (('structure_damping_ratio', 0.0, 1.0), ('lead_ratio', 1.01, 20.0),
+                             ('reference_smoothing_s', 0.0, 10.0),
                              ('rate_loop_ki_per_s', 0.0, 1.0e3),
                              ('ff_rate_gain', 0.0, 1.0), ('ff_accel_gain', 0.0, 1.0)):
             v = getattr(self, name)
@@ -401,7 +414,7 @@ class AxisLoop:
             # the ephemeris); wrapping to (-pi, pi] would send a 300 deg azimuth move the
             # wrong way round the wrap, so the difference is taken as it is.
             error = ref - pos
-            ff_rate = p.ff_rate_gain * ref_rate
+            ff_rate = p.ff_rate_gain * (ref_rate + 0.5 * dt_s * ref_accel)
             if self._engaged_mode not in POSITION_MODES:
                 self._init_position(error, tach, ff_rate)
             self._engaged_mode = mode
@@ -419,8 +432,9 @@ class AxisLoop:
             w_cmd = self._local_rate
             i_ff = 0.0
 
-        rate_limited = abs(w_cmd) > p.rate_limit_rad_s
-        w_cmd = max(-p.rate_limit_rad_s, min(p.rate_limit_rad_s, w_cmd))
+        w_max = p.rate_limit_rad_s * RATE_COMMAND_HEADROOM
+        rate_limited = abs(w_cmd) > w_max
+        w_cmd = max(-w_max, min(w_max, w_cmd))
         # Defence in depth: never further into a tripped switch or past the soft limit.
         raw = pos if encoder_rad is None else encoder_rad
         up = limit_upper or (math.isfinite(raw) and raw >= p.upper_limit_rad)

@@ -11,11 +11,13 @@ an axis servo decides on each encoder sample (spec 3.2.1-3.2.4):
   local modes, each for this axis only;
 - the range checks of every command (travel, rate, acceleration, finite values), each
   refusal returned with its reason and nothing changed;
-- the measured position (``PositionBlender``: encoder, GREE or blend);
+- the measured position: the encoder interpolated between counts by the tachometer
+  (``EncoderInterpolator``), then encoder, GREE or blend (``PositionBlender``);
 - the shaping of every position reference into the spec's rate and acceleration
   (``ReferenceShaper``: local position steps, remote commands far from the antenna,
   recovery from a hold, re-entry after any stop or restart; a stop and a position hold at
-  the soft limits), tracks passing through unchanged;
+  the soft limits), tracks passing through unchanged; local position moves also smoothed
+  over ``reference_smoothing_s`` (their own shaper, ``local_shaper``);
 - the position loop (``AxisLoop``, its travel limits judged on the raw encoder), and the
   safe state (brakes set, no current) for a sample whose measurements the loop refuses;
 - a drive that does not follow an operating mode (its power off or a brake set: the
@@ -35,18 +37,20 @@ from vla_servo.axis_loop import (AxisLoop, AxisLoopOutput, AxisLoopParams,
                                  MODE_LOCAL_POSITION, MODE_LOCAL_RATE, MODE_POWER_OFF,
                                  MODE_PRE_STANDBY, MODE_REMOTE_POSITION, OPERATING_MODES,
                                  drive_saturation)
-from vla_servo.reference import CommandReference, PositionBlender
+from vla_servo.reference import CommandReference, EncoderInterpolator, PositionBlender
 from vla_servo.shaper import ReferenceShaper, ShaperLimits
 
 POSITION_MODES = (MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
 
 
-def shaper_limits(p: AxisLoopParams) -> ShaperLimits:
+def shaper_limits(p: AxisLoopParams, smoothed: bool = False) -> ShaperLimits:
     """The reference envelope of an axis: its rate and acceleration limits (spec 3.2.7.1)
-    and the soft limits ``soft_limit_margin_rad`` inside the limit switches."""
+    and the soft limits ``soft_limit_margin_rad`` inside the limit switches; ``smoothed``
+    (local position's shaper): a move's moving average over ``reference_smoothing_s``."""
+    n = max(1, round(p.reference_smoothing_s / p.position_period_s)) if smoothed else 1
     return ShaperLimits(p.rate_limit_rad_s, p.local_rate_accel_rad_s2,
                         p.lower_limit_rad + p.soft_limit_margin_rad,
-                        p.upper_limit_rad - p.soft_limit_margin_rad)
+                        p.upper_limit_rad - p.soft_limit_margin_rad, n)
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,11 @@ class AxisServoConfig:
         Elevation position: 'encoder', 'gree' or 'blend' (``PositionBlender.SOURCES``).
     blend_tau_s : float
         [s] GREE blend time constant.
+    encoder_bits : int
+        Encoder resolution, spec 3.2.6: 17 bits.
+    encoder_interpolation : bool
+        Interpolate the encoder between counts by the tachometer (``EncoderInterpolator``);
+        False feeds the loop the raw counts, as the memo's loop.
     """
 
     command_timeout_s: float = 0.5
@@ -72,9 +81,14 @@ class AxisServoConfig:
     antenna_status_timeout_s: float = 3.0
     position_source: str = 'encoder'
     blend_tau_s: float = 10.0
+    encoder_bits: int = 17
+    encoder_interpolation: bool = True
 
     def __post_init__(self):
-        """Refuse non-positive or non-finite times (the source is checked by the blender)."""
+        """Refuse non-positive or non-finite times and an encoder of fewer than 8 or more
+        than 32 bits (the source is checked by the blender)."""
+        if not (isinstance(self.encoder_bits, int) and 8 <= self.encoder_bits <= 32):
+            raise ValueError(f'encoder_bits={self.encoder_bits!r} must be an integer in [8, 32]')
         for name in ('command_timeout_s', 'local_command_timeout_s',
                      'antenna_status_timeout_s', 'blend_tau_s'):
             value = getattr(self, name)
@@ -146,9 +160,12 @@ class AxisServo:
         self.params = params
         self.config = config
         self.loop = AxisLoop(params)
-        self.shaper = ReferenceShaper(shaper_limits(params))
+        self.shaper = ReferenceShaper(shaper_limits(params))     # remote position
+        self.local_shaper = ReferenceShaper(shaper_limits(params, smoothed=True))
         self.reference = CommandReference(config.command_timeout_s)
         self.blender = PositionBlender(config.position_source, config.blend_tau_s)
+        self.interpolator = (EncoderInterpolator(2.0 * math.pi / (1 << config.encoder_bits))
+                             if config.encoder_interpolation else None)
         self.mode = MODE_POWER_OFF
         self.override = False
         self._supervisor_t = -math.inf    # receipt time of the supervisor's last word [s]
@@ -167,6 +184,7 @@ class AxisServo:
         """
         if mode != self.mode:
             self.shaper.reset()          # the new mode's reference starts from the axis
+            self.local_shaper.reset()
             self.reference.clear_hold()
             self._local_rate = None
             self._local_target = None
@@ -215,6 +233,12 @@ class AxisServo:
         self.params = params
         self.loop = AxisLoop(params)
         self.shaper = ReferenceShaper(shaper_limits(params))
+        self.local_shaper = ReferenceShaper(shaper_limits(params, smoothed=True))
+
+    @property
+    def shaping(self) -> bool:
+        """True while the position reference is shaped (it differs from the target)."""
+        return self.shaper.shaping or self.local_shaper.shaping
 
     def set_command_timeout(self, timeout_s: float) -> None:
         """Change the remote command's stale timeout [s]."""
@@ -239,8 +263,14 @@ class AxisServo:
         if not dt > 0.0:
             dt = p.position_period_s
         self._t_prev = t_s
-        pos = (self.blender.position(t_s, encoder_rad, dt) if math.isfinite(encoder_rad)
-               else math.nan)
+        if not math.isfinite(encoder_rad):
+            pos = math.nan
+            if self.interpolator is not None:
+                self.interpolator.reset()
+        else:
+            shaft = (self.interpolator.position(encoder_rad, tach_rate_rad_s, dt)
+                     if self.interpolator is not None else encoder_rad)
+            pos = self.blender.position(t_s, shaft, dt)
         mode, fault = self.mode, ''
         silent_s = now_s - self._supervisor_t
         if mode in OPERATING_MODES and silent_s > self.config.antenna_status_timeout_s:
@@ -268,6 +298,7 @@ class AxisServo:
             # the drive does not follow: hold the loop disengaged (module docstring), ask
             # for the operating state so that the drive can come back
             self.shaper.reset()
+            self.local_shaper.reset()
             self.loop.reset()
             error = ref - pos if mode in POSITION_MODES else math.nan
             out = AxisLoopOutput(0.0, 0.0, error, bool(current_limited), True, True)
@@ -275,9 +306,11 @@ class AxisServo:
             return AxisServoOutput(mode, math.nan, pos, stale, out, fault)
         if mode in POSITION_MODES and math.isfinite(ref) and math.isfinite(pos) \
                 and math.isfinite(tach_rate_rad_s):
-            ref, rate, acc = self.shaper.step(ref, rate, acc, dt, pos, tach_rate_rad_s)
+            shaper = self.shaper if mode == MODE_REMOTE_POSITION else self.local_shaper
+            ref, rate, acc = shaper.step(ref, rate, acc, dt, pos, tach_rate_rad_s)
         else:
             self.shaper.reset()      # out of the position modes: re-engage from the axis
+            self.local_shaper.reset()
         try:
             out = self.loop.step(mode, ref, rate, acc, pos, tach_rate_rad_s, dt,
                                  limit_upper=limit_upper, limit_lower=limit_lower,

@@ -1,4 +1,5 @@
-"""Reference handling for one axis: command interpolation, stale hold, position blending.
+"""Reference handling for one axis: command interpolation, stale hold, encoder
+interpolation, position blending.
 
 Pure core (no rclpy, no clock). The 20 Hz pointing command carries position, rate and
 acceleration at its stamp; the 200 Hz loop evaluates the second-order Taylor polynomial at
@@ -117,3 +118,61 @@ class PositionBlender:
             else:
                 self._corr += (d - self._corr) * min(1.0, dt_s / self.tau_s)
         return encoder_rad + (self._corr or 0.0)
+
+
+class EncoderInterpolator:
+    """The shaft angle between the encoder's counts, from the tachometer on the same shaft.
+
+    The 17-bit encoder (spec 3.2.6) reports the count nearest the shaft angle, so the angle
+    lies within q/2 of the reading (q = 2 pi / 2^bits, 9.9 arcsec). Fed straight to the
+    loop, each count is a 9.9 arcsec step, and while the axis moves at a multiple of q per
+    loop sample (50 counts/s, 495 arcsec/s at 50 Hz) the sampled quantisation error beats
+    slowly: the loop follows it, and the boresight's acceleration in 1 s means reached 1.9x
+    the 15 deg/min^2 of spec 3.2.7.1 in a 10 deg move (1.07x with a 24-bit encoder).
+
+    The estimate integrates the tach rate (trapezoid) and is pulled back into the reading's
+    cell [e - q/2, e + q/2] at no more than :attr:`SYNC_RATE_RAD_S`, never farther than q
+    from the reading. The rate limit makes the first count change after rest (where the
+    true angle in its cell is unknown, up to q/2 off) a slow correction instead of a step.
+    The tach and the encoder sit on the same shaft in every plant (vla_plant.models), so
+    between counts the two agree to the tach noise.
+    """
+
+    # [rad/s] 0.4 arcsec/s: an initial q/2 offset is absorbed within about 12 s of motion,
+    # and the loop's response to the correction stays a few percent of 15 deg/min^2
+    # (measured, test_shaper: 1e-5 rad/s gave 1.12x in a 30 deg move, 2e-6 1.07x)
+    SYNC_RATE_RAD_S = 2.0e-6
+
+    def __init__(self, quantum_rad: float):
+        """Build for an encoder quantum [rad] (> 0); the first sample starts at the reading."""
+        if not (math.isfinite(quantum_rad) and quantum_rad > 0.0):
+            raise ValueError(f'quantum_rad={quantum_rad!r} must be finite and > 0')
+        self.quantum_rad = quantum_rad
+        self.reset()
+
+    def reset(self) -> None:
+        """Start again at the next reading."""
+        self._x = math.nan
+        self._tach = 0.0
+
+    def position(self, encoder_rad: float, tach_rate_rad_s: float, dt_s: float) -> float:
+        """Return the interpolated shaft angle [rad] for this sample, ``dt_s`` [s] after the
+        last. A non-finite tach, or a reading that jumps by more than two counts beyond
+        the tach's motion (an encoder fault the supervisor judges), restarts at the
+        reading."""
+        q = self.quantum_rad
+        x = self._x
+        if not (math.isfinite(tach_rate_rad_s) and math.isfinite(x)):
+            self._x = encoder_rad if math.isfinite(tach_rate_rad_s) else math.nan
+            self._tach = tach_rate_rad_s if math.isfinite(tach_rate_rad_s) else 0.0
+            return encoder_rad
+        x += 0.5 * (self._tach + tach_rate_rad_s) * dt_s
+        self._tach = tach_rate_rad_s
+        if abs(x - encoder_rad) > 2.0 * q:
+            self._x = encoder_rad
+            return encoder_rad
+        step = self.SYNC_RATE_RAD_S * dt_s
+        x += max(-step, min(step, min(encoder_rad + 0.5 * q, max(encoder_rad - 0.5 * q, x)) - x))
+        x = min(encoder_rad + q, max(encoder_rad - q, x))
+        self._x = x
+        return x

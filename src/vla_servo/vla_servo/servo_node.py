@@ -14,7 +14,8 @@ import math
 import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
 import rclpy
 from rclpy.node import Node
 from vla_common.spin import run_node
@@ -55,6 +56,7 @@ _FLOAT_PARAMS = {
     'upper_limit_rad': ('upper travel limit [rad]', -10.0, 10.0),
     'soft_limit_margin_rad': ('soft limit: the shaped reference stops this far inside the '
                               'travel limits [rad]', 0.0, 0.1),
+    'reference_smoothing_s': ('moving average of a shaped move [s] (0: none)', 0.0, 10.0),
 }
 _RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s')
 
@@ -83,6 +85,12 @@ class ServoNode(Node):
         self.declare_parameter('blend_tau_s', 10.0, ParameterDescriptor(
             description='GREE blend time constant [s]', read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=1e4)]))
+        self.declare_parameter('encoder_bits', 17, ParameterDescriptor(
+            description='shaft encoder resolution [bits], spec 3.2.6', read_only=True,
+            integer_range=[IntegerRange(from_value=8, to_value=32, step=1)]))
+        self.declare_parameter('encoder_interpolation', True, ParameterDescriptor(
+            description='interpolate the encoder between counts by the tachometer '
+            '(true | false; false: the raw counts, as the memo)', read_only=True))
         self.declare_parameter('command_timeout_s', 0.5, ParameterDescriptor(
             description='remote command older than this [s] is stale: hold position',
             floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
@@ -99,7 +107,8 @@ class ServoNode(Node):
         self.core = AxisServo(self.params, AxisServoConfig(**{
             name: self.get_parameter(name).value for name in (
                 'command_timeout_s', 'local_command_timeout_s', 'antenna_status_timeout_s',
-                'position_source', 'blend_tau_s')}), self.axis)
+                'position_source', 'blend_tau_s', 'encoder_bits',
+                'encoder_interpolation')}), self.axis)
         self._local_axis = LocalCommand.AXIS_AZ if self.axis == 'az' else LocalCommand.AXIS_EL
         self.cycle_times = []         # sensor stamps of processed samples (bench)
         self.add_on_set_parameters_callback(self._on_set)
@@ -264,7 +273,7 @@ class ServoNode(Node):
                 'command_stale': str(bool(s.command_stale)),
                 'current_limited': str(bool(s.current_limited)),
                 'position_source': self.core.blender.source,
-                'reference_shaped': str(self.core.shaper.shaping)}
+                'reference_shaped': str(self.core.shaping)}
         st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
         self.pub_diag.publish(DiagnosticArray(header=s.header, status=[st]))
 

@@ -14,9 +14,18 @@ acceleration. :class:`ReferenceShaper` sits between the reference and the loop:
   limits: the relative velocity follows the braking curve sqrt(2 A |e|), the acceleration is
   clipped to A, the rate to V, and before each soft limit the rate to the stopping speed
   sqrt(2 A d) (d: distance left), so the shaped reference stops at the soft limit and the
-  loop holds position there; once it meets the target it passes through again.
+  loop holds position there; once it meets the target it passes through again;
+- for a target at rest (local position), a shaper built with ``smoothing_samples`` N > 1
+  puts out the moving average of its last N raw samples (the axis servo takes 1 s): the
+  bang-bang profile's acceleration steps (0 to A, +A to -A in one sample) become ramps
+  over N samples, which the lightly damped structural modes (zeta 0.02, 2.0 Hz az, 2.8 Hz
+  el) ring at far less, and the position loop follows with less overshoot. A moving
+  average of a trajectory within the rate and acceleration limits and the soft limits
+  stays within them, and it ends on a target at rest. (A moving target would end lagging
+  by its rate times (N - 1) dt / 2, so the remote position's shaper does not smooth.)
 """
 
+from collections import deque
 from dataclasses import dataclass
 import math
 from typing import Tuple
@@ -36,12 +45,15 @@ class ShaperLimits:
         [rad/s^2] A, spec 3.2.7.1: 15 deg/min^2.
     lower_rad, upper_rad : float
         [rad] soft limits: the shaped reference stays within them and can stop before them.
+    smoothing_samples : int
+        [-] moving-average length of a shaped move in loop samples (1: none).
     """
 
     rate_rad_s: float
     accel_rad_s2: float
     lower_rad: float
     upper_rad: float
+    smoothing_samples: int = 1
 
     def __post_init__(self):
         """Refuse limits that make no envelope."""
@@ -53,6 +65,10 @@ class ShaperLimits:
                 and self.lower_rad < self.upper_rad):
             raise ValueError(f'soft limits {self.lower_rad!r}..{self.upper_rad!r} rad must be '
                              'finite and ordered')
+        if not (isinstance(self.smoothing_samples, int) and 1 <= self.smoothing_samples
+                <= 1000):
+            raise ValueError(f'smoothing_samples={self.smoothing_samples!r} must be an '
+                             'integer in [1, 1000]')
 
 
 class ReferenceShaper:
@@ -87,6 +103,7 @@ class ReferenceShaper:
         self._v = 0.0
         self.engaged = False
         self.shaping = False        # True while the output differs from the target
+        self._history = deque(maxlen=self.limits.smoothing_samples)  # last N raw (x, v, a)
 
     def stopping_point(self, measured_rad: float, measured_rate_rad_s: float) -> float:
         """[rad] where the reference comes to rest if it brakes at A from now (from the
@@ -118,6 +135,37 @@ class ReferenceShaper:
         ``measured_rad`` / ``measured_rate_rad_s`` (encoder, tachometer) are the start of
         the shaped reference when it engages (bumpless).
         """
+        n = self.limits.smoothing_samples
+        if n == 1:
+            return self._raw_step(target_rad, target_rate_rad_s, target_accel_rad_s2, dt_s,
+                                  measured_rad, measured_rate_rad_s)
+        if target_rate_rad_s != 0.0 or target_accel_rad_s2 != 0.0:
+            raise ValueError('a smoothing shaper takes targets at rest (local position), got '
+                             f'rate {target_rate_rad_s!r}, acceleration {target_accel_rad_s2!r}')
+        # The average lags the raw profile by (N - 1) dt / 2: engaging, the raw profile
+        # starts that far ahead on the axis' line, so that the average starts on the axis
+        # at its rate (bumpless).
+        lead_s = 0.5 * (n - 1) * dt_s
+        engaging = not self.engaged
+        x, v, a = self._raw_step(target_rad, 0.0, 0.0, dt_s,
+                                 measured_rad + measured_rate_rad_s * lead_s,
+                                 measured_rate_rad_s)
+        h = self._history
+        if engaging:
+            h.clear()
+            h.extend((x - v * dt_s * (n - 1 - k), v, 0.0) for k in range(n - 1))
+        h.append((x, v, a))
+        xs = [e[0] for e in h]
+        if max(xs) == min(xs):
+            return x, v, a              # at rest on the target or a soft limit: exactly there
+        lim = self.limits
+        xo = min(lim.upper_rad, max(lim.lower_rad, math.fsum(xs) / n))
+        return xo, math.fsum(e[1] for e in h) / n, math.fsum(e[2] for e in h) / n
+
+    def _raw_step(self, target_rad: float, target_rate_rad_s: float,
+                  target_accel_rad_s2: float, dt_s: float, measured_rad: float,
+                  measured_rate_rad_s: float) -> Tuple[float, float, float]:
+        """:meth:`step` before the smoothing."""
         lim = self.limits
         big_a, big_v = lim.accel_rad_s2, lim.rate_rad_s
         xt, vt, at = target_rad, target_rate_rad_s, target_accel_rad_s2
