@@ -226,3 +226,40 @@ def test_the_readme_wind_numbers():
     assert wa.wind_three_sigma_arcsec(NOMINAL) == pytest.approx(got['rigid'], rel=3e-3)
     assert wa.wind_three_sigma_arcsec(NOMINAL.replace(model='flexible')) == pytest.approx(
         got['flexible'], rel=1e-4)
+
+
+def test_the_motor_inertia_the_memos_claims_imply():
+    # issue 14: every wind figure hangs on J_m, which the memo never gives; its 5.1 arcsec
+    # budget and its "+600 %" each imply one (README: about 6.2e-3 and 3.9e-3 kg m^2)
+    j_budget, j_factor = studies.implied_motor_inertia(NOMINAL)
+    stiff = {'model': 'flexible', 'k_s_n_m_rad': 1e13}    # rigid, by the derivation
+    at_budget = NOMINAL.replace(j_m_kg_m2=j_budget, **stiff)
+    assert _three_sigma_arcsec_by_frequency(at_budget) == pytest.approx(5.1, rel=5e-3)
+    p = NOMINAL.replace(j_m_kg_m2=j_factor, wc_rad_s=1.5)
+    ratio = (_three_sigma_arcsec_by_frequency(p.replace(model='flexible'))
+             / _three_sigma_arcsec_by_frequency(p.replace(**stiff)))
+    assert ratio == pytest.approx(7.0, rel=5e-3)
+    assert (round(j_budget, 4), round(j_factor, 4)) == (0.0062, 0.0039)
+    # the README's table ends: the rigid error falls with J_m, the flexible one rises
+    got = {(j, m): _three_sigma_arcsec_by_frequency(NOMINAL.replace(
+        j_m_kg_m2=j, **(stiff if m == 'rigid' else {'model': m})))
+        for j in (2e-3, 2e-2) for m in ('rigid', 'flexible')}
+    assert [round(got[k], 1) for k in sorted(got)] == [55.6, 9.9, 67.2, 2.0]
+    rows = {r['j_m_kg_m2']: r for r in studies.motor_inertia_rows(NOMINAL, (2e-3, 2e-2))}
+    assert rows[2e-3]['flexible'] == pytest.approx(got[(2e-3, 'flexible')], rel=1e-4)
+    assert rows[2e-2]['rigid'] == pytest.approx(got[(2e-2, 'rigid')], rel=3e-3)
+
+
+def test_every_verdict_follows_its_numbers():
+    # issue 14: three of the claims table's verdicts were fixed text
+    def verdicts(base):
+        return {claim.split(':')[0]: verdict for claim, _, verdict in
+                studies.memo_claims(base)}
+    nominal = verdicts(NOMINAL)
+    assert nominal['Spec 3.2.8'].startswith('within the budget: rigid')
+    assert nominal['Fig. 4.3'].startswith('disagrees: 2.1x')
+    assert nominal['Fig. 4.5'].startswith('disagrees: the tach lowers the error by 25 %')
+    _, j_factor = studies.implied_motor_inertia(NOMINAL)
+    light = verdicts(NOMINAL.replace(j_m_kg_m2=j_factor))
+    assert light['Fig. 4.3'].startswith('agrees')
+    assert light['Spec 3.2.8'] == 'no model is within the budget'

@@ -33,9 +33,10 @@ from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
-from vla_ephemeris.pointing_model import PointingModel
-from vla_ephemeris.tracker import (FRAME_AZEL, NO_MODEL, STATE_TRACKING, SkyTrack,
-                                   SourceSpec, Tracker, TrackerParams)
+from vla_ephemeris.pointing_model import NO_MODEL, PointingModel
+from vla_ephemeris.sky_track import SkyTrack
+from vla_ephemeris.source import FRAME_AZEL, SourceSpec
+from vla_ephemeris.tracker import STATE_TRACKING, Tracker, TrackerParams
 from vla_plant.kernel import R_ANGLE, R_BRAKE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, \
     R_OVL0, R_OVL1, R_POWER, R_STOW, R_TACH, R_UP0, R_UP1
 from vla_plant.drive_guard import DriveGuard

@@ -34,7 +34,9 @@ import numpy as np
 from vla_bringup.batch import BatchConfig, run_many
 from vla_bringup.recorder import BagRecorder, make_typestore
 from vla_ephemeris.pointing_model import ARCSEC, PointingModel
-from vla_ephemeris.tracker import FRAME_HADEC, SkyTrack, SourceSpec, TrackerParams
+from vla_ephemeris.sky_track import SkyTrack
+from vla_ephemeris.source import FRAME_HADEC, SourceSpec
+from vla_ephemeris.tracker import TrackerParams
 from vla_plant.mount import MountGeometry
 from vla_plant.params import MountParams, PlantParams, WindParams
 

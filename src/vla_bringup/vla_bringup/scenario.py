@@ -71,7 +71,8 @@ import yaml
 
 from vla_bringup.graph import config_dir
 from vla_bringup.harness import AntennaCores, DT, LINKS
-from vla_ephemeris.tracker import FRAME_AZEL, FRAME_HADEC, SourceSpec, Tracker, TrackerParams
+from vla_ephemeris.source import FRAME_AZEL, FRAME_HADEC, SourceSpec
+from vla_ephemeris.tracker import Tracker, TrackerParams
 from vla_plant.faults import parse_faults
 from vla_plant.params import PlantParams
 from vla_plant.plant_node import parse_switch_faults

@@ -25,6 +25,10 @@ from vla_bringup import wind_analysis as wa
 
 FT_LB = wa.FT_LB_TO_N_M
 WC_GRID = tuple(np.round(np.linspace(0.5, 3.0, 26), 3))
+BUDGET_ARCSEC = 5.1            # spec 3.2.8: wind gusts, 3-sigma
+FIG_4_3_FACTOR = 7.0           # memo Fig. 4.3: the spring raises the error "by 600 %"
+# both motors' rotor inertia J_m [kg m^2] of the table "wind error against J_m"
+J_M_TABLE = (2e-3, 4e-3, 6e-3, 1e-2, 2e-2)
 
 
 @dataclass(frozen=True)
@@ -104,7 +108,8 @@ def _plot_study(study: Study, rows: list[dict], path: pathlib.Path) -> None:
         pts = [r for r in rows if r['value_si'] == value]
         ax.plot([r['wc_rad_s'] for r in pts], [r['three_sigma_arcsec'] for r in pts],
                 marker='.', label=study.label.format(value * study.to_user))
-    ax.axhline(5.1, color='k', ls=':', lw=1, label='spec 3.2.8 budget 5.1"')
+    ax.axhline(BUDGET_ARCSEC, color='k', ls=':', lw=1,
+               label=f'spec 3.2.8 budget {BUDGET_ARCSEC:g}"')
     ax.set_yscale('log')
     ax.set_xlabel('crossover frequency wc [rad/s]')
     ax.set_ylabel('3-sigma wind error [arcsec]')
@@ -133,31 +138,78 @@ def _plot_stiffness(w, curves, path: pathlib.Path) -> None:
     plt.close(fig)
 
 
+def _rigid(p: wa.WindModelParams) -> float:
+    return wa.wind_three_sigma_arcsec(p.replace(model='rigid'))
+
+
+def _spring_factor(p: wa.WindModelParams, wc_rad_s: float = 1.5) -> float:
+    """Flexible over rigid 3-sigma wind error at ``wc_rad_s`` (memo Fig. 4.3's +600 %)."""
+    q = p.replace(wc_rad_s=wc_rad_s)
+    return wa.wind_three_sigma_arcsec(q.replace(model='flexible')) / _rigid(q)
+
+
+def implied_motor_inertia(base: wa.WindModelParams) -> tuple[float, float]:
+    """The J_m [kg m^2] (both motors; the memo gives none) that each of the memo's two
+    claims implies: the rigid loop exactly at the 5.1 arcsec budget at wc = 1.7, and the
+    spring's factor 7 (+600 %) at wc = 1.5 (roots in J_m, brentq on log J_m)."""
+    from scipy.optimize import brentq
+
+    def root(f):
+        return math.exp(brentq(lambda x: f(base.replace(j_m_kg_m2=math.exp(x))),
+                               math.log(1e-5), math.log(1.0), xtol=1e-12))
+    return (root(lambda p: _rigid(p) - BUDGET_ARCSEC),
+            root(lambda p: _spring_factor(p) - FIG_4_3_FACTOR))
+
+
+def motor_inertia_rows(base: wa.WindModelParams, values=J_M_TABLE) -> list[dict]:
+    """The 3-sigma wind error of each model against J_m (both motors) at the base wc."""
+    rows = []
+    for j in values:
+        row = {'j_m_kg_m2': j}
+        for m in wa.MODELS:
+            row[m] = wa.wind_three_sigma_arcsec(base.replace(model=m, j_m_kg_m2=j))
+        rows.append(row)
+    return rows
+
+
 def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
-    """The memo's numerical claims beside this model's numbers: (claim, ours, verdict)."""
+    """The memo's numerical claims beside this model's numbers: (claim, ours, verdict),
+    every verdict computed from the numbers beside it."""
     out = []
     nominal = {m: wa.wind_three_sigma_arcsec(base.replace(model=m)) for m in wa.MODELS}
     # the memo's J of Eq. 1.17 may have been the antenna alone: rigid model with J ~ J_a
-    ja_only = base.replace(model='rigid', j_m_kg_m2=1e-9)
+    ja_only = wa.wind_three_sigma_arcsec(base.replace(model='rigid', j_m_kg_m2=1e-9))
+    within = [m for m in wa.MODELS if nominal[m] <= BUDGET_ARCSEC]
     out.append((
-        'Spec 3.2.8: wind gusts 5.1 arcsec 3-sigma (wc = 1.7, wg = 0.36, beta = 26,400 ft-lb)',
+        f'Spec 3.2.8: wind gusts {BUDGET_ARCSEC:g} arcsec 3-sigma (wc = 1.7, wg = 0.36, '
+        'beta = 26,400 ft-lb)',
         'rigid {:.2f}, flexible {:.1f}, gear {:.1f} arcsec; rigid with J = J_a only '
-        '{:.2f}'.format(nominal['rigid'], nominal['flexible'], nominal['gear'],
-                        wa.wind_three_sigma_arcsec(ja_only)),
-        'only the rigid model with the brief inertia J = J_a + 2 n^2 J_m is within 5.1'))
-    r15 = {m: wa.wind_three_sigma_arcsec(base.replace(model=m, wc_rad_s=1.5))
-           for m in ('rigid', 'flexible')}
-    # half the motor inertia (one motor's rotor on the spring): how sensitive the factor is
-    half = base.replace(j_m_kg_m2=base.j_m_kg_m2 / 2)
-    r15a = {m: wa.wind_three_sigma_arcsec(half.replace(model=m, wc_rad_s=1.5))
-            for m in ('rigid', 'flexible')}
+        '{:.2f}'.format(nominal['rigid'], nominal['flexible'], nominal['gear'], ja_only),
+        ('within the budget: ' + ', '.join(within) + ' (J = J_a + 2 n^2 J_m)'
+         + ('' if ja_only <= BUDGET_ARCSEC else '; not with J = J_a alone'))
+        if within else 'no model is within the budget'))
+    factor = _spring_factor(base)
+    half = _spring_factor(base.replace(j_m_kg_m2=base.j_m_kg_m2 / 2))
+    r15 = base.replace(wc_rad_s=1.5)
     out.append((
         'Fig. 4.3: antenna spring and damping raise the error by 600% at wc = 1.5 '
-        '(factor 7)',
+        f'(factor {FIG_4_3_FACTOR:g})',
         'factor {:.1f} ({:.1f}/{:.2f}); with half the motor inertia factor {:.1f}'.format(
-            r15['flexible'] / r15['rigid'], r15['flexible'], r15['rigid'],
-            r15a['flexible'] / r15a['rigid']),
-        'same order; the factor depends on the motor inertia, which the memo omits'))
+            factor, wa.wind_three_sigma_arcsec(r15.replace(model='flexible')), _rigid(r15),
+            half),
+        ('agrees (within 30 %)' if abs(factor / FIG_4_3_FACTOR - 1.0) <= 0.3 else
+         f'disagrees: {factor / FIG_4_3_FACTOR:.1f}x the memo\'s factor')
+        + ('; it depends on J_m, which the memo omits' if abs(half / factor - 1.0) > 0.2
+           else '')))
+    j_budget, j_factor = implied_motor_inertia(base)
+    spread = max(j_budget, j_factor) / min(j_budget, j_factor)
+    out.append((
+        'J_m, both motors (the memo gives none; every wind figure depends on it)',
+        'the {:g} arcsec budget implies {:.2e} kg m^2, the factor {:g} of Fig. 4.3 '
+        '{:.2e}; this model: {:.2e}'.format(
+            BUDGET_ARCSEC, j_budget, FIG_4_3_FACTOR, j_factor, base.j_m_kg_m2),
+        f'the two claims imply motors {spread:.1f}x apart' if spread > 1.2
+        else 'the two claims agree on J_m (within 20 %)'))
     kg_ref = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=1e13))
     kg07 = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=0.7e8 * FT_LB))
     kg1e9 = nominal['gear']
@@ -170,10 +222,13 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
          'disagrees' if not (kg07 < 1.2 * kg_ref) else 'agrees (within 20%)')))
     tach = [wa.wind_three_sigma_arcsec(base.replace(model='gear', k_tach=k))
             for k in (0.0, 1.0)]
+    gain = 1.0 - tach[1] / tach[0]
     out.append((
         'Fig. 4.5: a tachometer is not justified for stiffening with a good motor',
         'gear model at wc = 1.7: k_tach 0: {:.1f}, k_tach 1: {:.1f} arcsec'.format(*tach),
-        'see Fig. 4.5 (k_tach definition is ours)'))
+        (f'disagrees: the tach lowers the error by {100 * gain:.0f} %' if gain > 0.2 else
+         f'agrees: the tach changes the error by {100 * gain:+.0f} %')
+        + ' (k_tach as defined in vla_bringup.wind_analysis)'))
     z = [wa.wind_three_sigma_arcsec(base.replace(model='gear', zeta=v))
          for v in (0.01, 0.02, 0.05)]
     out.append((
@@ -309,6 +364,12 @@ def write_outputs(outdir: pathlib.Path, base: wa.WindModelParams, mc_runs: int,
     lines += ['', "## The memo's claims", '', '| memo | this model | verdict |',
               '|---|---|---|']
     lines += [f'| {a} | {b} | {c} |' for a, b, c in memo_claims(base)]
+    lines += ['', f'## Wind error against J_m (both motors), wc = {base.wc_rad_s:g}', '',
+              '| J_m [kg m^2] | ' + ' | '.join(wa.MODELS) + ' |',
+              '|---' * (len(wa.MODELS) + 1) + '|']
+    lines += ['| {:.1e} | '.format(r['j_m_kg_m2'])
+              + ' | '.join(f'{r[m]:.3g}' for m in wa.MODELS) + ' |'
+              for r in motor_inertia_rows(base)]
     if mc:
         lines += ['', '## Monte Carlo (rigid loop, exact discretisation, OU wind)', '',
                   '| wc | MC 3-sigma ["] | analytic ["] | rel. diff of variance | '

@@ -37,8 +37,9 @@ from std_srvs.srv import Trigger
 from vla_interfaces.srv import SetSource
 
 from . import qos
-from .pointing_model import PointingModel
-from .tracker import NO_MODEL, SourceSpec, Tracker, TrackerParams
+from .pointing_model import NO_MODEL, PointingModel
+from .source import SourceSpec
+from .tracker import Tracker, TrackerParams
 
 _DEG = math.pi / 180.0
 # antenna_status comes at 1 Hz: a read-back older than 3 periods is not the present position

@@ -192,3 +192,6 @@ class PointingModel:
              'terms_arcsec': {n: round(v, 3) for n, v in self.terms_arcsec().items()}}
         d.update(extra)
         return d
+
+
+NO_MODEL = PointingModel()      # no pointing model: the axis angles are the sky's
