@@ -183,8 +183,7 @@ class AxisServo:
         axis.
         """
         if mode != self.mode:
-            self.shaper.reset()          # the new mode's reference starts from the axis
-            self.local_shaper.reset()
+            self._reset_shapers()        # the new mode's reference starts from the axis
             self.reference.clear_hold()
             self._local_rate = None
             self._local_target = None
@@ -234,6 +233,10 @@ class AxisServo:
         self.loop = AxisLoop(params)
         self.shaper = ReferenceShaper(shaper_limits(params))
         self.local_shaper = ReferenceShaper(shaper_limits(params, smoothed=True))
+
+    def _reset_shapers(self) -> None:
+        self.shaper.reset()
+        self.local_shaper.reset()
 
     @property
     def shaping(self) -> bool:
@@ -297,8 +300,7 @@ class AxisServo:
         if mode in OPERATING_MODES and not drive_ready:
             # the drive does not follow: hold the loop disengaged (module docstring), ask
             # for the operating state so that the drive can come back
-            self.shaper.reset()
-            self.local_shaper.reset()
+            self._reset_shapers()
             self.loop.reset()
             error = ref - pos if mode in POSITION_MODES else math.nan
             out = AxisLoopOutput(0.0, 0.0, error, bool(current_limited), True, True)
@@ -309,8 +311,7 @@ class AxisServo:
             shaper = self.shaper if mode == MODE_REMOTE_POSITION else self.local_shaper
             ref, rate, acc = shaper.step(ref, rate, acc, dt, pos, tach_rate_rad_s)
         else:
-            self.shaper.reset()      # out of the position modes: re-engage from the axis
-            self.local_shaper.reset()
+            self._reset_shapers()    # out of the position modes: re-engage from the axis
         try:
             out = self.loop.step(mode, ref, rate, acc, pos, tach_rate_rad_s, dt,
                                  limit_upper=limit_upper, limit_lower=limit_lower,
