@@ -431,3 +431,35 @@ def test_the_design_report_shows_no_margins_for_an_unstable_loop():
     assert 'n/a' in design.margins_text(unstable) and 'deg' not in design.margins_text(unstable)
     stable = design.margins(p, 'rigid', 0)
     assert f'{stable.phase_margin_deg:6.1f} deg' in design.margins_text(stable)
+
+
+def test_the_readme_72_5_arcsec_of_the_implemented_loop():
+    # README: 72.5 arcsec 3-sigma wind error for the implemented loop (az, flexible plant,
+    # wc 1.7, the drive's rate loop tau_r 7.5 ms, C(s) = Ka (tau1 s + 1) / (s (tau2 s + 1))
+    # on the gear-output encoder); vla_servo.design solves a Lyapunov equation. Here: the
+    # physical equations (memo Eq. 1.37-1.38 with the current-driven drive) by Cramer's
+    # rule, |H|^2 times the gust spectrum integrated over frequency.
+    p = AxisLoopParams.for_axis('az')
+    P = np.poly1d
+    tau1, tau2, ka = p.compensation
+    k = p.motors * p.rate_gain_a_per_rad_s          # total current per rad/s of rate error
+    nkt = p.gear_ratio * p.torque_constant_n_m_a
+    jm = p.motors * p.gear_ratio ** 2 * p.motor_inertia_kg_m2
+    ja, ks = p.axis_inertia_kg_m2, p.structure_stiffness_n_m_rad
+    spring = P([2.0 * p.structure_damping_ratio * math.sqrt(ks * ja), ks])     # f s + K_s
+    nc, dc = P([ka * tau1, ka]), P([tau2, 1.0, 0.0])
+    # i = k (C (0 - q_m) - s q_m); rows times Dc: motor, antenna (T_w on the antenna row)
+    m11 = (P([jm, 0.0, 0.0]) + spring) * dc + nkt * k * (nc + P([1.0, 0.0]) * dc)
+    m12, m21 = -spring * dc, -spring
+    m22 = P([ja, 0.0, 0.0]) + spring
+    num, den = m11, m11 * m22 - m12 * m21          # theta / T_w = M11 / det
+    w = np.concatenate([np.linspace(1e-6, 5.0, 200001),
+                        np.logspace(np.log10(5.0001), 4, 100001)])
+    h2 = np.abs(num(1j * w) / den(1j * w)) ** 2
+    wg, beta = 0.36, 26400.0 * 1.3558179483
+    variance = 2.0 * np.trapezoid(h2 * 2.0 * wg * beta ** 2 / (w ** 2 + wg ** 2), w) / (
+        2.0 * math.pi)
+    three_sigma = 3.0 * math.sqrt(variance) * 180.0 / math.pi * 3600.0
+    assert round(three_sigma, 1) == 72.5
+    assert 3.0 * design.wind_sigma_rad(p, 'flexible') * 180.0 / math.pi * 3600.0 == \
+        pytest.approx(three_sigma, rel=1e-4)
