@@ -102,7 +102,9 @@ class ReferenceShaper:
         self._x = math.nan
         self._v = 0.0
         self.engaged = False
-        self.shaping = False        # True while the output differs from the target
+        # True while the (raw) profile differs from the target; a smoothed output follows
+        # it (N - 1) dt / 2 later
+        self.shaping = False
         self._history = deque(maxlen=self.limits.smoothing_samples)  # last N raw (x, v, a)
 
     def stopping_point(self, measured_rad: float, measured_rate_rad_s: float) -> float:
