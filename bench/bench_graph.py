@@ -13,9 +13,11 @@ for ``--measure-s`` seconds:
 
 and print one table and the largest K that holds (rates within 5 % of nominal, p99 at
 most twice the sensor period, no drop). The baseline in the same run is one antenna, one
-process per node, with rclpy's SingleThreadedExecutor (``VLA_EXECUTOR=single``): the CPU
-column's ratio is against it. ``--sim-k`` also runs K antennas in lockstep simulated time
-free-running (no pacing) and reports simulated s per wall s and drops.
+process per node, with rclpy's SingleThreadedExecutor (``VLA_EXECUTOR=single``) over
+FastDDS' shared memory: the CPU column's ratio is against it. ``--dds udp,shm`` runs the
+cases on both DDS transports (vla_bringup.graph.dds_environment; default udp).
+``--sim-k`` also runs K antennas in lockstep simulated time free-running (no pacing) and
+reports simulated s per wall s and drops.
 
 Run on a quiet machine (the monitor shares the cores with the graph):
 
@@ -184,8 +186,9 @@ def _source():
     return worst_case_source()
 
 
-def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, record=False):
-    """Run one case; return a dict of its measurements."""
+def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, record=False,
+             dds='udp'):
+    """Run one case (``dds``: the graph's DDS transport); return its measurements."""
     from vla_bringup.graph import NODES, antenna_namespaces, default_param_files, plan
     from vla_bringup.graph import sim_time_parameters
     from vla_bringup.runner import GraphProcesses
@@ -203,9 +206,9 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
                    recorder)
     os.environ['VLA_EXECUTOR'] = executor
     row = {'layout': layout, 'k': k, 'executor': executor, 'sim': sim, 'why': '',
-           'record': record}
+           'record': record, 'dds': dds}
     try:
-        graph = GraphProcesses(entries, log_dir, layout)
+        graph = GraphProcesses(entries, log_dir, layout, dds)
     except ValueError as exc:
         row['why'] = str(exc)
         return row
@@ -271,10 +274,11 @@ def holds(row, sim=False):
 def fmt(row, baseline_cpu):
     """One table line."""
     if 'cpu_per_wall' not in row:
-        return f"{row['layout']:<12}{row['k']:>3} {row['executor']:<7} FAILED: {row['why']}"
+        return (f"{row['layout']:<12}{row['k']:>3} {row['executor']:<7}{row['dds']:<4}"
+                f" FAILED: {row['why']}")
     ratio = row['cpu_per_wall'] / baseline_cpu if baseline_cpu else math.nan
     text = (f"{row['layout'] + ('+rec' if row.get('record') else ''):<12}{row['k']:>3} "
-            f"{row['executor']:<7}"
+            f"{row['executor']:<7}{row['dds']:<4}"
             f"{row['cpu_per_wall']:>8.3f}{row['cpu_per_wall'] / row['k']:>9.3f}{ratio:>8.2f}"
             f"{row['sensor_hz_min']:>9.1f}{row['p99_ms_max']:>8.1f}"
             f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}")
@@ -302,40 +306,47 @@ def main(argv=None):
     parser.add_argument('--no-baseline', action='store_true')
     parser.add_argument('--record', action='store_true',
                         help='also run the recorder (every topic of every antenna)')
+    parser.add_argument('--dds', default='udp',
+                        help="the graph's DDS transports to run, comma separated (udp, shm); "
+                        'the baseline runs on shm, FastDDS\' default')
     parser.add_argument('--stop-on-fail', action='store_true',
                         help='per layout, stop at the first K that does not hold')
     args = parser.parse_args(argv)
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
     rows = []
-    header = (f"{'layout':<12}{'K':>3} {'exec':<7}{'CPU/s':>8}{'per ant':>9}{'ratio':>8}"
+    header = (f"{'layout':<12}{'K':>3} {'exec':<7}{'dds':<4}{'CPU/s':>8}{'per ant':>9}{'ratio':>8}"
               f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}")
     baseline = math.nan
     if not args.no_baseline:
-        row = run_case('per-node', 1, args.measure_s, executor='single', record=args.record)
+        row = run_case('per-node', 1, args.measure_s, executor='single', record=args.record,
+                       dds='shm')
         rows.append(row)
         baseline = row.get('cpu_per_wall', math.nan)
         print(header + '\n' + fmt(row, baseline), flush=True)
     best = {}
-    for layout in [x for x in args.layouts.split(',') if x]:
-        for k in [int(x) for x in args.k.split(',') if x]:
-            row = run_case(layout, k, args.measure_s, record=args.record)
-            rows.append(row)
-            print(fmt(row, baseline), flush=True)
-            if holds(row):
-                best[layout] = k
-            elif args.stop_on_fail:
-                break
+    transports = [x for x in args.dds.split(',') if x]
+    for dds in transports:
+        for layout in [x for x in args.layouts.split(',') if x]:
+            for k in [int(x) for x in args.k.split(',') if x]:
+                row = run_case(layout, k, args.measure_s, record=args.record, dds=dds)
+                rows.append(row)
+                print(fmt(row, baseline), flush=True)
+                if holds(row):
+                    best[(layout, dds)] = k
+                elif args.stop_on_fail:
+                    break
     for layout in [x for x in args.sim_layouts.split(',') if x]:
         for k in [int(x) for x in args.sim_k.split(',') if x]:
-            row = run_case(layout, k, args.measure_s, sim=True, record=args.record)
+            row = run_case(layout, k, args.measure_s, sim=True, record=args.record,
+                           dds=transports[0] if transports else 'udp')
             rows.append(row)
             print(fmt(row, baseline), flush=True)
     print('\n' + header)
     for row in rows:
         print(fmt(row, baseline))
-    for layout, k in best.items():
-        print(f'largest K that holds, {layout}: {k}')
+    for (layout, dds), k in best.items():
+        print(f'largest K that holds, {layout}, {dds}: {k}')
     print(f'(baseline: per-node, K=1, SingleThreadedExecutor, {baseline:.3f} CPU-s/s; ratio = '
           'CPU / baseline; sensor rate and p99 inter-arrival of az/sensors at the monitor)')
     return 0

@@ -147,7 +147,7 @@ def test_launch_file_uses_the_graph_description():
     tree = ast.parse((TOP / 'src/vla_bringup/launch/antenna.launch.py').read_text())
     imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
                 and node.module == 'vla_bringup.graph' for alias in node.names}
-    assert {'NODES', 'default_param_files', 'sim_time_parameters'} <= imported
+    assert {'NODES', 'default_param_files', 'sim_time_parameters', 'dds_environment'} <= imported
     assert any(isinstance(n, ast.FunctionDef) and n.name == 'generate_launch_description'
                for n in tree.body)
 
@@ -175,3 +175,59 @@ def test_runner_refuses_an_existing_bag_and_unknown_nodes(tmp_path, capsys):
     assert list(existing.iterdir()) == []
     assert runner.main(['--nodes', 'plant,nosuchnode']) == 2
     assert 'nosuchnode' in capsys.readouterr().err
+
+
+def test_the_dds_transport_words_set_the_environment():
+    # 'udp' on LOCALHOST: rmw_fastrtps adds shared memory to every participant for that
+    # range, so the range goes to SYSTEM_DEFAULT with the loopback-only UDP profile
+    import xml.etree.ElementTree as ET
+    env = graph.dds_environment('udp', {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'})
+    assert env['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'SYSTEM_DEFAULT'
+    root = ET.parse(env['FASTRTPS_DEFAULT_PROFILES_FILE']).getroot()
+    text = ET.tostring(root, encoding='unicode')
+    assert 'UDPv4' in text and '127.0.0.1' in text and 'SHM' not in text
+    assert any(e.tag.endswith('useBuiltinTransports') and e.text == 'false'
+               for e in root.iter())
+    assert graph.dds_environment('udp', {}) == {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+    assert graph.dds_environment('udp', {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SUBNET'}) == {
+        'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+    assert graph.dds_environment('shm', {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}) == {}
+    mine = {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST',
+            'FASTRTPS_DEFAULT_PROFILES_FILE': '/etc/my_profile.xml'}
+    assert graph.dds_environment('udp', mine) == {}       # the user's profile stays
+    with pytest.raises(ValueError, match='one of udp, shm'):
+        graph.dds_environment('tcp', {})
+    with pytest.raises(ValueError, match='one of udp, shm'):
+        GraphProcesses(graph.plan([graph.SIM_CLOCK]), dds_transport='tcp')
+
+
+def _dds_threads(pid: int, timeout_s: float = 20.0) -> set:
+    """The FastDDS transport threads' names of ``pid`` once its participant is up."""
+    deadline = time.monotonic() + timeout_s
+    names = set()
+    while time.monotonic() < deadline and not any(n.startswith('dds.udp') for n in names):
+        time.sleep(0.2)
+        names = set()
+        for comm in Path(f'/proc/{pid}/task').glob('*/comm'):
+            try:
+                names.add(comm.read_text().strip())
+            except OSError:
+                pass
+    return names
+
+
+@pytest.mark.parametrize('transport', graph.DDS_TRANSPORTS)
+def test_a_graph_process_runs_on_its_dds_transport(transport, tmp_path):
+    # finding (issue 13): a node killed by SIGKILL while its shared-memory listener held
+    # its port's mutex stalled every writer to it for 1 s; on 'udp' no process of the
+    # graph has a shared-memory port (FastDDS names its listener threads dds.shm.<port>)
+    procs = GraphProcesses(graph.plan([graph.SIM_CLOCK]), log_dir=tmp_path,
+                           dds_transport=transport)
+    procs.start()
+    try:
+        names = _dds_threads(next(iter(procs.processes.values())).pid)
+    finally:
+        procs.stop()
+    assert any(n.startswith('dds.udp') for n in names), names
+    has_shm = any(n.startswith('dds.shm') for n in names)
+    assert has_shm == (transport == 'shm'), names

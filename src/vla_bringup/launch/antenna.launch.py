@@ -3,6 +3,7 @@
     ros2 launch vla_bringup antenna.launch.py namespace:=/ea01 use_sim_time:=false
     ros2 launch vla_bringup antenna.launch.py antennas:=8 layout:=per-antenna
     ros2 launch vla_bringup antenna.launch.py namespace:=/ea01 record:=out/bag1
+    ros2 launch vla_bringup antenna.launch.py dds_transport:=shm
 
 The nodes, parameter files and processes come from vla_bringup.graph (``plan``,
 ``process_groups``), the same description the pip-only runner (python -m
@@ -18,9 +19,9 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from vla_bringup.graph import (CONTAINER, LAYOUTS, NODES, antenna_namespaces, container_entries,
-                               default_param_files, plan, process_groups, recorder_parameters,
-                               sim_time_parameters)
+from vla_bringup.graph import (CONTAINER, DDS_TRANSPORTS, LAYOUTS, NODES, antenna_namespaces,
+                               container_entries, dds_environment, default_param_files, plan,
+                               process_groups, recorder_parameters, sim_time_parameters)
 
 
 def _nodes(context):
@@ -28,9 +29,11 @@ def _nodes(context):
     sim_time = value('use_sim_time').lower() == 'true'
     layout = 'one-process' if value('one_process').lower() == 'true' else value('layout')
     # as the runner's --respawn all: a process that exits is restarted after the delay
-    # (by default launch reports it and keeps the others running, as the runner does)
-    respawn = {'respawn': value('respawn').lower() == 'true',
-               'respawn_delay': float(value('respawn_delay'))}
+    # (by default launch reports it and keeps the others running, as the runner does);
+    # the DDS transport's environment as the runner's --dds-transport sets it
+    common = {'respawn': value('respawn').lower() == 'true',
+              'respawn_delay': float(value('respawn_delay')),
+              'additional_env': dds_environment(value('dds_transport'))}
     namespaces = antenna_namespaces(int(value('antennas')), value('namespace'))
     param_files = default_param_files()
     overrides, per_node, clock = {}, {}, None
@@ -45,13 +48,13 @@ def _nodes(context):
             payload = json.dumps(container_entries(group.entries))
             actions.append(Node(package=CONTAINER.package, executable=CONTAINER.executable,
                                 arguments=['--entries-json', payload], output='screen',
-                                emulate_tty=True, **respawn))
+                                emulate_tty=True, **common))
             continue
         e = group.entries[0]
         actions.append(Node(
             package=e.spec.package, executable=e.spec.executable, name=e.spec.name,
             namespace=e.namespace or None, parameters=files + [e.params], output='screen',
-            emulate_tty=True, **respawn))
+            emulate_tty=True, **common))
     return actions
 
 
@@ -78,5 +81,9 @@ def generate_launch_description():
                               description='true: restart a process that exits'),
         DeclareLaunchArgument('respawn_delay', default_value='2.0',
                               description='seconds before a restart'),
+        DeclareLaunchArgument('dds_transport', default_value='udp',
+                              choices=list(DDS_TRANSPORTS),
+                              description="udp (default): no shared memory, so a killed node "
+                              "cannot stall its peers; shm: FastDDS' default"),
         OpaqueFunction(function=_nodes),
     ])

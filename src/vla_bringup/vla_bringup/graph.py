@@ -6,6 +6,7 @@ a pip-only install with ``python -m vla_bringup.runner``. Both build their proce
 starting the graph cannot drift apart.
 """
 
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Tuple
@@ -250,6 +251,38 @@ def recorder_parameters(record: str) -> Optional[Dict[str, object]]:
     if word.lower() in NO_RECORDING:
         return None
     return {'bag_path': '' if word.lower() == 'true' else word}
+
+
+# The graph's DDS transports (dds_environment). 'udp' is the default: over FastDDS' shared
+# memory, a process killed while its listener holds its port's interprocess mutex stalls
+# every writer to that port in publish() for FastDDS' compiled 1 s lock timeout, so one
+# crashed node would stall its peers (the supervisor's drive enable, the other axis).
+DDS_TRANSPORTS = ('udp', 'shm')
+UDP_LOCALHOST_PROFILE = 'fastdds_udp_localhost.xml'
+
+
+def dds_environment(transport: str, environ: Optional[Dict[str, str]] = None
+                    ) -> Dict[str, str]:
+    """The environment variables that give the graph's processes ``transport``.
+
+    'shm': none (FastDDS' default: shared memory between processes of one host, UDP
+    between hosts). 'udp': UDPv4 only. rmw_fastrtps adds a shared-memory transport to
+    every participant when ROS_AUTOMATIC_DISCOVERY_RANGE is LOCALHOST, so for that range
+    the range becomes SYSTEM_DEFAULT and the FastDDS profile :data:`UDP_LOCALHOST_PROFILE`
+    keeps discovery and data on the loopback interface (the same reach as LOCALHOST); for
+    any other range FASTDDS_BUILTIN_TRANSPORTS=UDPv4. A FastDDS profile or builtin
+    transport the user set is left as it is.
+    """
+    if transport not in DDS_TRANSPORTS:
+        raise ValueError(f'dds transport {transport!r}: one of {", ".join(DDS_TRANSPORTS)}')
+    env = os.environ if environ is None else environ
+    if transport == 'shm' or env.get('FASTRTPS_DEFAULT_PROFILES_FILE') or \
+            env.get('FASTDDS_BUILTIN_TRANSPORTS'):
+        return {}
+    if env.get('ROS_AUTOMATIC_DISCOVERY_RANGE', '').strip().upper() == 'LOCALHOST':
+        return {'ROS_AUTOMATIC_DISCOVERY_RANGE': 'SYSTEM_DEFAULT',
+                'FASTRTPS_DEFAULT_PROFILES_FILE': str(config_dir() / UDP_LOCALHOST_PROFILE)}
+    return {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
 
 
 LAYOUTS = ('per-node', 'per-antenna', 'one-process')

@@ -34,9 +34,10 @@ import time
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
-from vla_bringup.graph import (LAYOUTS, RECORDER, NodeLaunch, antenna_namespaces,
-                               container_entries, default_param_files, plan, process_groups,
-                               select_nodes, sim_time_parameters)
+from vla_bringup.graph import (DDS_TRANSPORTS, LAYOUTS, RECORDER, NodeLaunch,
+                               antenna_namespaces, container_entries, dds_environment,
+                               default_param_files, plan, process_groups, select_nodes,
+                               sim_time_parameters)
 
 
 def node_command(entry: NodeLaunch) -> List[str]:
@@ -67,15 +68,24 @@ class GraphProcesses:
     layout : str
         One of :data:`vla_bringup.graph.LAYOUTS`: ``per-node`` (default), ``per-antenna``
         or ``one-process`` (:func:`vla_bringup.graph.process_groups`).
+    dds_transport : str
+        One of :data:`vla_bringup.graph.DDS_TRANSPORTS`: ``udp`` (default) or ``shm``, set
+        in the children's environment (:func:`vla_bringup.graph.dds_environment`).
     """
 
     def __init__(self, entries: Sequence[NodeLaunch], log_dir: Optional[Path] = None,
-                 layout: str = 'per-node'):
+                 layout: str = 'per-node', dds_transport: str = 'udp'):
         self.entries = list(entries)
         self.log_dir = Path(log_dir) if log_dir else None
         self.groups = process_groups(self.entries, layout)
+        dds_environment(dds_transport)           # ValueError now, not at the start
+        self.dds_transport = dds_transport
         self.processes: Dict[str, subprocess.Popen] = {}
         self._logs = []
+
+    def environment(self) -> Dict[str, str]:
+        """The children's environment: this process' with the DDS transport's."""
+        return {**os.environ, **dds_environment(self.dds_transport)}
 
     def commands(self) -> Dict[str, List[str]]:
         """Return ``{process label: command line}`` of the layout."""
@@ -95,7 +105,7 @@ class GraphProcesses:
             # then stops the children in order.
             self.processes[label] = subprocess.Popen(
                 cmd, stdout=out, stderr=subprocess.STDOUT if out else None,
-                start_new_session=True)
+                start_new_session=True, env=self.environment())
 
     def restart(self, label: str) -> None:
         """Start the process ``label`` again (it must have exited), with the same command
@@ -108,7 +118,7 @@ class GraphProcesses:
             self._logs.append(out)
         self.processes[label] = subprocess.Popen(
             self.commands()[label], stdout=out, stderr=subprocess.STDOUT if out else None,
-            start_new_session=True)
+            start_new_session=True, env=self.environment())
 
     def dead(self) -> Dict[str, int]:
         """Return ``{label: exit code}`` of the children that have exited."""
@@ -239,6 +249,9 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
                         'one for all (each container: one executor)')
     parser.add_argument('--one-process', action='store_const', const='one-process',
                         dest='layout', help='same as --layout one-process')
+    parser.add_argument('--dds-transport', choices=DDS_TRANSPORTS, default='udp',
+                        help='udp (default): no shared memory, so a killed node cannot '
+                        'stall its peers; shm: FastDDS\' default')
     parser.add_argument('--record', type=Path, default=None,
                         help='also run the recorder into this (new) bag directory')
     parser.add_argument('--log-dir', type=Path, default=None,
@@ -265,7 +278,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     recorder = None if args.record is None else {'bag_path': str(args.record)}
     try:
         entries = plan_from_args(args, recorder=recorder)
-        graph = GraphProcesses(entries, args.log_dir, args.layout)
+        graph = GraphProcesses(entries, args.log_dir, args.layout, args.dds_transport)
     except ValueError as exc:
         print(f'runner: {exc}', file=sys.stderr)
         return 2
