@@ -214,3 +214,28 @@ def test_the_pointing_model_file_loads_at_run_time_and_a_bad_one_changes_nothing
     assert spin_until(ex, fut.done, 5.0)
     assert not fut.result().success and 'unchanged' in fut.result().message
     assert node.tracker.pointing_model.version == 'fit C'
+
+
+def test_a_source_beside_the_sun_is_refused_once_the_radius_is_set(ephemeris_and_peer):
+    # issue 12 done-means: "a source 5 deg from the Sun refused with its reason"; the radius
+    # is a run-time parameter (0, off, by default: the VLA observes the Sun)
+    import erfa
+    from rclpy.parameter import Parameter
+    from vla_ephemeris.astrometry import Site
+    from vla_ephemeris.sun import sun_azel
+    node, peer, ex = ephemeris_and_peer
+    source_publisher_at_rest(node, peer, ex)
+    assert node.set_parameters([Parameter('sun_avoidance_deg', value=10.0)])[0].successful
+    assert not node.set_parameters([Parameter('sun_avoidance_deg', value=-1.0)])[0].successful
+    client = peer.create_client(SetSource, 'set_source')
+    assert client.wait_for_service(timeout_sec=5.0)
+    az, el = sun_azel(time.time())
+    ha, dec = erfa.ae2hd(az[0], el[0], Site().lat_rad)
+    fut = client.call_async(SetSource.Request(source=Source(
+        name='beside_the_sun', frame=Source.FRAME_HADEC, ha_rad=float(ha),
+        dec_rad=float(dec) + math.radians(5.0))))
+    assert spin_until(ex, fut.done, 10.0)
+    res = fut.result()
+    assert not res.success
+    assert 'the source is 5.0 deg from the Sun (sun_avoidance_deg 10)' in res.message
+    assert node.tracker.source_name == ''

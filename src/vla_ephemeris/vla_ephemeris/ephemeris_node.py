@@ -87,6 +87,9 @@ _FLOAT_PARAMS = {
                       604800.0, False),
     'replan_tolerance_rad': (0.5 * _DEG, '[rad] a new source starts from the present command '
                              'if the encoders are within this of it', 0.0, 0.5, False),
+    'sun_avoidance_deg': (0.0, '[deg] refuse a source or a slew within this angle of the '
+                          'Sun, warn of a track that enters it; 0 = off (the VLA observes the '
+                          'Sun)', 0.0, 45.0, False),
     'rate_hz': (20.0, '[Hz] pointing_command publication rate', 0.1, 200.0, True),
     'lookahead_s': (1.0, '[s] span of the look-ahead samples', 0.0, 60.0, False),
 }
@@ -104,7 +107,8 @@ def tracker_params_from(values):
                          site_lon_rad=float(values['site_lon_deg']) * _DEG,
                          site_height_m=float(values['site_height_m']),
                          allow_over_the_top=bool(values['allow_over_the_top']),
-                         allow_unwind=bool(values['allow_unwind']), **kw)
+                         allow_unwind=bool(values['allow_unwind']),
+                         sun_avoidance_rad=float(values['sun_avoidance_deg']) * _DEG, **kw)
 
 
 def spec_from_msg(msg, t_now_s):

@@ -38,6 +38,7 @@ from .planner import plan_fixed, plan_sky, stop_plan, travel_limits
 from .pointing_model import NO_MODEL
 from .sky_track import SkyTrack
 from .source import FRAME_AZEL, FRAME_HADEC, FRAME_RADEC_J2000, FRAMES, SourceSpec
+from .sun import sun_check
 from .wrap import Branch
 
 # (re-exported: the tracker's users import the source and sky track from here too)
@@ -85,6 +86,7 @@ class TrackerParams:
     plan_horizon_s: float = 43200.0              # [s] longest track planned at once
     rise_search_s: float = 86400.0               # [s] how far ahead to look for a rise
     replan_tolerance_rad: float = 0.5 * _DEG     # [rad] re-plan from the command if within
+    sun_avoidance_rad: float = 0.0               # [rad] keep-out radius about the Sun; 0 = off
 
     def __post_init__(self):
         """Validate every field; raise ValueError naming the value and the valid range."""
@@ -106,6 +108,7 @@ class TrackerParams:
         chk('plan_horizon_s', 60.0, 7 * 86400.0)
         chk('rise_search_s', 0.0, 7 * 86400.0)
         chk('replan_tolerance_rad', 0.0, 0.5)
+        chk('sun_avoidance_rad', 0.0, 0.25 * math.pi)
         chk('dut1_s', -1.0, 1.0)
         if not 2 * math.pi <= self.az_max_rad - self.az_min_rad <= 4 * math.pi:
             raise ValueError('az travel must span 360..720 deg '
@@ -270,6 +273,8 @@ class Tracker:
                                       el_rate_now_rad_s)
             try:
                 plan, reason = self._make_plan(spec, t_unix_s, start)
+                if plan is not None:
+                    plan, reason = self._avoid_sun(plan, t_unix_s)
             except (ValueError, FloatingPointError) as exc:   # never let bad input escape
                 plan, reason = None, f'planning failed: {exc}'
         if plan is None:
@@ -399,6 +404,16 @@ class Tracker:
             if c is not None and abs(c.az_rad - az) < tol and abs(c.el_rad - el) < tol:
                 return (c.az_rad, c.az_rate_rad_s), (c.el_rad, c.el_rate_rad_s)
         return (az, vaz), (el, vel)
+
+    def _avoid_sun(self, plan, t0):
+        """(plan, None) with any Sun warning in its note, or (None, the refusal)."""
+        p = self.params
+        check = sun_check(plan, t0, p.sun_avoidance_rad, p.plan_horizon_s, p.site, p.dut1_s)
+        if check.refusal:
+            return None, check.refusal
+        if check.warning:
+            plan.note = f'{plan.note}; {check.warning}' if plan.note else check.warning
+        return plan, None
 
     def _make_plan(self, spec, t0, start):
         if spec.frame == FRAME_AZEL:
