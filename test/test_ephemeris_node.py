@@ -153,6 +153,14 @@ def test_parameter_changes_are_validated(ros_context):
         # Travel narrower than 360 deg is refused by the core with the reason.
         res = node.set_parameters([Parameter('az_max_rad', value=1.0)])
         assert not res[0].successful and 'az' in res[0].reason
+        # the horizon mask: pairs at increasing azimuth, else refused with the reason
+        res = node.set_parameters([Parameter('horizon_mask_deg', value=[90.0, 20.0, 10.0])])
+        assert not res[0].successful and 'pairs' in res[0].reason
+        res = node.set_parameters([Parameter('horizon_mask_deg', value=[90.0, 20.0, 270.0,
+                                                                        10.0])])
+        assert res[0].successful
+        assert node.tracker.params.horizon_mask.elevation(math.pi / 2) == pytest.approx(
+            math.radians(20.0))
     finally:
         node.destroy_node()
 
@@ -168,7 +176,7 @@ def test_params_file_matches_the_node_and_the_spec():
     path = Path(__file__).resolve().parents[1] / 'src/vla_bringup/config/ephemeris.yaml'
     values = yaml.safe_load(path.read_text())['/**/ephemeris']['ros__parameters']
     declared = set(_FLOAT_PARAMS) | {'lookahead_n', 'allow_over_the_top', 'allow_unwind',
-                                     'pointing_model_file'}
+                                     'pointing_model_file', 'horizon_mask_deg'}
     assert set(values) <= declared
     p = tracker_params_from(values)
     assert p.az_v_max_rad_s == pytest.approx(20.0 / 60.0 * math.pi / 180.0, rel=1e-12)

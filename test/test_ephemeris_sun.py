@@ -122,3 +122,48 @@ def test_the_sun_radius_is_validated():
     with pytest.raises(ValueError, match='sun_avoidance_rad'):
         TrackerParams(sun_avoidance_rad=float('nan'))
     assert np.isfinite(TrackerParams().sun_avoidance_rad)
+
+
+def test_the_horizon_mask_interpolates_in_azimuth_around_north():
+    from vla_ephemeris.horizon import HorizonMask
+    mask = HorizonMask.from_degrees([10.0, 20.0, 90.0, 10.0, 350.0, 30.0])
+    el = np.degrees(mask.elevation(np.radians([10.0, 50.0, 90.0, 220.0, 350.0, 0.0, -10.0])))
+    # linear between 90 (10 deg) and 350 (30 deg): 220 is half way; around north from 350
+    # (30) to 10 (20) deg: 0 deg is half way, -10 deg is 350
+    assert el == pytest.approx([20.0, 15.0, 10.0, 20.0, 30.0, 25.0, 30.0])
+    assert HorizonMask.from_degrees([0.0, 0.0]).points == ()
+    for bad in ([10.0], [10.0, 5.0, 5.0, 5.0], [400.0, 5.0], [10.0, 95.0], [10.0, math.nan]):
+        with pytest.raises(ValueError, match='horizon mask'):
+            HorizonMask.from_degrees(bad)
+
+
+def test_a_source_is_up_only_above_the_horizon_mask():
+    from vla_ephemeris.horizon import HorizonMask
+    # a source rising in the east at dec +12 deg: with a 30 deg wall in the east half of the
+    # sky the track starts later, where the source clears it
+    spec = SourceSpec(name='riser', frame=FRAME_HADEC, ha_rad=-80 * DEG, dec_rad=12 * DEG,
+                      epoch_unix_s=T0)
+    start = (100 * DEG - 2 * math.pi, 10 * DEG)
+    free_tracker = Tracker(TrackerParams())
+    free = free_tracker.set_source(spec, T0, *start)
+    walled = TrackerParams(horizon_mask=HorizonMask.from_degrees(
+        [0.0, 0.0, 1.0, 30.0, 179.0, 30.0, 180.0, 0.0]))
+    tracker = Tracker(walled)
+    st = tracker.set_source(spec, T0, *start)
+    assert free.accepted and st.accepted, (free.reason, st.reason)
+    t_up = tracker._plan.t_rise
+    sky = tracker._plan.sky.azel(np.array([t_up - 60.0, t_up]))
+    assert math.degrees(sky.el_rad[1]) >= 30.0 - 0.1 > math.degrees(sky.el_rad[0])
+    assert t_up > free_tracker._plan.t_rise + 600.0
+    # a fixed position under the wall is refused, one above it accepted
+    low = SourceSpec(name='low', frame=FRAME_AZEL, az_rad=90 * DEG, el_rad=20 * DEG)
+    st = Tracker(walled).set_source(low, T0, *start)
+    assert not st.accepted and 'below the horizon mask (30.00 deg at az 90.0 deg)' in st.reason
+    high = SourceSpec(name='high', frame=FRAME_AZEL, az_rad=270 * DEG, el_rad=20 * DEG)
+    assert Tracker(walled).set_source(high, T0, *start).accepted
+    # a source that never clears the mask is refused, and the reason names the mask
+    never = SourceSpec(name='never', frame=FRAME_HADEC, ha_rad=0.0, dec_rad=12 * DEG,
+                       epoch_unix_s=T0)
+    everywhere = TrackerParams(horizon_mask=HorizonMask.from_degrees([0.0, 70.0]))
+    st = Tracker(everywhere).set_source(never, T0, *start)
+    assert not st.accepted and 'horizon mask' in st.reason, st.reason

@@ -39,6 +39,9 @@
     # Sun avoidance (vla_ephemeris.sun): a source or slew within this angle of the Sun is
     # refused with the reason, a track that enters it later is accepted with a warning.
     sun_avoidance_deg: 0.0           # [deg] 0 = off: the VLA observes the Sun
+    # Horizon mask (vla_ephemeris.horizon): az, el pairs [deg] at increasing az, linear
+    # between them; a source is up only above it and the travel limit. [0, 0] = none.
+    horizon_mask_deg: [0.0, 0.0]
     # Output (brief: pointing at 20 Hz with look-ahead).
     rate_hz: 20.0                    # [Hz] pointing_command rate (read-only)
     lookahead_s: 1.0                 # [s] span of the look-ahead samples

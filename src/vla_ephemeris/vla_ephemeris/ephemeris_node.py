@@ -37,6 +37,7 @@ from std_srvs.srv import Trigger
 from vla_interfaces.srv import SetSource
 
 from . import qos
+from .horizon import HorizonMask
 from .pointing_model import NO_MODEL, PointingModel
 from .source import SourceSpec
 from .tracker import Tracker, TrackerParams
@@ -108,7 +109,9 @@ def tracker_params_from(values):
                          site_height_m=float(values['site_height_m']),
                          allow_over_the_top=bool(values['allow_over_the_top']),
                          allow_unwind=bool(values['allow_unwind']),
-                         sun_avoidance_rad=float(values['sun_avoidance_deg']) * _DEG, **kw)
+                         sun_avoidance_rad=float(values['sun_avoidance_deg']) * _DEG,
+                         horizon_mask=HorizonMask.from_degrees(values['horizon_mask_deg']),
+                         **kw)
 
 
 def spec_from_msg(msg, t_now_s):
@@ -186,6 +189,11 @@ class EphemerisNode(Node):
             description='[bool] use elevations beyond 90 deg (travel to el_max_rad)'))
         self.declare_parameter('allow_unwind', True, ParameterDescriptor(
             description='[bool] unwind the cable wrap (360 deg slew) when a track needs it'))
+        # [0, 0], not []: ROS takes an empty list for a byte array
+        self.declare_parameter('horizon_mask_deg', [0.0, 0.0], ParameterDescriptor(
+            description='[deg] horizon mask: az, el pairs at increasing az in [0, 360), '
+                        'linear between them; a source is up only above it, a fixed '
+                        'position below it is refused; [0, 0] = none'))
         self.declare_parameter('pointing_model_file', '', ParameterDescriptor(
             description="[path] pointing model (YAML: version, terms_arcsec); '' = none. "
                         'Set it, or call reload_pointing_model, to load it at run time'))
@@ -226,7 +234,8 @@ class EphemerisNode(Node):
 
     # -- parameters
     def _values(self, overrides=None):
-        names = list(_FLOAT_PARAMS) + ['lookahead_n', 'allow_over_the_top', 'allow_unwind']
+        names = list(_FLOAT_PARAMS) + ['lookahead_n', 'allow_over_the_top', 'allow_unwind',
+                                       'horizon_mask_deg']
         vals = {n: self.get_parameter(n).value for n in names}
         vals.update(overrides or {})
         return vals

@@ -73,11 +73,15 @@ def plan_sky(spec, t0: float, start, params, limits: TravelLimits,
     span = p.rise_search_s + p.plan_horizon_s
     sky = SkyTrack(spec, p, t0, span, model)
     st = sky.state
-    vis = st.el_rad >= limits.el_lo
+    # up: above the elevation travel and the horizon mask (a sky elevation over the sky
+    # azimuth; the state is the sky place, before any over-the-top branch)
+    vis = st.el_rad >= np.maximum(limits.el_lo, p.horizon_mask.elevation(st.az_rad))
     # A pass shorter than a minute (setting right now) is skipped for the next rise.
     vis_runs = [r for r in runs(vis) if r[1] - r[0] >= max(2, 60.0 / p.plan_step_s)]
     if not vis_runs:
-        return None, (f'does not rise above {math.degrees(limits.el_lo):.2f} deg '
+        masked = f' and the horizon mask ({p.horizon_mask.describe()} deg)' \
+            if p.horizon_mask.points else ''
+        return None, (f'does not rise above {math.degrees(limits.el_lo):.2f} deg{masked} '
                       f'within {p.rise_search_s / 3600.0:.1f} h')
     i0, i1 = vis_runs[0]
     if i0 * p.plan_step_s > p.rise_search_s:

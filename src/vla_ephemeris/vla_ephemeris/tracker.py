@@ -33,6 +33,7 @@ import numpy as np
 
 from .astrometry import Site, Weather, VLA_HEIGHT_M, VLA_LAT_DEG, VLA_LON_DEG
 from .geometry import max_elevation_rad
+from .horizon import HorizonMask
 from .plan import FollowPiece
 from .planner import plan_fixed, plan_sky, stop_plan, travel_limits
 from .pointing_model import NO_MODEL
@@ -87,6 +88,7 @@ class TrackerParams:
     rise_search_s: float = 86400.0               # [s] how far ahead to look for a rise
     replan_tolerance_rad: float = 0.5 * _DEG     # [rad] re-plan from the command if within
     sun_avoidance_rad: float = 0.0               # [rad] keep-out radius about the Sun; 0 = off
+    horizon_mask: HorizonMask = HorizonMask()    # minimum elevation per azimuth (none)
 
     def __post_init__(self):
         """Validate every field; raise ValueError naming the value and the valid range."""
@@ -232,6 +234,14 @@ class Tracker:
                         f'travel {math.degrees(lo):.2f}..{math.degrees(hi):.2f} deg')
             if spec.el_rad > 0.5 * math.pi and not p.allow_over_the_top:
                 return 'el above 90 deg needs over-the-top, which is disabled'
+            over = spec.el_rad > 0.5 * math.pi
+            sky_az = spec.az_rad + (math.pi if over else 0.0)
+            sky_el = math.pi - spec.el_rad if over else spec.el_rad
+            floor = float(p.horizon_mask.elevation(sky_az))
+            if sky_el < floor:
+                return (f'el={math.degrees(sky_el):.3f} deg is below the horizon mask '
+                        f'({math.degrees(floor):.2f} deg at az '
+                        f'{math.degrees(sky_az) % 360.0:.1f} deg)')
             return None
         if abs(spec.dec_rad) > 0.5 * math.pi:
             return f'dec={math.degrees(spec.dec_rad):.4f} deg outside [-90, 90] deg'
