@@ -31,7 +31,7 @@ own coefficients.
 
 from dataclasses import dataclass, replace
 import math
-from typing import Dict, Iterable, Tuple
+from typing import Dict, Iterable, List, Optional, Tuple
 import warnings
 
 import control
@@ -131,15 +131,18 @@ def memo_open_loop(crossover_rad_s: float, lead_ratio: float = 2.5) -> control.T
 
 
 def closed_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
-                     **kw) -> control.StateSpace:
+                     plant: Optional[AxisLoopParams] = None, **kw) -> control.StateSpace:
     """Return the drive's closed rate loop w_cmd -> encoder angle at the drive step.
+
+    The rate-loop gain is ``p``'s; the plant is ``plant``'s if given (a perturbed plant
+    under the nominal electronics: the robustness sweep), else ``p``'s.
 
     As vla_plant runs it: the plant is ZOH-discretised at the integration step (exact for
     the held current), the analog rate loop is i = 2 K_r (w_cmd - tach + ki z), z+ = z + T
     (w_cmd - tach), evaluated at the start of each step; ``delay_samples`` (0 or 1) adds
     one step of delay between tach and applied current (a design check, not the plant).
     """
-    a, b, c = plant_matrices(p, fidelity, **kw)
+    a, b, c = plant_matrices(plant or p, fidelity, **kw)
     t = p.drive_step_s
     pd = control.c2d(control.ss(a, b[:, :1], c, np.zeros((2, 1))), t, method='zoh')
     ad, bd, ct, ce = pd.A, pd.B, pd.C[:1], pd.C[1:]
@@ -168,9 +171,9 @@ def closed_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: 
 
 
 def lifted_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
-                     **kw) -> control.StateSpace:
+                     plant: Optional[AxisLoopParams] = None, **kw) -> control.StateSpace:
     """Return the closed rate loop seen by the 50 Hz position loop (held input, decimated)."""
-    r = closed_rate_loop(p, fidelity, delay_samples, **kw)
+    r = closed_rate_loop(p, fidelity, delay_samples, plant, **kw)
     m = p.drive_steps_per_period
     a4 = np.linalg.matrix_power(r.A, m)
     b4 = sum(np.linalg.matrix_power(r.A, i) for i in range(m)) @ r.B
@@ -178,9 +181,10 @@ def lifted_rate_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: 
 
 
 def open_loop(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
-              **kw) -> control.StateSpace:
-    """Return the implemented position open loop L(z) = C(z) P50(z), broken at the error."""
-    return control.series(lifted_rate_loop(p, fidelity, delay_samples, **kw),
+              plant: Optional[AxisLoopParams] = None, **kw) -> control.StateSpace:
+    """Return the implemented position open loop L(z) = C(z) P50(z), broken at the error
+    (the controller of ``p``, on ``plant`` if given)."""
+    return control.series(lifted_rate_loop(p, fidelity, delay_samples, plant, **kw),
                           control.ss(compensator_tf(p)))
 
 
@@ -335,6 +339,80 @@ def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid', wg_rad_s: float =
     return float(math.sqrt((sel @ cov @ sel.T)[0, 0]))
 
 
+# The plant perturbations of the robustness sweep (issue 14 item 4): (name, fidelity,
+# {field: factor}) or {field: value} for the damping; the controller stays nominal.
+ROBUSTNESS_CASES = (
+    ('nominal', 'flexible', {}),
+    ('K_s -30 %', 'flexible', {'structure_stiffness_n_m_rad': 0.7}),
+    ('K_s +30 %', 'flexible', {'structure_stiffness_n_m_rad': 1.3}),
+    ('zeta 0.01', 'flexible', {'structure_damping_ratio': None}),
+    ('zeta 0.05', 'flexible', {'structure_damping_ratio': None}),
+    ('J_m -50 %', 'flexible', {'motor_inertia_kg_m2': 0.5}),
+    ('J_m +50 %', 'flexible', {'motor_inertia_kg_m2': 1.5}),
+    ('geared', 'geared', {}),
+    ('geared, one train unloaded', 'geared', {'gear_stiffness_n_m_rad': 0.5}),
+)
+
+
+@dataclass(frozen=True)
+class RobustnessRow:
+    """One perturbed plant under the nominal controller: margins and balanced disk margin
+    (NaN where the closed loop is unstable)."""
+
+    case: str
+    plant: AxisLoopParams
+    margins: LoopMargins
+    disk_margin: float           # [-] alpha of the balanced (skew 0) disk, 1/||(S - T)/2||
+    disk_gain_margin: float      # [-] the disk's gain factor (1 + a/2)/(1 - a/2)
+    disk_phase_margin_deg: float  # [deg] the disk's phase margin
+
+
+def perturbed_plant(p: AxisLoopParams, case: str) -> Tuple[str, AxisLoopParams]:
+    """The fidelity and plant of the ROBUSTNESS_CASES entry ``case`` around ``p``."""
+    for name, fidelity, change in ROBUSTNESS_CASES:
+        if name == case:
+            kw = {}
+            for field, factor in change.items():
+                if field == 'structure_damping_ratio':
+                    kw[field] = float(name.split()[-1])
+                else:
+                    kw[field] = getattr(p, field) * factor
+            return fidelity, replace(p, **kw)
+    raise ValueError(f'robustness case {case!r}: one of '
+                     f'{", ".join(c[0] for c in ROBUSTNESS_CASES)}')
+
+
+def robustness_sweep(p: AxisLoopParams, delay_samples: int = 0) -> List[RobustnessRow]:
+    """The nominal controller of ``p`` on every plant of :data:`ROBUSTNESS_CASES`.
+
+    The rate-loop gain and C(z) are designed for ``p``; each case perturbs the plant only
+    (closed_rate_loop's ``plant``). The disk margin is python-control's balanced disk
+    margin over the loop's frequency grid (:func:`_grid`).
+    """
+    rows = []
+    for case, _, _ in ROBUSTNESS_CASES:
+        fidelity, plant = perturbed_plant(p, case)
+        loop = open_loop(p, fidelity, delay_samples, plant)
+        m = loop_margins(loop, fidelity)
+        dm = dgm = dpm = math.nan
+        if m.stable:
+            w = _grid(loop, math.pi / loop.dt * 0.999)
+            dm, dgm, dpm = (float(x) for x in control.disk_margins(loop, w, skew=0.0))
+            dgm = 10.0 ** (dgm / 20.0)       # python-control gives it in dB
+        rows.append(RobustnessRow(case, plant, m, dm, dgm, dpm))
+    return rows
+
+
+def robustness_text(axis: str, rows: List[RobustnessRow]) -> str:
+    """The sweep as a table."""
+    lines = [f'{axis}: nominal controller on perturbed plants (flexible unless geared)']
+    for r in rows:
+        disk = (f'disk margin {r.disk_margin:.3f} (gain x{r.disk_gain_margin:.2f}, phase '
+                f'{r.disk_phase_margin_deg:.1f} deg)' if r.margins.stable else 'disk n/a')
+        lines.append(f'  {r.case:28s} {margins_text(r.margins)}; {disk}')
+    return '\n'.join(lines)
+
+
 def margins_text(m: LoopMargins) -> str:
     """The margins of a loop in words; n/a where the closed loop is unstable (a margin or
     a peak of an unstable loop means nothing)."""
@@ -387,3 +465,5 @@ def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
 
 if __name__ == '__main__':
     print(report())
+    for ax in ('az', 'el'):
+        print(robustness_text(ax, robustness_sweep(AxisLoopParams.for_axis(ax))))
