@@ -40,7 +40,7 @@ from scipy.linalg import solve_continuous_lyapunov
 
 from vla_common.units import RAD_TO_ARCSEC
 
-from vla_servo.axis_loop import (AxisLoopParams, compensation_constants,
+from vla_servo.axis_loop import (FT_LB, AxisLoopParams, compensation_constants,
                                  compensator_coefficients)
 
 FIDELITIES = ('rigid', 'flexible', 'geared')
@@ -302,9 +302,25 @@ def check_design(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
     return out
 
 
-def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid', wg_rad_s: float = 0.36,
-                   beta_n_m: float = 26400.0 * 1.3558179483) -> float:
-    """Return the rms boresight (antenna-side) angle error from wind gusts [rad].
+# The worst-case gust torque (memo Eq. 2.17-2.18, spec 3.2.8): beta 26,400 ft-lb, wg 0.36
+# rad/s (the plant's wind preset 'worst_case' in vla_plant.params).
+WORST_GUST_BETA_N_M = 26400.0 * FT_LB
+WORST_GUST_BREAK_RAD_S = 0.36
+
+
+@dataclass(frozen=True)
+class WindResponse:
+    """The implemented loop's steady response to the gusts (rms values)."""
+
+    boresight_rad: float         # [rad] rms antenna-side angle
+    current_a: float             # [A] rms total motor current
+    torque_n_m: float            # [N m] rms drive torque at the axis, n K_T i
+
+
+def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
+                  wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
+                  beta_n_m: float = WORST_GUST_BETA_N_M) -> WindResponse:
+    """Return the rms boresight error and drive effort from wind gusts (inf if unstable).
 
     Continuous-time model: plant of ``fidelity``, continuous proportional rate loop, C(s),
     and the gust torque as the OU process of memo Eq. 2.18 (variance beta^2, break wg),
@@ -331,12 +347,25 @@ def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid', wg_rad_s: float =
     g[n + 2, 0] = 1.0
     q = 2.0 * wg_rad_s * beta_n_m ** 2
     if np.max(np.real(np.linalg.eigvals(big))) >= 0.0:
-        return math.inf
+        return WindResponse(math.inf, math.inf, math.inf)
     cov = solve_continuous_lyapunov(big, -q * g @ g.T)
     _, _, c_ant = plant_matrices(p, fidelity, encoder='antenna')
     sel = np.zeros((1, n + 3))
     sel[0, :n] = c_ant[1]
-    return float(math.sqrt((sel @ cov @ sel.T)[0, 0]))
+    cur = np.zeros((1, n + 3))
+    cur[0, :n] = -k * ct[0]
+    cur[0, n] = cur[0, n + 1] = k
+    i_rms = float(math.sqrt((cur @ cov @ cur.T)[0, 0]))
+    return WindResponse(float(math.sqrt((sel @ cov @ sel.T)[0, 0])), i_rms,
+                        p.gear_ratio * p.torque_constant_n_m_a * i_rms)
+
+
+def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid',
+                   wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
+                   beta_n_m: float = WORST_GUST_BETA_N_M) -> float:
+    """Return the rms boresight (antenna-side) angle error from wind gusts [rad]
+    (:func:`wind_response`)."""
+    return wind_response(p, fidelity, wg_rad_s, beta_n_m).boresight_rad
 
 
 # The plant perturbations of the robustness sweep (issue 14 item 4): (name, fidelity,
