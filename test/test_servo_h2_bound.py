@@ -90,3 +90,21 @@ def test_the_budget_needs_a_light_motor_side():
     assert 26400.0 < light.torque_rms_ft_lb < 35000.0
     with pytest.raises(ValueError, match='rho'):
         bound_point(p, 0.0)
+
+
+def test_the_sampled_bound_tends_to_the_continuous_one():
+    # sampled fast, the discrete LQG (ZOH current, Van Loan process noise, filtered
+    # estimate) tends to the continuous optimum of the same sensors (their white-noise
+    # densities: variance x period); at the 50 Hz loop rate it is worse at the same torque
+    from vla_servo.h2_bound import LOOP_RATE_SENSORS, bound_point_sampled
+    p = AxisLoopParams.for_axis('az')
+    fast = SensorNoise(sensor_rate_hz=2000.0)
+    cont = bound_at_torque(p, 60000.0, fast)
+    sampled = bound_at_torque(p, 60000.0, fast, sampled=True)
+    assert sampled.boresight_3sigma_arcsec == pytest.approx(cont.boresight_3sigma_arcsec,
+                                                            rel=0.01)
+    slow = bound_at_torque(p, 60000.0, LOOP_RATE_SENSORS, sampled=True)
+    assert slow.boresight_3sigma_arcsec > bound_at_torque(
+        p, 60000.0).boresight_3sigma_arcsec + 1.0
+    with pytest.raises(ValueError, match='rho'):
+        bound_point_sampled(p, -1.0)

@@ -24,7 +24,8 @@ from dataclasses import dataclass, replace
 from typing import List, Optional, Sequence
 
 import numpy as np
-from scipy.linalg import solve_continuous_are, solve_continuous_lyapunov
+from scipy.linalg import (expm, solve_continuous_are, solve_continuous_lyapunov,
+                          solve_discrete_are, solve_discrete_lyapunov)
 
 from vla_common.units import RAD_TO_ARCSEC
 from vla_servo.axis_loop import FT_LB, AxisLoopParams
@@ -47,6 +48,10 @@ class SensorNoise:
         dt = 1.0 / self.sensor_rate_hz
         q = 2.0 * math.pi / 2 ** self.encoder_bits
         return np.array([q * q / 12.0 * dt, self.tach_noise_rad_s ** 2 * dt])
+
+
+# the sensors as the graph samples them: one reading per 50 Hz position-loop sample
+LOOP_RATE_SENSORS = SensorNoise(sensor_rate_hz=50.0)
 
 
 @dataclass(frozen=True)
@@ -114,6 +119,62 @@ def bound_point(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNois
                       3.0 * math.sqrt(float((cb_s @ pf @ cb_s.T)[0, 0])))
 
 
+def _scaled(p: AxisLoopParams, beta_n_m: float, wg_rad_s: float):
+    """The augmented plant in the scaled units of :func:`bound_point`: (A, B, W, C, c_b,
+    i_ref), with W the continuous process-noise intensity."""
+    a, b, g, c, c_b = augmented_plant(p, wg_rad_s)
+    i_ref = p.motors * p.rated_current_a
+    scale = np.diag([RAD_TO_ARCSEC] * 4 + [1.0 / beta_n_m])
+    inv = np.linalg.inv(scale)
+    w = scale @ (2.0 * wg_rad_s * beta_n_m ** 2 * (g @ g.T)) @ scale.T   # memo Eq. 2.18
+    return (scale @ a @ inv, scale @ b * i_ref, w, RAD_TO_ARCSEC * c @ inv,
+            RAD_TO_ARCSEC * c_b @ inv, i_ref)
+
+
+def bound_point_sampled(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNoise(),
+                        beta_n_m: float = WORST_GUST_BETA_N_M,
+                        wg_rad_s: float = WORST_GUST_BREAK_RAD_S) -> BoundPoint:
+    """The bound at the sensors' sample rate: the current held over each sample (ZOH),
+    one encoder and tach reading per sample (variances q^2/12 and the tach's), the
+    optimal discrete LQG with the filtered estimate (no computation delay), and the cost
+    and figures on the samples. ``rho`` as in :func:`bound_point`.
+
+    The process noise over a sample is Van Loan's integral of W; the closed loop
+    [x_k, x_k|k-1] is solved as one discrete Lyapunov equation.
+    """
+    if not (math.isfinite(rho) and rho > 0.0):
+        raise ValueError(f'rho={rho!r} must be finite and > 0')
+    a, b, w, c, c_b, i_ref = _scaled(p, beta_n_m, wg_rad_s)
+    n = a.shape[0]
+    dt = 1.0 / sensors.sensor_rate_hz
+    zoh = expm(np.block([[a, b], [np.zeros((1, n + 1))]]) * dt)
+    ad, bd = zoh[:n, :n], zoh[:n, n:]
+    van = expm(np.block([[-a, w], [np.zeros((n, n)), a.T]]) * dt)
+    qd = ad @ van[:n, n:]
+    qd = 0.5 * (qd + qd.T)
+    rd = np.diag(sensors.densities() * sensors.sensor_rate_hz) * RAD_TO_ARCSEC ** 2
+    pc = solve_discrete_are(ad, bd, c_b.T @ c_b, np.array([[rho]]))
+    k = np.linalg.solve(np.array([[rho]]) + bd.T @ pc @ bd, bd.T @ pc @ ad)
+    pp = solve_discrete_are(ad.T, c.T, qd, rd)              # the predicted covariance
+    m = pp @ c.T @ np.linalg.inv(c @ pp @ c.T + rd)         # the filter's update gain
+    eye = np.eye(n)
+    # u_k = -K (xh + M (C x + v - C xh));  xh_k+1 = A (xh + M (C x + v - C xh)) + B u_k
+    u_x, u_h, u_v = -k @ m @ c, -k @ (eye - m @ c), -k @ m
+    big = np.block([[ad + bd @ u_x, bd @ u_h],
+                    [ad @ m @ c + bd @ u_x, ad @ (eye - m @ c) + bd @ u_h]])
+    noise = np.block([[eye, bd @ u_v], [np.zeros((n, n)), ad @ m + bd @ u_v]])
+    intensity = np.block([[qd, np.zeros((n, 2))], [np.zeros((2, n)), rd]])
+    cov = solve_discrete_lyapunov(big, noise @ intensity @ noise.T)
+    sel_b = np.hstack([c_b, np.zeros((1, n))])
+    sel_u = np.hstack([u_x, u_h])
+    var_b = float((sel_b @ cov @ sel_b.T)[0, 0])
+    var_u = float((sel_u @ cov @ sel_u.T + u_v @ rd @ u_v.T)[0, 0])
+    filt = pp - m @ c @ pp                                  # the filtered covariance
+    nkt = p.gear_ratio * p.torque_constant_n_m_a
+    return BoundPoint(rho, 3.0 * math.sqrt(var_b), nkt * i_ref * math.sqrt(var_u) / FT_LB,
+                      3.0 * math.sqrt(float((c_b @ filt @ c_b.T)[0, 0])))
+
+
 def bound_curve(p: AxisLoopParams, rhos: Optional[Sequence[float]] = None,
                 sensors: SensorNoise = SensorNoise()) -> List[BoundPoint]:
     """The bound over the weights ``rhos`` (default: a log sweep from cheap to costly
@@ -140,16 +201,18 @@ def torque_for(p: AxisLoopParams, target_arcsec: float = BUDGET_ARCSEC,
 
 
 def bound_at_torque(p: AxisLoopParams, torque_ft_lb: float,
-                    sensors: SensorNoise = SensorNoise()) -> BoundPoint:
-    """The optimal controller that spends ``torque_ft_lb`` rms (bisection on log rho)."""
+                    sensors: SensorNoise = SensorNoise(), sampled: bool = False) -> BoundPoint:
+    """The optimal controller that spends ``torque_ft_lb`` rms (bisection on log rho),
+    continuous or (``sampled``) at the sensors' sample rate."""
+    point = bound_point_sampled if sampled else bound_point
     lo, hi = -8.0, 8.0
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        if bound_point(p, 10.0 ** mid, sensors).torque_rms_ft_lb > torque_ft_lb:
+        if point(p, 10.0 ** mid, sensors).torque_rms_ft_lb > torque_ft_lb:
             lo = mid
         else:
             hi = mid
-    return bound_point(p, 10.0 ** hi, sensors)
+    return point(p, 10.0 ** hi, sensors)
 
 
 def motor_side_ratio(p: AxisLoopParams) -> float:
@@ -180,9 +243,11 @@ def report(axes=('az', 'el'), ratios=(None, 1.0, 0.5, 0.25)) -> str:
             memo = wind_response(p, 'flexible')
             if math.isfinite(memo.torque_n_m):
                 at = bound_at_torque(p, memo.torque_n_m / FT_LB)
+                at50 = bound_at_torque(p, memo.torque_n_m / FT_LB, LOOP_RATE_SENSORS, True)
                 lines.append(f'  the memo loop: {3 * memo.boresight_rad * RAD_TO_ARCSEC:.1f} '
                              f'arcsec at {memo.torque_n_m / FT_LB:.0f} ft-lb rms; the bound '
-                             f'there: {at.boresight_3sigma_arcsec:.1f} arcsec')
+                             f'there: {at.boresight_3sigma_arcsec:.1f} arcsec (sampled at '
+                             f'the 50 Hz loop rate: {at50.boresight_3sigma_arcsec:.1f})')
             q = torque_for(p)
             lines.append('  5.1 arcsec: ' + (
                 f'{q.torque_rms_ft_lb:.0f} ft-lb rms' if q else 'not reached by the sweep'))
