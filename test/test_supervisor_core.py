@@ -64,3 +64,57 @@ def test_emergency_off_disables_both_axes_and_a_drive_that_stays_powered_is_repo
 def test_servo_timeout_must_be_positive():
     with pytest.raises(ValueError, match='servo_timeout_s'):
         Supervisor(md.ModeParams(), 0.0, 0.0)
+
+
+def _in_remote(grace_s=0.5):
+    sup = Supervisor(md.ModeParams(startup_hold_s=0.0, feedback_grace_s=grace_s), 0.5, 0.0)
+    for k in range(1, 5):
+        _feed(sup, 0.02 * k, servo_mode=md.MODE_STANDBY)
+        sup.tick(0.02 * k)
+    assert sup.machine.modes == {'az': md.MODE_STANDBY, 'el': md.MODE_STANDBY}
+    assert sup.machine.request_mode(md.AXIS_BOTH, md.MODE_REMOTE_POSITION,
+                                    md.REQUESTER_REMOTE, 0.1).success
+    return sup
+
+
+@pytest.mark.parametrize('reported, follows', [
+    (md.MODE_REMOTE_POSITION, True),    # the servo executes the mode in force
+    (None, True),                       # not reported (an old drive): not judged
+    (md.MODE_STANDBY, False),           # it never heard the new mode
+    (md.MODE_PRE_STANDBY, False),       # it lost antenna_status and holds braked
+    (md.MODE_LOCAL_POSITION, False)])   # it executes another operating mode
+def test_a_servo_that_does_not_follow_the_operating_mode_drops_its_axis(reported, follows):
+    # finding (stop 19): the supervisor accepted an operating mode the servos never
+    # followed; only the drive-feedback check (brakes still set) caught it, 0.5-0.6 s later
+    # and under another name. The drive now echoes the mode of the servo's last command.
+    sup = _in_remote()
+    powered = dict(drive_power_on=True, brake_set=(False, False))
+    for k in range(1, 20):                              # 0.02 .. 0.38 s: within the grace
+        _feed(sup, 0.1 + 0.02 * k, servo_mode=reported, **powered)
+    assert sup.machine.mode('az') == md.MODE_REMOTE_POSITION
+    for k in range(20, 40):                             # 0.40 .. 0.78 s
+        _feed(sup, 0.1 + 0.02 * k, servo_mode=reported, **powered)
+    assert (sup.machine.mode('az') == md.MODE_REMOTE_POSITION) == follows
+    # dropped as for a silent servo (SERVO_STALE: pre-standby), the drive disabled
+    assert sup.drive_enable()[1] == follows
+    events = sup.drain_events()
+    said = [e for e in events if 'servo executes' in e]
+    if follows:
+        assert not said
+    else:
+        name = md.MODE_NAMES[reported]
+        assert f'az servo executes {name}, not {md.MODE_NAMES[md.MODE_REMOTE_POSITION]}' \
+            in said[0]
+        # the axis is out of the operating mode: a servo in standby now follows it
+        _feed(sup, 1.0, servo_mode=sup.machine.mode('az'))
+        assert sup.servo_alive['az']
+
+
+def test_a_servo_that_catches_up_within_the_grace_keeps_its_axis():
+    sup = _in_remote()
+    for k in range(1, 40):
+        lag = k < 10                                    # follows after 0.2 s
+        _feed(sup, 0.1 + 0.02 * k, servo_mode=md.MODE_STANDBY if lag else
+              md.MODE_REMOTE_POSITION, drive_power_on=True, brake_set=(False, False))
+    assert sup.machine.mode('el') == md.MODE_REMOTE_POSITION
+    assert not [e for e in sup.drain_events() if 'servo executes' in e]

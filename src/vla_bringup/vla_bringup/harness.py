@@ -64,6 +64,7 @@ class AntennaCores:
         self.t = 0.0
         self._rng = np.random.default_rng(seed + 1)
         self._answered = {a: 0.0 for a in md.AXES}
+        self._servo_mode = {a: None for a in md.AXES}   # of the last command delivered
         self._drives = {a: (False, False, 0.0, 0.0) for a in md.AXES}
         self.stepped = ()             # the axes whose servo answered the last sample
         self.refresh()
@@ -130,7 +131,7 @@ class AntennaCores:
                     sup.sample(a, t, t, self._answered[a], s.tach_rate_rad_s,
                                s.motor_current_a, s.motor_overload, s.limit_upper,
                                s.limit_lower, s.stow_pin_engaged, s.encoder_angle_rad,
-                               s.drive_power_on, s.brake_set)
+                               s.drive_power_on, s.brake_set, servo_mode=self._servo_mode[a])
             sup.tick(t)
             if self._delivered('drive_enable'):
                 self.guard.enable(t, *sup.drive_enable())
@@ -151,6 +152,7 @@ class AntennaCores:
                 self._drives[a] = (o.power_on, o.brakes_released, o.rate_command_rad_s,
                                    o.current_feedforward_a)
                 self._answered[a] = t
+                self._servo_mode[a] = r.mode
                 self.guard.command(a, t)
         drives = dict(self._drives)
         for a in md.AXES:

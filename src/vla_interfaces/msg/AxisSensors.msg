@@ -23,6 +23,10 @@ bool current_limited             # the drive's current limit is clipping a motor
 # answered); zero: none yet. The supervisor judges the servo alive on it (no servo_status
 # subscription): sample stamp - drive_command_stamp > its servo_timeout_s = servo silent.
 builtin_interfaces/Time drive_command_stamp
+# The servo_mode of the last drive command the drive took (SERVO_MODE_NONE before any):
+# the supervisor checks that the servo follows the mode it commanded.
+uint8 SERVO_MODE_NONE = 255
+uint8 servo_mode 255
 # Redundant limit switches (spec 3.2.1.4, 3.2.3.1), true = tripped. "upper" is
 # az +270 deg / el +125 deg, "lower" is az -270 deg / el +5 deg.
 bool[2] limit_upper

@@ -152,6 +152,7 @@ class PlantNode(Node):
         self._lockstep_s = gp('lockstep_timeout_s').value
         self._max_rtf = gp('max_real_time_factor').value
         self._last_stamp = {a: -math.inf for a in AXES}     # command stamp [s]
+        self._servo_mode = {a: AxisSensors.SERVO_MODE_NONE for a in AXES}  # its servo_mode
         self._ticks = 0
         self.add_on_set_parameters_callback(self._on_set)
 
@@ -258,6 +259,7 @@ class PlantNode(Node):
         self._plant.set_drive(axis, drive)
         self._guard.command(axis, self._now_s())
         self._last_stamp[axis] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        self._servo_mode[axis] = int(msg.servo_mode)
         if self._follower:
             self._check_ready()
         elif self._sim:
@@ -389,6 +391,7 @@ class PlantNode(Node):
             m.stow_pin_engaged = r.stow_pin_engaged
             if math.isfinite(self._last_stamp[axis]):
                 m.drive_command_stamp = to_time_msg(self._last_stamp[axis])
+            m.servo_mode = self._servo_mode[axis]
             self._pub_sensors[axis].publish(m)
         self._ticks += 1
         if (self._ticks - 1) % self._divider:

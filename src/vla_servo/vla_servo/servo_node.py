@@ -230,6 +230,7 @@ class ServoNode(Node):
         d.brakes_released = out.brakes_released
         d.rate_command_rad_s = float(out.rate_command_rad_s)
         d.current_feedforward_a = float(out.current_feedforward_a)
+        d.servo_mode = int(r.mode)      # the drive echoes it; the supervisor checks it
         self.pub_drive.publish(d)
         self._publish_status(msg, r)
 

@@ -18,8 +18,9 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 from vla_servo.modes import (AXES, DriveFeedbackCheck, EncoderTachCheck,
                              INTERLOCK_DRIVE_FEEDBACK, INTERLOCK_ENCODER_TACH,
-                             INTERLOCK_SENSOR_STALE, InterlockMonitor, MODE_EMERGENCY_OFF,
-                             MODE_POWER_OFF, ModeMachine, ModeParams)
+                             INTERLOCK_SENSOR_STALE, InterlockMonitor, Lasting,
+                             MODE_EMERGENCY_OFF, MODE_NAMES, MODE_POWER_OFF, ModeMachine,
+                             ModeParams, OPERATING_MODES)
 
 SERVO_TIMEOUT_S = 0.5    # [s] default: a drive command answering a sample older is no servo
 
@@ -51,19 +52,24 @@ class Supervisor:
         self._last_sample: Dict[str, Optional[float]] = {a: None for a in AXES}
         self._bits = {a: INTERLOCK_SENSOR_STALE for a in AXES}
         self._quiet_ticks = {a: 0 for a in AXES}
+        self._not_following = {a: Lasting() for a in AXES}
         self.events: List[str] = []      # what to log (errors), drained by the caller
 
     def sample(self, axis: str, now_s: float, stamp_s: float, drive_command_stamp_s: float,
                tach_rate_rad_s: float, motor_current_a: Sequence[float],
                motor_overload: Sequence[bool], limit_upper: Sequence[bool],
                limit_lower: Sequence[bool], stow_pin_engaged: bool, encoder_rad: float,
-               drive_power_on: bool, brake_set: Sequence[bool]) -> bool:
+               drive_power_on: bool, brake_set: Sequence[bool],
+               servo_mode: Optional[int] = None) -> bool:
         """Take one axis sensor sample (stamped ``stamp_s``, received at ``now_s``); return
-        True if the state changed. ``drive_command_stamp_s`` <= 0: no command yet."""
+        True if the state changed. ``drive_command_stamp_s`` <= 0: no command yet.
+        ``servo_mode``: the mode the servo's last command carried, as the drive reports it
+        (None: not reported, not checked)."""
         self._last_sample[axis] = now_s
         self._quiet_ticks[axis] = 0
-        self.servo_alive[axis] = (drive_command_stamp_s > 0.0
-                                  and stamp_s - drive_command_stamp_s <= self.servo_timeout_s)
+        alive = (drive_command_stamp_s > 0.0
+                 and stamp_s - drive_command_stamp_s <= self.servo_timeout_s)
+        self.servo_alive[axis] = alive and self._follows(axis, stamp_s, servo_mode)
         fb = self.feedback[axis]
         fb_bits = fb.update(stamp_s, self.machine.drive_enabled(axis), drive_power_on,
                             brake_set, self.servo_alive[axis])
@@ -80,6 +86,22 @@ class Supervisor:
             list(limit_upper), list(limit_lower), stow_pin_engaged, encoder_rad)
         return self.machine.update(now_s, {axis: self._bits[axis]}, {axis: tach_rate_rad_s},
                                    dict(self.servo_alive))
+
+    def _follows(self, axis: str, t_s: float, servo_mode: Optional[int]) -> bool:
+        """Whether the servo executes the operating mode in force, or has lagged it for
+        less than ``feedback_grace_s`` (the antenna_status -> drive command -> sensors
+        round trip). A servo that does not follow is no servo for that mode: the axis
+        drops as for a silent one, and the event says which mode it executes."""
+        mode = self.machine.mode(axis)
+        lagging = (servo_mode is not None and mode in OPERATING_MODES
+                   and servo_mode != mode)
+        if not self._not_following[axis].held(t_s, lagging, self.params.feedback_grace_s):
+            return True
+        if self.servo_alive[axis]:
+            self.events.append(f'{axis} servo executes {MODE_NAMES.get(servo_mode, servo_mode)}'
+                               f', not {MODE_NAMES[mode]}, for more than '
+                               f'{self.params.feedback_grace_s:.2f} s')
+        return False
 
     def tick(self, now_s: float) -> bool:
         """The periodic check (20 Hz): sensor-stale interlock for an axis whose samples

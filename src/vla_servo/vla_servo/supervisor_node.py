@@ -130,7 +130,9 @@ class SupervisorNode(Node):
         self.core.sample(axis, t, _stamp_s(m.header.stamp), _stamp_s(m.drive_command_stamp),
                          m.tach_rate_rad_s, m.motor_current_a, m.motor_overload,
                          m.limit_upper, m.limit_lower, m.stow_pin_engaged,
-                         m.encoder_angle_rad, m.drive_power_on, m.brake_set)
+                         m.encoder_angle_rad, m.drive_power_on, m.brake_set,
+                         servo_mode=(None if m.servo_mode == AxisSensors.SERVO_MODE_NONE
+                                     else int(m.servo_mode)))
         self._after_update()
 
     def _on_timer(self) -> None:
