@@ -184,19 +184,31 @@ def bound_curve(p: AxisLoopParams, rhos: Optional[Sequence[float]] = None,
                   key=lambda q: q.torque_rms_ft_lb)
 
 
+RHO_LOG_RANGE = (-8.0, 8.0)   # log10 rho of the searches: cheap torque .. costly torque
+
+
+def _bisect_rho(point, p: AxisLoopParams, sensors: SensorNoise, low_side) -> tuple:
+    """(lo, hi) log10 rho about where ``low_side(point(p, rho))`` turns false; it must hold
+    at the low-rho (much torque) end of :data:`RHO_LOG_RANGE`."""
+    lo, hi = RHO_LOG_RANGE
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if low_side(point(p, 10.0 ** mid, sensors)):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi
+
+
 def torque_for(p: AxisLoopParams, target_arcsec: float = BUDGET_ARCSEC,
                sensors: SensorNoise = SensorNoise()) -> Optional[BoundPoint]:
     """The least-torque optimal controller that reaches ``target_arcsec`` 3-sigma (bisection
-    on log rho), or None if even the cheapest torque of the sweep cannot."""
-    lo, hi = -8.0, 8.0                        # log10 rho: costly torque is high rho
-    if bound_point(p, 10.0 ** lo, sensors).boresight_3sigma_arcsec > target_arcsec:
+    on log rho), or None if even the costliest torque of the search cannot."""
+    def meets(q):
+        return q.boresight_3sigma_arcsec <= target_arcsec
+    if not meets(bound_point(p, 10.0 ** RHO_LOG_RANGE[0], sensors)):
         return None
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if bound_point(p, 10.0 ** mid, sensors).boresight_3sigma_arcsec > target_arcsec:
-            hi = mid
-        else:
-            lo = mid
+    lo, _ = _bisect_rho(bound_point, p, sensors, meets)
     return bound_point(p, 10.0 ** lo, sensors)
 
 
@@ -205,13 +217,7 @@ def bound_at_torque(p: AxisLoopParams, torque_ft_lb: float,
     """The optimal controller that spends ``torque_ft_lb`` rms (bisection on log rho),
     continuous or (``sampled``) at the sensors' sample rate."""
     point = bound_point_sampled if sampled else bound_point
-    lo, hi = -8.0, 8.0
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if point(p, 10.0 ** mid, sensors).torque_rms_ft_lb > torque_ft_lb:
-            lo = mid
-        else:
-            hi = mid
+    _, hi = _bisect_rho(point, p, sensors, lambda q: q.torque_rms_ft_lb > torque_ft_lb)
     return point(p, 10.0 ** hi, sensors)
 
 
