@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 from vla_ephemeris.astrometry import Site
-from vla_ephemeris.sun import separation_from_sun, sky_direction, sun_azel
+from vla_ephemeris.sun import separation_from_sun, sun_azel
 from vla_ephemeris.tracker import FRAME_AZEL, FRAME_HADEC, SourceSpec, Tracker, TrackerParams
+from vla_ephemeris.wrap import Branch, sky_direction
 
 DEG = math.pi / 180.0
 # 2026-03-20 16:00 UTC: the Sun at the VLA near az 116 deg, el 33 deg (morning, south-east)
@@ -50,6 +51,12 @@ def test_over_the_top_looks_the_other_way():
     az, el = sky_direction([0.2, 0.2], [60 * DEG, 120 * DEG])
     assert az[0] == pytest.approx(0.2) and el[0] == pytest.approx(60 * DEG)
     assert az[1] == pytest.approx(0.2 + math.pi) and el[1] == pytest.approx(60 * DEG)
+    # the inverse of the branch mapping, up to whole turns
+    for branch in (Branch(0, False), Branch(-1, True), Branch(1, True)):
+        axes = branch.axes(1.0, 70 * DEG)
+        sky_az, sky_el = sky_direction(*axes)
+        assert math.remainder(float(sky_az) - 1.0, 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+        assert float(sky_el) == pytest.approx(70 * DEG)
 
 
 def _sun_hadec(t_unix_s):

@@ -15,6 +15,7 @@ import erfa
 import numpy as np
 
 from .astrometry import Site, unix_to_jd
+from .wrap import sky_direction
 
 SLEW_STEP_S = 2.0      # [s] slew sampling: 0.7 deg at 20 deg/min
 TRACK_STEP_S = 60.0    # [s] track sampling: the sky moves 0.25 deg/min
@@ -44,15 +45,6 @@ def sun_azel(t_unix_s, site: Site = Site(), dut1_s: float = 0.0):
     ri, di = erfa.c2s(pi)
     aob, zob, _, _, _ = erfa.atioq(ri, di, astrom)
     return aob, 0.5 * math.pi - zob
-
-
-def sky_direction(az_axis_rad, el_axis_rad):
-    """Sky (az, el) [rad] of axis angles: over the top (el > 90 deg) the dish looks at
-    az + 180 deg, elevation 180 deg - el."""
-    az = np.asarray(az_axis_rad, dtype=float)
-    el = np.asarray(el_axis_rad, dtype=float)
-    over = el > 0.5 * math.pi
-    return np.where(over, az + math.pi, az), np.where(over, math.pi - el, el)
 
 
 def separation_from_sun(t_unix_s, az_rad, el_rad, site: Site = Site(), dut1_s: float = 0.0):

@@ -40,7 +40,7 @@ from .pointing_model import NO_MODEL
 from .sky_track import SkyTrack
 from .source import FRAME_AZEL, FRAME_HADEC, FRAME_RADEC_J2000, FRAMES, SourceSpec
 from .sun import sun_check
-from .wrap import Branch
+from .wrap import Branch, sky_direction
 
 # (re-exported: the tracker's users import the source and sky track from here too)
 __all__ = ['FRAME_AZEL', 'FRAME_HADEC', 'FRAME_RADEC_J2000', 'FRAMES', 'NO_MODEL',
@@ -234,9 +234,7 @@ class Tracker:
                         f'travel {math.degrees(lo):.2f}..{math.degrees(hi):.2f} deg')
             if spec.el_rad > 0.5 * math.pi and not p.allow_over_the_top:
                 return 'el above 90 deg needs over-the-top, which is disabled'
-            over = spec.el_rad > 0.5 * math.pi
-            sky_az = spec.az_rad + (math.pi if over else 0.0)
-            sky_el = math.pi - spec.el_rad if over else spec.el_rad
+            sky_az, sky_el = (float(x) for x in sky_direction(spec.az_rad, spec.el_rad))
             floor = float(p.horizon_mask.elevation(sky_az))
             if sky_el < floor:
                 return (f'el={math.degrees(sky_el):.3f} deg is below the horizon mask '

@@ -33,6 +33,15 @@ class Branch:
         return az_unwrapped_rad + self.az_offset_rad, el
 
 
+def sky_direction(az_axis_rad, el_axis_rad):
+    """Sky (az, el) [rad] of axis angles, the inverse of :meth:`Branch.axes` up to whole
+    turns: over the top (el > 90 deg) the dish looks at az + 180 deg, elevation 180 deg - el."""
+    az = np.asarray(az_axis_rad, dtype=float)
+    el = np.asarray(el_axis_rad, dtype=float)
+    over = el > 0.5 * np.pi
+    return np.where(over, az + np.pi, az), np.where(over, np.pi - el, el)
+
+
 def unwrap_near(az_rad, ref_rad):
     """Return az_rad + 2 pi k nearest to ``ref_rad`` [rad] (the continuous unwrap).
 

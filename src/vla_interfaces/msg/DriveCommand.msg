@@ -15,4 +15,5 @@ bool brakes_released             # true: release the spring-set brakes (false: s
 float64 rate_command_rad_s       # [rad/s] axis rate demanded of the rate loop, + = increasing angle
 float64 current_feedforward_a    # [A] total current of both motors added to the rate-loop
 #                                  output (acceleration feedforward J a / (n K_T))
-uint8 servo_mode                 # AxisStatus.MODE_* the servo executes with this command
+uint8 SERVO_MODE_NONE = 255
+uint8 servo_mode 255             # AxisStatus.MODE_* the servo executes with this command
