@@ -108,3 +108,22 @@ def test_the_sampled_bound_tends_to_the_continuous_one():
         p, 60000.0).boresight_3sigma_arcsec + 1.0
     with pytest.raises(ValueError, match='rho'):
         bound_point_sampled(p, -1.0)
+
+
+def test_the_readme_s_bound_figures():
+    # README "Where the models disagree": the bound at the memo loop's own torque
+    # (continuous, and sampled at 50 Hz), and the torque that reaches 5.1 arcsec against
+    # the motor side (the method is checked against python-control above)
+    from vla_servo.h2_bound import LOOP_RATE_SENSORS
+    for axis, cont, sampled in (('az', 31.9, 34.3), ('el', 24.8, 26.2)):
+        p = AxisLoopParams.for_axis(axis)
+        torque = wind_response(p, 'flexible').torque_n_m / FT_LB
+        assert bound_at_torque(p, torque).boresight_3sigma_arcsec == pytest.approx(
+            cont, abs=0.05)
+        assert bound_at_torque(p, torque, LOOP_RATE_SENSORS, True).boresight_3sigma_arcsec \
+            == pytest.approx(sampled, abs=0.05)
+    p = AxisLoopParams.for_axis('az')
+    assert torque_for(p).torque_rms_ft_lb == pytest.approx(4.7e6, rel=0.02)
+    for ratio, torque in ((1.0, 176000.0), (0.5, 56000.0), (0.25, 30000.0)):
+        assert torque_for(with_motor_side_ratio(p, ratio)).torque_rms_ft_lb == \
+            pytest.approx(torque, rel=0.01)

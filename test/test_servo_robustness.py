@@ -79,3 +79,16 @@ def test_the_controller_stays_nominal_on_a_perturbed_plant():
     nominal = loop_margins(open_loop(p, 'flexible')).phase_margin_deg
     assert kept < nominal - 0.2
     assert retuned == pytest.approx(nominal, abs=0.05)
+
+
+def test_the_readme_s_robustness_figures(sweeps):
+    # README: disk margin 0.82 (gain x2.40, phase 44.7 deg) at the nominal plant, 0.82-0.83
+    # over J_m; azimuth with one gear train unloaded keeps a 19.2 dB gain margin
+    _, rows = sweeps['az']
+    by = {r.case: r for r in rows}
+    assert by['nominal'].disk_margin == pytest.approx(0.823, abs=0.0005)
+    assert by['nominal'].disk_gain_margin == pytest.approx(2.40, abs=0.005)
+    assert by['nominal'].disk_phase_margin_deg == pytest.approx(44.7, abs=0.05)
+    assert 0.815 < by['J_m +50 %'].disk_margin < by['J_m -50 %'].disk_margin < 0.83
+    assert by['geared, one train unloaded'].margins.gain_margin_db == pytest.approx(19.2,
+                                                                                    abs=0.05)
