@@ -92,6 +92,21 @@ def test_a_source_5_deg_from_the_sun_is_refused_with_its_reason():
         far, T0, 200 * DEG, 40 * DEG).reason
 
 
+def test_a_source_setting_with_the_sun_is_refused_for_the_sun():
+    # finding (this stop's CI, run at 16:50 local): beside the setting Sun, the source sets
+    # too, and the planner's "cannot acquire the source before it sets" came first; the
+    # source is now judged against the Sun before any plan, whatever the time of day
+    t = T0
+    while not (math.degrees(float(sun_azel(t)[1][0])) < 3.0 and sun_azel(t)[0][0] > math.pi):
+        t += 300.0
+    ha, dec = _sun_hadec(t)
+    spec = SourceSpec(name='setting', frame=FRAME_HADEC, ha_rad=ha, dec_rad=dec - 5 * DEG,
+                      epoch_unix_s=t)
+    st = _tracker(10.0).set_source(spec, t, 250 * DEG, 10 * DEG)
+    assert not st.accepted
+    assert 'the source is 5.0 deg from the Sun (sun_avoidance_deg 10)' in st.reason, st.reason
+
+
 def test_a_slew_across_the_sun_is_refused_and_the_track_in_force_stays():
     sun_az, sun_el = (float(x[0]) for x in sun_azel(T0))
     tracker = _tracker(10.0)

@@ -54,6 +54,20 @@ def separation_from_sun(t_unix_s, az_rad, el_rad, site: Site = Site(), dut1_s: f
                      sun_az, sun_el)
 
 
+def position_refusal(what: str, t_unix_s: float, az_rad: float, el_rad: float,
+                     radius_rad: float, site: Site = Site(),
+                     dut1_s: float = 0.0) -> Optional[str]:
+    """The refusal of ``what`` at the sky direction (az, el) [rad] at ``t_unix_s`` if it is
+    within ``radius_rad`` of the Sun, else None (``radius_rad`` <= 0: no check)."""
+    if not radius_rad > 0.0:
+        return None
+    sep = float(separation_from_sun(t_unix_s, az_rad, el_rad, site, dut1_s)[0])
+    if sep >= radius_rad:
+        return None
+    return (f'{what} is {math.degrees(sep):.1f} deg from the Sun '
+            f'(sun_avoidance_deg {math.degrees(radius_rad):g})')
+
+
 @dataclass(frozen=True)
 class SunCheck:
     """A planned track against the Sun: ``refusal`` (words) or None; ``warning`` (words)
@@ -67,20 +81,15 @@ def sun_check(plan, t0_unix_s: float, radius_rad: float, horizon_s: float,
               site: Site = Site(), dut1_s: float = 0.0) -> SunCheck:
     """Judge ``plan`` (a TrackPlan, planned at ``t0_unix_s`` [s]) against the Sun.
 
-    Refused: a sky source within ``radius_rad`` of the Sun now (risen or not), a fixed
-    position within it now, or a slew (to the first on-source instant) that passes within
-    it. Warned: a track, or a fixed position held, that comes within it later, up to
-    ``horizon_s`` [s] after ``t0_unix_s``. ``radius_rad`` <= 0: no check.
+    Refused: a fixed position within ``radius_rad`` of the Sun now, or a slew (to the first
+    on-source instant) that passes within it. Warned: a track, or a fixed position held,
+    that comes within it later, up to ``horizon_s`` [s] after ``t0_unix_s``. (A sky source
+    within the radius now is refused before any plan: :func:`position_refusal`.)
+    ``radius_rad`` <= 0: no check.
     """
     if not radius_rad > 0.0:
         return SunCheck()
     radius_deg = math.degrees(radius_rad)
-    if plan.sky is not None:
-        now = plan.sky.azel(np.array([t0_unix_s]))
-        sep = float(separation_from_sun(t0_unix_s, now.az_rad, now.el_rad, site, dut1_s)[0])
-        if sep < radius_rad:
-            return SunCheck(refusal=f'the source is {math.degrees(sep):.1f} deg from the Sun '
-                            f'(sun_avoidance_deg {radius_deg:g})')
     t_on = max(plan.t_acquired, t0_unix_s)
     if t_on > t0_unix_s:
         ts = np.append(np.arange(t0_unix_s, t_on, SLEW_STEP_S), t_on)
@@ -93,10 +102,10 @@ def sun_check(plan, t0_unix_s: float, radius_rad: float, horizon_s: float,
                             f'(sun_avoidance_deg {radius_deg:g})')
     elif plan.sky is None:
         az, el = sky_direction(*plan.evaluate(np.array([t0_unix_s]))[0])
-        sep = float(separation_from_sun(t0_unix_s, az, el, site, dut1_s)[0])
-        if sep < radius_rad:
-            return SunCheck(refusal=f'the position is {math.degrees(sep):.1f} deg from the '
-                            f'Sun (sun_avoidance_deg {radius_deg:g})')
+        why = position_refusal('the position', t0_unix_s, float(az[0]), float(el[0]),
+                               radius_rad, site, dut1_s)
+        if why:
+            return SunCheck(refusal=why)
     t_last = t0_unix_s + horizon_s if plan.sky is None else \
         min(plan.t_end, t0_unix_s + horizon_s)
     if t_last <= t_on:

@@ -39,7 +39,7 @@ from .planner import plan_fixed, plan_sky, stop_plan, travel_limits
 from .pointing_model import NO_MODEL
 from .sky_track import SkyTrack
 from .source import FRAME_AZEL, FRAME_HADEC, FRAME_RADEC_J2000, FRAMES, SourceSpec
-from .sun import sun_check
+from .sun import position_refusal, sun_check
 from .wrap import Branch, sky_direction
 
 # (re-exported: the tracker's users import the source and sky track from here too)
@@ -275,6 +275,14 @@ class Tracker:
             for v in (az_now_rad, el_now_rad, az_rate_now_rad_s, el_rate_now_rad_s):
                 if not math.isfinite(v):
                     reason = f'present axis state {v!r} is not finite'
+        if reason is None and spec.frame != FRAME_AZEL and self.params.sun_avoidance_rad > 0:
+            # the source against the Sun now, risen or not, before any plan: a source that
+            # sets with the Sun is refused for the Sun, not for its setting
+            p = self.params
+            now = SkyTrack(spec, p, t_unix_s, 0.0, self.pointing_model).azel([t_unix_s])
+            reason = position_refusal('the source', t_unix_s, float(now.az_rad[0]),
+                                      float(now.el_rad[0]), p.sun_avoidance_rad, p.site,
+                                      p.dut1_s)
         plan = None
         if reason is None:
             start = self._start_state(t_unix_s, az_now_rad, el_now_rad, az_rate_now_rad_s,
