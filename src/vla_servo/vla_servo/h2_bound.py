@@ -95,13 +95,7 @@ def bound_point(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNois
     """
     if not (math.isfinite(rho) and rho > 0.0):
         raise ValueError(f'rho={rho!r} must be finite and > 0')
-    a, b, g, c, c_b = augmented_plant(p, wg_rad_s)
-    i_ref = p.motors * p.rated_current_a
-    scale = np.diag([RAD_TO_ARCSEC] * 4 + [1.0 / beta_n_m])
-    inv = np.linalg.inv(scale)
-    a_s, b_s = scale @ a @ inv, scale @ b * i_ref
-    c_s, cb_s = RAD_TO_ARCSEC * c @ inv, RAD_TO_ARCSEC * c_b @ inv
-    w = scale @ (2.0 * wg_rad_s * beta_n_m ** 2 * (g @ g.T)) @ scale.T   # memo Eq. 2.18
+    a_s, b_s, w, c_s, cb_s, i_ref = _scaled(p, beta_n_m, wg_rad_s)
     v = np.diag(sensors.densities()) * RAD_TO_ARCSEC ** 2
     # The gust state cannot be controlled but is stable (-wg): the pair is stabilisable
     # and the control Riccati equation of the whole state gives the optimal gain, gust
