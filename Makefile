@@ -8,7 +8,7 @@ SOURCES := $(shell find src -type f -not -name '*.pyc' -not -path '*/__pycache__
 .PHONY: demo test lint pytest build venv bench fuzz clean
 
 demo: build
-	$(ENV) python -m vla_bringup.demo
+	$(ENV) python -m vla_bringup.demo $(DEMO_ARGS)
 
 test: build lint pytest
 

@@ -26,10 +26,13 @@ def _worst_case_source():
                       dec_rad=LAT + math.radians(2.5), epoch_unix_s=T0)
 
 
-@pytest.fixture(scope='module')
-def calm_rigid_run():
+@pytest.fixture(scope='module', params=['memo', 'lqg'])
+def calm_rigid_run(request):
+    # both position laws keep the type-2 tracking (the LQG through its integral action)
     plant = PlantParams(fidelity='rigid', wind=WindParams(preset='calm'))
-    return run_tracking(BatchConfig(_worst_case_source(), T0, 90.0, plant=plant))
+    loops = {a: AxisLoopParams.for_axis(a, controller=request.param) for a in ('az', 'el')}
+    return run_tracking(BatchConfig(_worst_case_source(), T0, 90.0, plant=plant,
+                                    loops=loops))
 
 
 def test_acquires_and_tracks_within_the_type2_error(calm_rigid_run):

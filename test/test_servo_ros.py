@@ -80,6 +80,13 @@ def test_supervisor_and_servo(ros_context):
         assert servo.params.lead_ratio == 2.5
         res = servo.set_parameters([Parameter('ff_accel_gain', value=0.5)])[0]
         assert res.successful and servo.params.ff_accel_gain == 0.5
+        # the position law at run time: an unknown one refused, the LQG taken, and back
+        res = servo.set_parameters([Parameter('controller', value='pid')])[0]
+        assert not res.successful and 'memo' in res.reason and 'lqg' in res.reason
+        res = servo.set_parameters([Parameter('controller', value='lqg')])[0]
+        assert res.successful and servo.core.loop.params.controller == 'lqg'
+        res = servo.set_parameters([Parameter('controller', value='memo')])[0]
+        assert res.successful and servo.core.loop.params.controller == 'memo'
 
         sending[0] = True                 # sensors arrive: interlock clears -> standby
         assert spin_until(ex, lambda: status[-1].el_mode == AxisStatus.MODE_STANDBY, 5.0)

@@ -38,6 +38,16 @@
     encoder_interpolation: true       # tach interpolation between counts (false: raw counts)
     command_timeout_s: 0.5            # no pointing command for 0.5 s (10 at 20 Hz): hold
     local_command_timeout_s: 1.0
+    # the position law: memo (Eq. 1.15 lead-lag) or lqg (vla_servo.lqg; README, Control)
+    controller: memo
+    lqg_torque_weight: 120.0          # arcsec^2: mean current (units of 2 x rated) vs boresight
+    lqg_rate_weight: 0.13             # s^2: rate-command deviation (arcsec/s)^2
+    lqg_rate_step_weight: 0.35        # s^2: its step per sample
+    lqg_integral_weight: 0.25         # 1/s^2: the boresight integral (type 2 kept)
+    lqg_performance_break_rad_s: 9.0  # the boresight weighed through this low pass
+    lqg_tach_noise_rad_s: 2.0e-6      # the filter's tach noise (= plant tach_noise_rad_s)
+    lqg_current_noise_a: 3.5          # the filter's current noise (sensor 0.01 A): J_m margin
+    lqg_handover_s: 2.0               # memo law after engaging or a backlash crossing
 
 /**/el_servo:
   ros__parameters:
@@ -73,6 +83,16 @@
     encoder_interpolation: true       # tach interpolation between counts (false: raw counts)
     command_timeout_s: 0.5
     local_command_timeout_s: 1.0
+    # the position law: memo (Eq. 1.15 lead-lag) or lqg (vla_servo.lqg; README, Control)
+    controller: memo
+    lqg_torque_weight: 120.0          # arcsec^2: mean current (units of 2 x rated) vs boresight
+    lqg_rate_weight: 0.13             # s^2: rate-command deviation (arcsec/s)^2
+    lqg_rate_step_weight: 0.35        # s^2: its step per sample
+    lqg_integral_weight: 0.25         # 1/s^2: the boresight integral (type 2 kept)
+    lqg_performance_break_rad_s: 9.0  # the boresight weighed through this low pass
+    lqg_tach_noise_rad_s: 2.0e-6      # the filter's tach noise (= plant tach_noise_rad_s)
+    lqg_current_noise_a: 3.5          # the filter's current noise (sensor 0.01 A): J_m margin
+    lqg_handover_s: 2.0               # memo law after engaging or a backlash crossing
 
 /**/supervisor:
   ros__parameters:

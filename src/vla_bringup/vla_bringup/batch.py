@@ -153,6 +153,7 @@ class _Stream:
     el0_rad: float
     commands: list              # PointingSample at every pointing_every-th loop sample
     acquired_s: Optional[float]
+    statuses: list = field(default_factory=list)   # TrackStatus at the start, on source
 
 
 def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams],
@@ -178,19 +179,23 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
     j0 = 0
     if math.isfinite(hint):
         j0 = max(0, int(hint / (pointing_every * dt_s)) - 1)
+    statuses = [status]
     for j in range(j0, len(t_unix)):
-        if tracker.status(t_unix[j]).state == STATE_TRACKING:
+        st = tracker.status(t_unix[j])
+        if st.state == STATE_TRACKING:
             acquired_s = ks[j] * dt_s
+            statuses.append(st)
             break
-    return _Stream(az0, el0, commands, acquired_s)
+    return _Stream(az0, el0, commands, acquired_s, statuses)
 
 
 class _Run:
     """One antenna of a batch: plant, supervisor, axis servos, the recording."""
 
-    def __init__(self, config: BatchConfig, stream: _Stream):
+    def __init__(self, config: BatchConfig, stream: _Stream, bag=None):
         self.config = config
         self.stream = stream
+        self.bag = bag                  # a vla_bringup.batch_bag.BatchBag, or None
         self.plant = AntennaPlant(config.plant, seed=config.seed, az0_rad=stream.az0_rad,
                                   el0_rad=stream.el0_rad)
         self.supervisor = Supervisor(ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
@@ -229,6 +234,8 @@ class _Run:
         i_angle, i_tach, i_cur0, i_cur1, i_limited = R_ANGLE, R_TACH, R_CUR0, R_CUR1, R_LIMITED
         i_up0, i_up1, i_low0, i_low1 = R_UP0, R_UP1, R_LOW0, R_LOW1
         i_power, i_brake, i_stow, i_ovl0, i_ovl1 = R_POWER, R_BRAKE, R_STOW, R_OVL0, R_OVL1
+        bag = self.bag
+        pending = list(self.stream.statuses)      # source statuses still to write
 
         def judge(a, s, t_s):
             brake = s[i_brake] != 0.0
@@ -247,7 +254,7 @@ class _Run:
             out = r.loop
             return ((out.power_on, out.brakes_released, out.rate_command_rad_s,
                      out.current_feedforward_a),
-                    (r.reference_rad, enc, out.error_rad, cur[0] + cur[1]))
+                    (r.reference_rad, enc, out.error_rad, cur[0] + cur[1]), r)
 
         def tick(k, readings):
             t_s = k * dt_s
@@ -266,14 +273,21 @@ class _Run:
                 cmd = commands[k // pointing_every]
                 point_az(t_s, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
                 point_el(t_s, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
-            drive_az, rec_az = axis(readings[0], step_az, t_s)
-            drive_el, rec_el = axis(readings[1], step_el, t_s)
+                if bag is not None:
+                    bag.pointing(config.start_unix_s + t_s, config.source.name, cmd)
+            drive_az, rec_az, r_az = axis(readings[0], step_az, t_s)
+            drive_el, rec_el, r_el = axis(readings[1], step_el, t_s)
             guard.command('az', t_s)
             guard.command('el', t_s)
             guard.apply(plant, t_s)
             if k % record_every == 0:
                 tv = truth()
                 append((t_s, tv[3], tv[4], tv[9], tv[10]) + rec_az + rec_el)
+            if bag is not None:
+                bag.sample(t_s, readings, (r_az, r_el), (servo_az, servo_el),
+                           plant.truth())
+                while pending and pending[0].stamp_unix_s <= config.start_unix_s + t_s:
+                    bag.source_status(pending.pop(0))
             return drive_az, drive_el
 
         return tick
@@ -306,10 +320,13 @@ def _loop_shape(config: BatchConfig):
 
 
 def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = None,
-                 pointing_model: PointingModel = NO_MODEL) -> BatchResult:
+                 pointing_model: PointingModel = NO_MODEL, bag_path=None,
+                 namespace: str = '/ea01') -> BatchResult:
     """Simulate the closed loop tracking ``config.source``; return the recorded series.
 
     ``pointing_model``: the ephemeris' pointing model (vla_ephemeris.pointing_model).
+    ``bag_path``: also write the run as the live graph's bag, in ``namespace``
+    (vla_bringup.batch_bag; the path must not exist).
 
     Raises
     ------
@@ -317,14 +334,23 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
         If the ephemeris rejects the source (its reason is the message).
     """
     dt_s, n_steps, pointing_every = _loop_shape(config)
-    run = _Run(config, _command_stream(config, tracker_params, n_steps, dt_s,
-                                       pointing_every, pointing_model))
+    stream = _command_stream(config, tracker_params, n_steps, dt_s, pointing_every,
+                             pointing_model)
+    bag = None
+    if bag_path is not None:
+        from vla_bringup.batch_bag import BatchBag     # rclpy messages: only for a bag
+        bag = BatchBag(bag_path, namespace, config.start_unix_s)
+    run = _Run(config, stream, bag)
     tick = run.tick
     exchange = run.plant.exchange
     readings = run.plant.readings()
-    for k in range(n_steps):
-        drive_az, drive_el = tick(k, readings)
-        readings = exchange(dt_s, drive_az, drive_el)
+    try:
+        for k in range(n_steps):
+            drive_az, drive_el = tick(k, readings)
+            readings = exchange(dt_s, drive_az, drive_el)
+    finally:
+        if bag is not None:
+            bag.close()
     return run.result()
 
 
@@ -373,3 +399,73 @@ def run_many(configs: Sequence[BatchConfig], tracker_params: Optional[TrackerPar
         drives = [tick(k, s) for tick, s in zip(ticks, readings)]
         readings = exchange(dt_s, drives).tolist()
     return [r.result() for r in runs]
+
+
+def parse_args(argv=None):
+    """The batch's command line (``python -m vla_bringup.batch``)."""
+    import argparse
+    from vla_plant.params import FIDELITIES, WIND_PRESETS
+    from vla_servo.axis_loop import CONTROLLERS
+    parser = argparse.ArgumentParser(
+        prog='vla_bringup.batch', description='Track an hour-angle/declination source '
+        'with the graph\'s cores, without ROS; print the true boresight error per axis.')
+    parser.add_argument('--fidelity', choices=FIDELITIES, default='flexible')
+    parser.add_argument('--wind', choices=[w for w in WIND_PRESETS if w != 'custom'],
+                        default='worst_case')
+    parser.add_argument('--controller', choices=CONTROLLERS, default='memo',
+                        help='the servos\' position law')
+    parser.add_argument('--duration-s', type=float, default=600.0)
+    parser.add_argument('--seed', type=int, default=1, help='wind and sensor noise')
+    parser.add_argument('--ha-h', type=float, default=-1.9,
+                        help='hour angle at the start [h], positive west')
+    parser.add_argument('--dec-deg', type=float, default=20.0, help='declination [deg]')
+    parser.add_argument('--start-unix-s', type=float, default=1.8e9, help='UTC start [s]')
+    parser.add_argument('--settle-s', type=float, default=20.0,
+                        help='the statistics start this long after acquisition [s]')
+    parser.add_argument('--bag', default=None,
+                        help='also write the run as the live graph\'s MCAP bag (a new dir)')
+    parser.add_argument('--ns', default='/ea01', help='the bag\'s namespace')
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    """Run one batch from the command line; 0 when the source was acquired."""
+    from vla_ephemeris.source import FRAME_HADEC
+    from vla_plant.params import WindParams
+    from vla_servo.axis_loop import FT_LB
+    args = parse_args(argv)
+    source = SourceSpec(name='batch', frame=FRAME_HADEC, ha_rad=args.ha_h * math.pi / 12.0,
+                        dec_rad=math.radians(args.dec_deg), epoch_unix_s=args.start_unix_s)
+    loops = {a: AxisLoopParams.for_axis(a, controller=args.controller) for a in AXES}
+    config = BatchConfig(source, args.start_unix_s, args.duration_s, seed=args.seed,
+                         plant=PlantParams(fidelity=args.fidelity,
+                                           wind=WindParams(preset=args.wind)), loops=loops)
+    try:
+        r = run_tracking(config, bag_path=args.bag, namespace=args.ns)
+    except (ValueError, FileExistsError) as exc:
+        print(f'batch: {exc}')
+        return 2
+    print(f'batch: {args.fidelity} plant, {args.wind} wind, {args.controller} position law, '
+          f'{args.duration_s:g} s, seed {args.seed}')
+    if r.acquired_s is None:
+        print('batch: the source was not acquired')
+        return 1
+    after = r.acquired_s + args.settle_s
+    keep = r.t_s >= after
+    print(f'on source after {r.acquired_s:.1f} s; true boresight error (command minus the '
+          f'true boresight) from {after:.1f} s [arcsec]:')
+    print(f'  {"axis":<5}{"mean":>8}{"rms":>8}{"3-sigma":>9}{"max":>8}   rms drive torque')
+    st = r.stats_arcsec(after_s=after)
+    for a in AXES:
+        t = st[f'{a}_true']
+        torque = np.std(r.motor_current_a[a][keep]) * loops[a].gear_ratio * \
+            loops[a].torque_constant_n_m_a / FT_LB
+        print(f'  {a:<5}{t["mean"]:8.2f}{t["rms"]:8.2f}{t["three_sigma"]:9.2f}'
+              f'{t["max"]:8.2f}   {torque:8.0f} ft-lb')
+    if args.bag:
+        print(f'bag: {args.bag} (python -m vla_bringup.report {args.bag})')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -72,6 +72,9 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
     parser.add_argument('--layout', choices=LAYOUTS, default='one-process',
                         help='processes: every node of the antenna in one (composed, the '
                         'default), or one per node as ros2 run starts them')
+    parser.add_argument('--controller', choices=('memo', 'lqg'), default='memo',
+                        help="the servos' position law: the memo's lead-lag or the LQG "
+                        '(vla_servo.lqg); the report gives both laws\' worst-case wind figures')
     parser.add_argument('--real-time-factor', type=float, default=3.0,
                         help='simulated s per wall s of the lockstep run (0: free-running; '
                         'measured here: 5.1 composed, 3.7 per node, with nothing else running)')
@@ -100,6 +103,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         # Start the antenna half a degree from the source so acquisition is short.
         'plant': {'az0_rad': az0_rad - math.radians(0.5),
                   'el0_rad': el0_rad - math.radians(0.5)},
+        'az_servo': {'controller': args.controller},
+        'el_servo': {'controller': args.controller},
     }
     overrides = {}
     if not args.live:
@@ -130,7 +135,26 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             print(f'demo: nodes exited with {bad} (logs in {run_dir / "logs"})', flush=True)
     if status == 0 and not args.no_record:
         status = _write_report(bag, run_dir / 'report')
+    if status == 0:
+        print(_laws_text(args.controller), flush=True)
     return status
+
+
+def _laws_text(controller: str) -> str:
+    """Both position laws' wind error (analytic: flexible plant, worst-case gusts)."""
+    from vla_common.units import RAD_TO_ARCSEC
+    from vla_servo.axis_loop import FT_LB, AxisLoopParams
+    from vla_servo.design import wind_response
+    from vla_servo.lqg import design, figures
+    lines = [f'Position law of this run: {controller}. Worst-case gusts on the flexible plant '
+             '(3-sigma boresight, analytic; python -m vla_servo.lqg):']
+    for axis in ('az', 'el'):
+        p = AxisLoopParams.for_axis(axis, controller='lqg')
+        memo, lq = wind_response(p, 'flexible'), figures(design(p))
+        lines.append(f'  {axis}: memo {3 * memo.boresight_rad * RAD_TO_ARCSEC:5.1f} arcsec at '
+                     f'{memo.torque_n_m / FT_LB:6.0f} ft-lb rms; lqg '
+                     f'{lq.boresight_3sigma_arcsec:5.1f} arcsec at {lq.torque_rms_ft_lb:6.0f}')
+    return '\n'.join(lines)
 
 
 def _write_report(bag: Path, out: Path) -> int:

@@ -40,7 +40,7 @@ import numpy as np
 from vla_bringup.harness import AntennaCores, DT
 from vla_plant.params import PlantParams
 from vla_servo import modes as md
-from vla_servo.axis_loop import AxisLoopParams, OPERATING_MODES
+from vla_servo.axis_loop import CONTROLLERS, AxisLoopParams, OPERATING_MODES
 from vla_servo.axis_servo import POSITION_MODES, shaper_limits
 from vla_servo.shaper import ReferenceShaper
 DEG = math.pi / 180.0
@@ -66,7 +66,9 @@ class _Antenna(AntennaCores):
         starts = {a: float(rng.uniform(loops[a].lower_limit_rad + 0.05,
                                        loops[a].upper_limit_rad - 0.05))
                   for a in md.AXES}
-        super().__init__(params, int(rng.integers(1 << 30)), starts['az'], starts['el'])
+        # either position law: the invariants hold whichever commands
+        super().__init__(params, int(rng.integers(1 << 30)), starts['az'], starts['el'],
+                         controller=str(rng.choice(CONTROLLERS)))
         self.soft = {a: shaper_limits(self.loops[a]) for a in md.AXES}
         self.healthy = {(a, side): True for a in md.AXES for side in ('upper', 'lower')}
         self.overpowered = {a: False for a in md.AXES}

@@ -48,10 +48,12 @@ class AntennaCores:
     """
 
     def __init__(self, plant_params: PlantParams, seed: int, az0_rad: float, el0_rad: float,
-                 mode_params: md.ModeParams = md.ModeParams(startup_hold_s=0.0)):
-        """Build the cores at t = 0: the plant at rest, the supervisor powering on."""
+                 mode_params: md.ModeParams = md.ModeParams(startup_hold_s=0.0),
+                 controller: str = 'memo'):
+        """Build the cores at t = 0: the plant at rest, the supervisor powering on; the
+        servos' position law ``controller``."""
         self.mode_params = mode_params
-        self.loops = {a: AxisLoopParams.for_axis(a) for a in md.AXES}
+        self.loops = {a: AxisLoopParams.for_axis(a, controller=controller) for a in md.AXES}
         self.plant = AntennaPlant(plant_params, seed=seed, az0_rad=az0_rad, el0_rad=el0_rad)
         self.sup = Supervisor(mode_params, SERVO_TIMEOUT_S, 0.0)
         self.servos = {a: AxisServo(self.loops[a], axis=a) for a in md.AXES}

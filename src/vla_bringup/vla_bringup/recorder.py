@@ -173,6 +173,13 @@ def make_qos(history: int, depth: int, reliability: int, durability: int, deadli
                QosLiveliness(liveliness), _qos_time(lease_ns), False)
 
 
+def offered_qos(q) -> Qos:
+    """The rosbags Qos of an rclpy QoSProfile (a publisher's offered profile)."""
+    return make_qos(q.history.value, q.depth, q.reliability.value, q.durability.value,
+                    q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
+                    q.liveliness_lease_duration.nanoseconds)
+
+
 # ------------------------------------------------------------------ writer
 
 

@@ -154,10 +154,7 @@ class RecorderNode(Node):
                 self.get_logger().error(f'not recording {topic} ({msgtype}): {exc}')
 
     def _subscribe(self, topic: str, msgtype: str, infos) -> None:
-        offered = [core.make_qos(
-            q.history.value, q.depth, q.reliability.value, q.durability.value,
-            q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
-            q.liveliness_lease_duration.nanoseconds) for q in (i.qos_profile for i in infos)]
+        offered = [core.offered_qos(i.qos_profile) for i in infos]
         reason = self.bag.add_topic(topic, msgtype, offered)
         if reason is not None:
             raise ValueError(reason)

@@ -173,6 +173,17 @@ def sample_to_msg(s):
                           az_accel_rad_s2=s.az_accel_rad_s2, el_accel_rad_s2=s.el_accel_rad_s2)
 
 
+def pointing_command_msg(t_s, source_name, current, lookahead=()):
+    """PointingCommand at ``t_s`` from tracker PointingSamples (the one in force, then
+    the look-ahead): what the ephemeris publishes and the batch writes into its bag."""
+    msg = PointingCommand()
+    msg.header.stamp = _stamp(t_s)
+    msg.source_name = source_name
+    msg.current = sample_to_msg(current)
+    msg.lookahead = [sample_to_msg(s) for s in lookahead]
+    return msg
+
+
 class EphemerisNode(Node):
     """The central computer's pointing for one antenna."""
 
@@ -382,12 +393,7 @@ class EphemerisNode(Node):
             cur, ahead = self.tracker.command_and_lookahead(t, span, n)
             if cur is None:
                 return
-            msg = PointingCommand()
-            msg.header.stamp = _stamp(t)
-            msg.source_name = self.tracker.source_name
-            msg.current = sample_to_msg(cur)
-            msg.lookahead = [sample_to_msg(s) for s in ahead]
-            self.cmd_pub.publish(msg)
+            self.cmd_pub.publish(pointing_command_msg(t, self.tracker.source_name, cur, ahead))
             if self.tracker.limit_clips > self._clips_reported:
                 self.get_logger().error(
                     f'{self.tracker.limit_clips - self._clips_reported} command samples '

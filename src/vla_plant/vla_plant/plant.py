@@ -139,6 +139,20 @@ class AxisSensorReading:
     stow_pin_engaged: bool
 
 
+def reading_from_row(time_s: float, axis_index: int, row) -> AxisSensorReading:
+    """The AxisSensorReading of one float row of :meth:`AntennaPlant.readings` (kernel
+    R_* layout) of axis ``axis_index`` (0 az, 1 el): the same fields, typed."""
+    def flag(i):
+        return bool(row[i] != 0.0)
+    return AxisSensorReading(
+        time_s, axis_index, int(row[K.R_COUNTS]), float(row[K.R_ANGLE]),
+        int(row[K.R_OVERLAP]), float(row[K.R_TACH]), (float(row[K.R_CUR0]),
+                                                      float(row[K.R_CUR1])),
+        (float(row[K.R_TEMP0]), float(row[K.R_TEMP1])), (flag(K.R_OVL0), flag(K.R_OVL1)),
+        (flag(K.R_BRAKE), flag(K.R_BRAKE)), flag(K.R_POWER), flag(K.R_LIMITED),
+        (flag(K.R_UP0), flag(K.R_UP1)), (flag(K.R_LOW0), flag(K.R_LOW1)), flag(K.R_STOW))
+
+
 @dataclass(frozen=True)
 class PlantTruthState:
     """The true state; field names as PlantTruth.msg (plus ``time_s``).

@@ -57,6 +57,48 @@ def to_time_msg(t_s: float) -> TimeMsg:
     return TimeMsg(sec=int(sec), nanosec=nsec)
 
 
+def sensors_to_msg(r, axis: str, stamp: TimeMsg, drive_command_stamp_s: float,
+                   servo_mode: int) -> AxisSensors:
+    """The AxisSensors message of one reading (``vla_plant.plant.AxisSensorReading``),
+    with the stamp of the drive command it answers (NaN: none yet) and the mode it
+    carried: what the plant node publishes and the batch writes into its bag."""
+    m = AxisSensors()
+    m.header.stamp = stamp
+    m.header.frame_id = axis
+    m.axis = r.axis
+    m.encoder_counts = r.encoder_counts
+    m.encoder_angle_rad = r.encoder_angle_rad
+    m.encoder_overlap_bits = r.encoder_overlap_bits
+    m.tach_rate_rad_s = r.tach_rate_rad_s
+    m.motor_current_a = list(r.motor_current_a)
+    m.motor_temperature_k = list(r.motor_temperature_k)
+    m.motor_overload = list(r.motor_overload)
+    m.brake_set = list(r.brake_set)
+    m.drive_power_on = r.drive_power_on
+    m.current_limited = r.current_limited
+    m.limit_upper = list(r.limit_upper)
+    m.limit_lower = list(r.limit_lower)
+    m.stow_pin_engaged = r.stow_pin_engaged
+    if math.isfinite(drive_command_stamp_s):
+        m.drive_command_stamp = to_time_msg(drive_command_stamp_s)
+    m.servo_mode = servo_mode
+    return m
+
+
+TRUTH_FIELDS = ('az_axis_rad', 'el_axis_rad', 'az_boresight_rad', 'el_boresight_rad',
+                'az_rate_rad_s', 'el_rate_rad_s', 'az_accel_rad_s2', 'el_accel_rad_s2',
+                'az_wind_torque_n_m', 'el_wind_torque_n_m', 'az_sky_rad', 'el_sky_rad')
+
+
+def truth_to_msg(tr, stamp: TimeMsg) -> PlantTruth:
+    """The PlantTruth message of a ``vla_plant.plant.PlantTruthState``."""
+    pt = PlantTruth()
+    pt.header.stamp = stamp
+    for name in TRUTH_FIELDS:
+        setattr(pt, name, float(getattr(tr, name)))
+    return pt
+
+
 def parse_switch_faults(text: str):
     """Parse ``'az.upper.0:stuck_open, el.lower.1:stuck_closed'`` into tuples.
 
@@ -372,38 +414,13 @@ class PlantNode(Node):
             r = self._plant.sensors(axis)
             drive_torque[axis] = (self._params.axis(axis).torque_per_amp_n_m_a
                                   * sum(r.motor_current_a))
-            m = AxisSensors()
-            m.header.stamp = stamp
-            m.header.frame_id = axis
-            m.axis = r.axis
-            m.encoder_counts = r.encoder_counts
-            m.encoder_angle_rad = r.encoder_angle_rad
-            m.encoder_overlap_bits = r.encoder_overlap_bits
-            m.tach_rate_rad_s = r.tach_rate_rad_s
-            m.motor_current_a = list(r.motor_current_a)
-            m.motor_temperature_k = list(r.motor_temperature_k)
-            m.motor_overload = list(r.motor_overload)
-            m.brake_set = list(r.brake_set)
-            m.drive_power_on = r.drive_power_on
-            m.current_limited = r.current_limited
-            m.limit_upper = list(r.limit_upper)
-            m.limit_lower = list(r.limit_lower)
-            m.stow_pin_engaged = r.stow_pin_engaged
-            if math.isfinite(self._last_stamp[axis]):
-                m.drive_command_stamp = to_time_msg(self._last_stamp[axis])
-            m.servo_mode = self._servo_mode[axis]
-            self._pub_sensors[axis].publish(m)
+            self._pub_sensors[axis].publish(sensors_to_msg(
+                r, axis, stamp, self._last_stamp[axis], self._servo_mode[axis]))
         self._ticks += 1
         if (self._ticks - 1) % self._divider:
             return
         tr = self._plant.truth()
-        pt = PlantTruth()
-        pt.header.stamp = stamp
-        for name in ('az_axis_rad', 'el_axis_rad', 'az_boresight_rad', 'el_boresight_rad',
-                     'az_rate_rad_s', 'el_rate_rad_s', 'az_accel_rad_s2', 'el_accel_rad_s2',
-                     'az_wind_torque_n_m', 'el_wind_torque_n_m', 'az_sky_rad', 'el_sky_rad'):
-            setattr(pt, name, getattr(tr, name))
-        self._pub_truth.publish(pt)
+        self._pub_truth.publish(truth_to_msg(tr, stamp))
         js = JointState()
         js.header.stamp = stamp
         js.name = ['azimuth', 'elevation']

@@ -53,6 +53,7 @@ ALL_MODES = tuple(range(7))
 FT_LB = 1.3558179483          # N m per ft-lb, and kg m^2 per slug ft^2
 DEG = math.pi / 180.0
 DISCRETISATIONS = ('tustin_prewarp', 'tustin')
+CONTROLLERS = ('memo', 'lqg')     # the position law: memo Eq. 1.15 lead-lag, or vla_servo.lqg
 
 
 def compensation_constants(crossover_rad_s: float,
@@ -148,10 +149,36 @@ class AxisLoopParams:
     #   structural mode and 2.8 of the el one, keeps a 10 deg step's boresight acceleration
     #   within 1.06x of 15 deg/min^2 in 1 s means (0.36 s: 1.11x in el; none: 1.14x)
 
+    controller: str = 'memo'                      # position law in the position modes:
+    #   'memo' (Eq. 1.15 lead-lag, C(z) below) or 'lqg' (vla_servo.lqg: a Kalman filter of
+    #   shaft, structure and the torques on the antenna from encoder, tach and motor
+    #   current; LQR with integral action). The LQG weights below were chosen by a search
+    #   for the least wind error that stays stable on every plant of the robustness sweep
+    #   but the one with a gear train unloaded (vla_servo.lqg, README)
+    lqg_torque_weight: float = 120.0              # [arcsec^2] rho: the mean current over
+    #   a period, in units of the rated current of both motors, against the boresight
+    lqg_rate_weight: float = 0.13                 # [s^2] the rate command's deviation,
+    #   (arcsec/s)^2, against the boresight (arcsec^2)
+    lqg_rate_step_weight: float = 0.35            # [s^2] its step from one sample to the next
+    lqg_integral_weight: float = 0.25             # [1/s^2] the boresight integral's
+    lqg_performance_break_rad_s: float = 9.0      # [rad/s] the boresight is weighed through
+    #   a first-order low pass at this break: the gusts' power lies below it
+    lqg_tach_noise_rad_s: float = 2.0e-6          # [rad/s] the filter's tach noise rms per
+    #   sample (the sensor's, vla_plant AxisParams.tach_noise_rad_s)
+    lqg_current_noise_a: float = 3.5              # [A] the filter's noise on each motor
+    #   current: far above the sensor's 0.01 A, for the rate loop's transient within a
+    #   period, which the model has only as well as it knows J_m (a filter that trusts
+    #   the current is unstable with J_m 10 % off, vla_servo.lqg)
+    lqg_handover_s: float = 2.0                   # [s] after engaging a position mode, or a
+    #   gear train's backlash crossing, the memo's law commands this long while the filter
+    #   converges; then the LQG's takes over bumplessly
+
     def __post_init__(self):
         """Validate every field; raise ValueError naming the value and its valid range."""
         if self.axis not in ('az', 'el'):
             raise ValueError(f"axis={self.axis!r} must be 'az' or 'el'")
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f'controller={self.controller!r} must be one of {CONTROLLERS}')
         if self.discretisation not in DISCRETISATIONS:
             raise ValueError(f'discretisation={self.discretisation!r} must be one of '
                              f'{DISCRETISATIONS}')
@@ -160,7 +187,8 @@ class AxisLoopParams:
                     'torque_constant_n_m_a', 'motor_inertia_kg_m2', 'axis_inertia_kg_m2',
                     'structure_stiffness_n_m_rad', 'gear_stiffness_n_m_rad',
                     'rated_current_a', 'current_limit_a', 'rate_limit_rad_s',
-                    'local_rate_accel_rad_s2')
+                    'local_rate_accel_rad_s2', 'lqg_torque_weight', 'lqg_tach_noise_rad_s',
+                    'lqg_performance_break_rad_s', 'lqg_current_noise_a')
         for name in positive:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0.0):
@@ -168,7 +196,11 @@ class AxisLoopParams:
         for name, lo, hi in (('structure_damping_ratio', 0.0, 1.0), ('lead_ratio', 1.01, 20.0),
                              ('reference_smoothing_s', 0.0, 10.0),
                              ('rate_loop_ki_per_s', 0.0, 1.0e3),
-                             ('ff_rate_gain', 0.0, 1.0), ('ff_accel_gain', 0.0, 1.0)):
+                             ('ff_rate_gain', 0.0, 1.0), ('ff_accel_gain', 0.0, 1.0),
+                             ('lqg_integral_weight', 1.0e-6, 1.0e6),
+                             ('lqg_rate_weight', 0.0, 1.0e9),
+                             ('lqg_rate_step_weight', 0.0, 1.0e9),
+                             ('lqg_handover_s', 0.0, 600.0)):
             v = getattr(self, name)
             if not (math.isfinite(v) and lo <= v <= hi):
                 raise ValueError(f'{name}={v!r} must be in [{lo}, {hi}]')
@@ -324,6 +356,13 @@ class AxisLoop:
         self.params = params
         self.coef = compensator_coefficients(params)
         self._amps_per_rad_s2 = params.amps_per_rad_s2   # derived once, used every sample
+        self._law = None
+        self._held_rate = None    # [rad/s] the command to start from (take_over)
+        self._handover_samples = int(round(params.lqg_handover_s / params.position_period_s))
+        if params.controller == 'lqg':
+            # imported here: the design needs scipy and python-control (seconds to import)
+            from vla_servo.lqg import LqgLaw, design
+            self._law = LqgLaw(design(params))
         self._engaged_mode = None
         self.reset()
 
@@ -335,6 +374,11 @@ class AxisLoop:
         self._local_rate = 0.0    # [rad/s] slewed local rate command
         self._engaged_mode = None
         self._last_sat = 0        # sign of the last saturation (+1/-1/0)
+        self._position_samples = 0    # samples since engaging a position mode
+        self._w_cmd_prev = 0.0    # [rad/s] the rate command the drive holds
+        self._i_ff_prev = 0.0     # [A] and its current feedforward
+        if self._law is not None:
+            self._law.reset()
 
     @property
     def engaged_mode(self):
@@ -345,17 +389,29 @@ class AxisLoop:
                        ff_rate_rad_s: float) -> None:
         # Bumpless (spec 3.2.3): lag section at its steady state for the present error,
         # integrator such that the compensator output plus feedforward equals the measured
-        # rate, so the rate command does not jump at the switch; the first update then
-        # starts from this state with e_prev = e.
+        # rate (or, taking over from another loop, the command the drive holds), so the
+        # rate command does not jump at the switch; the first update then starts from this
+        # state with e_prev = e.
         tau1, tau2, ka = self.params.compensation
+        start = tach_rate_rad_s if self._held_rate is None else self._held_rate
+        self._held_rate = None
         self._yf = ka * (tau1 - tau2) * error_rad
-        self._yi = tach_rate_rad_s - ff_rate_rad_s - self._yf
+        self._yi = start - ff_rate_rad_s - self._yf
         self._e_prev = error_rad
+
+    def take_over(self, old: 'AxisLoop') -> None:
+        """Continue from ``old`` (a retune, a switch of position law): the first
+        position sample starts from the rate command the drive holds, not the tach (which
+        differs by the rate loop's error under load)."""
+        if old.engaged_mode in POSITION_MODES:
+            self._held_rate = old._w_cmd_prev
+            self._w_cmd_prev, self._i_ff_prev = old._w_cmd_prev, old._i_ff_prev
 
     def step(self, mode: int, ref_rad: float, ref_rate_rad_s: float, ref_accel_rad_s2: float,
              position_rad: float, tach_rate_rad_s: float, dt_s: float, *,
              limit_upper: bool = False, limit_lower: bool = False,
-             drive_saturation: int = 0, encoder_rad: Optional[float] = None
+             drive_saturation: int = 0, encoder_rad: Optional[float] = None,
+             motor_current_a: float = math.nan, trains_loaded: bool = True
              ) -> AxisLoopOutput:
         """Run one position-loop sample.
 
@@ -385,7 +441,17 @@ class AxisLoop:
             demand, 0 otherwise (anti-windup).
         encoder_rad : float, optional
             [rad] the raw encoder angle, on which the travel limits are judged (default
-            ``position_rad``; differs when the position is GREE-based).
+            ``position_rad``; differs when the position is GREE-based); the LQG law's
+            encoder measurement.
+        motor_current_a : float
+            [A] the measured total current of both motors (the LQG law's measurement of
+            the drive's rate-loop error; needed in the position modes with ``controller``
+            'lqg').
+        trains_loaded : bool
+            Both gear trains are loaded on their flanks (the torque bias holds: motor 1's
+            current >= 0 >= motor 2's). While one crosses its backlash the drive is outside
+            the LQG's linear model: the memo's law commands, bumplessly, and the LQG
+            takes over again ``lqg_handover_s`` after the trains are loaded.
 
         Raises
         ------
@@ -417,8 +483,23 @@ class AxisLoop:
             ff_rate = p.ff_rate_gain * (ref_rate + 0.5 * dt_s * ref_accel)
             if self._engaged_mode not in POSITION_MODES:
                 self._init_position(error, tach, ff_rate)
+                self._position_samples = 0
+            if self._law is not None:
+                self._lqg_observe(ref, ref_rate, pos if encoder_rad is None else encoder_rad,
+                                  tach, motor_current_a, ff_rate, trains_loaded)
+                if not trains_loaded and self._law.in_command:
+                    self._law.release()
+                    self._init_position(error, tach, ff_rate)   # bumpless to the memo's
+                if not trains_loaded:
+                    self._position_samples = 0
+            if self._law is not None and self._position_samples >= self._handover_samples:
+                sat = self._last_sat or drive_saturation
+                w_cmd = self._law.command(self._w_cmd_prev - ff_rate,
+                                          bool(sat and sat * error > 0.0)) + ff_rate
+            else:
+                w_cmd = self._position_update(error, drive_saturation) + ff_rate
+            self._position_samples += 1
             self._engaged_mode = mode
-            w_cmd = self._position_update(error, drive_saturation) + ff_rate
             i_ff = p.ff_accel_gain * self._amps_per_rad_s2 * ref_accel
         else:
             # Local rate (spec 3.2.2.1): the operator's rate, slewed smoothly, tach only.
@@ -453,8 +534,25 @@ class AxisLoop:
             self._last_sat = 1 if w_cmd > 0.0 else -1
         else:
             self._last_sat = 0
-        return AxisLoopOutput(w_cmd, i_ff, error, drive_saturation != 0, True, True,
+        if self._law is not None and mode in POSITION_MODES:
+            self._law.applied(w_cmd - ff_rate)    # what the drive holds, after the limits
+        self._w_cmd_prev, self._i_ff_prev = w_cmd, i_ff
+        return AxisLoopOutput(float(w_cmd), i_ff, error, drive_saturation != 0, True, True,
                               rate_limited, clamped)
+
+    def _lqg_observe(self, ref: float, ref_rate: float, encoder: float, tach: float,
+                     motor_current_a: float, ff_rate: float, trains_loaded: bool) -> None:
+        # The LQG filter on deviations from the commanded trajectory (vla_servo.lqg); it
+        # runs from the first position sample, whichever law commands. The drive's
+        # current over its last step is 2 K_r (w_cmd - w_tach) + i_ff: the rate it tells
+        # is the held command minus the current's share.
+        enc = _finite('encoder_rad', encoder)
+        cur = _finite('motor_current_a', motor_current_a)
+        w_cur = self._w_cmd_prev - (cur - self._i_ff_prev) / self._law.design.kr2
+        if self._engaged_mode not in POSITION_MODES:
+            self._law.reset()
+        self._law.observe(enc - ref, tach - ref_rate, w_cur - ref_rate,
+                          self._w_cmd_prev - ff_rate, trains_loaded)
 
     def _position_update(self, error: float, drive_saturation: int) -> float:
         c = self.coef

@@ -140,6 +140,13 @@ def command_out_of_range(p: AxisLoopParams, pos: float, rate: float, acc: float)
     return ''
 
 
+def trains_loaded(p: AxisLoopParams, motor_current_a) -> bool:
+    """Both gear trains on their flanks: with the torque bias (spec 3.2.7.1) motor 1
+    pushes positive and motor 2 negative (currents demand/2 +- bias); a demand beyond
+    twice the bias reverses one, and its train crosses the backlash."""
+    return p.torque_bias_a <= 0.0 or motor_current_a[0] >= 0.0 >= motor_current_a[1]
+
+
 class AxisServo:
     """Every per-sample decision of one axis servo (see the module docstring).
 
@@ -230,7 +237,8 @@ class AxisServo:
     def retune(self, params: AxisLoopParams) -> None:
         """Use a new loop design; it re-engages bumplessly at the next sample."""
         self.params = params
-        self.loop = AxisLoop(params)
+        old, self.loop = self.loop, AxisLoop(params)
+        self.loop.take_over(old)
         self.shaper = ReferenceShaper(shaper_limits(params))
         self.local_shaper = ReferenceShaper(shaper_limits(params, smoothed=True))
 
@@ -317,7 +325,9 @@ class AxisServo:
                                  limit_upper=limit_upper, limit_lower=limit_lower,
                                  drive_saturation=drive_saturation(current_limited,
                                                                    motor_current_a),
-                                 encoder_rad=encoder_rad)
+                                 encoder_rad=encoder_rad,
+                                 motor_current_a=sum(motor_current_a),
+                                 trains_loaded=trains_loaded(p, motor_current_a))
         except ValueError as exc:
             # Bad measurement: safe state (brakes, no current) for this sample, say why.
             fault = f'{self.axis} loop sample refused: {exc}; brakes set'

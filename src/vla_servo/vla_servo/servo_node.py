@@ -57,8 +57,69 @@ _FLOAT_PARAMS = {
     'soft_limit_margin_rad': ('soft limit: the shaped reference stops this far inside the '
                               'travel limits [rad]', 0.0, 0.1),
     'reference_smoothing_s': ('moving average of a shaped move [s] (0: none)', 0.0, 10.0),
+    'lqg_torque_weight': ('LQG: weight rho of the mean current (units of the rated current '
+                          'of both motors) against the boresight [arcsec^2]', 1e-6, 1e12),
+    'lqg_rate_weight': ('LQG: weight of the rate-command deviation [s^2]', 0.0, 1e9),
+    'lqg_rate_step_weight': ('LQG: weight of the rate command\'s step per sample [s^2]',
+                             0.0, 1e9),
+    'lqg_integral_weight': ('LQG: weight of the boresight integral [1/s^2]', 1e-6, 1e6),
+    'lqg_performance_break_rad_s': ('LQG: low-pass break of the weighed boresight [rad/s]',
+                                    1e-3, 1e4),
+    'lqg_tach_noise_rad_s': ("LQG filter: the tachometer's noise rms per sample [rad/s]",
+                             1e-12, 1.0),
+    'lqg_current_noise_a': ('LQG filter: noise on each motor current [A] (above the '
+                            "sensor's: it covers the rate loop's transient)", 1e-9, 1e3),
+    'lqg_handover_s': ("LQG: the memo's law commands this long after engaging or a "
+                       'backlash crossing [s]', 0.0, 600.0),
 }
-_RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s')
+_LQG = tuple(name for name in _FLOAT_PARAMS if name.startswith('lqg_'))
+_RUNTIME = ('crossover_rad_s', 'lead_ratio', 'ff_rate_gain', 'ff_accel_gain', 'rate_loop_tau_s',
+            'controller') + _LQG
+
+
+def drive_command_msg(stamp, axis_id: int, r) -> DriveCommand:
+    """The DriveCommand of one servo sample (``AxisServoOutput``): what the servo node
+    publishes and the batch writes into its bag."""
+    out = r.loop
+    d = DriveCommand()
+    d.header.stamp = stamp
+    d.axis = axis_id
+    d.power_on = bool(out.power_on)
+    d.brakes_released = bool(out.brakes_released)
+    d.rate_command_rad_s = float(out.rate_command_rad_s)
+    d.current_feedforward_a = float(out.current_feedforward_a)
+    d.servo_mode = int(r.mode)      # the drive echoes it; the supervisor checks it
+    return d
+
+
+_POSITION_SOURCES = {'encoder': AxisStatus.POSITION_SOURCE_ENCODER,
+                     'gree': AxisStatus.POSITION_SOURCE_GREE,
+                     'blend': AxisStatus.POSITION_SOURCE_BLEND}
+
+
+def axis_status_msg(stamp, axis: str, r, tach_rate_rad_s: float, motor_current_a,
+                    core: AxisServo) -> AxisStatus:
+    """The AxisStatus of one servo sample ``r`` of ``core`` with the sample's tach rate
+    and motor currents."""
+    out = r.loop
+    s = AxisStatus()
+    s.header.stamp = stamp
+    s.axis = AxisStatus.AXIS_AZ if axis == 'az' else AxisStatus.AXIS_EL
+    s.mode = int(r.mode)
+    s.interlocks = 0     # the supervisor owns interlocks; see antenna_status
+    s.position_source = _POSITION_SOURCES[core.blender.source]
+    s.command_rad = float(r.reference_rad)
+    s.position_rad = float(r.position_rad)
+    s.error_rad = float(out.error_rad)
+    s.rate_command_rad_s = float(out.rate_command_rad_s)
+    s.rate_rad_s = float(tach_rate_rad_s)
+    s.motor_current_a = [float(motor_current_a[0]), float(motor_current_a[1])]
+    s.current_limited = bool(out.current_limited)
+    s.brakes_set = not out.brakes_released
+    s.command_stale = bool(r.stale)
+    s.override_active = bool(core.override)
+    s.gree_minus_encoder_rad = float(core.blender.gree_minus_encoder_rad)
+    return s
 
 
 class ServoNode(Node):
@@ -78,6 +139,9 @@ class ServoNode(Node):
             self.declare_parameter(name, float(getattr(nominal, name)), ParameterDescriptor(
                 description=desc, read_only=name not in _RUNTIME,
                 floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
+        self.declare_parameter('controller', nominal.controller, ParameterDescriptor(
+            description="position law: 'memo' (the memo's lead-lag, Eq. 1.15) or 'lqg' "
+            '(vla_servo.lqg); switched at run time bumplessly'))
         self.declare_parameter('discretisation', nominal.discretisation, ParameterDescriptor(
             description="C(s)->C(z): 'tustin_prewarp' or 'tustin'", read_only=True))
         self.declare_parameter('position_source', 'encoder', ParameterDescriptor(
@@ -135,13 +199,21 @@ class ServoNode(Node):
         d.update(overrides or {})
         return AxisLoopParams.from_dict(d)
 
-    def _check(self, p: AxisLoopParams) -> None:
+    def _check(self, p: AxisLoopParams, memo: bool = True) -> None:
         # python-control and scipy take seconds to import: here, inside the node's start-up
-        # (where a SIGINT ends the node cleanly), not at module import
+        # (where a SIGINT ends the node cleanly), not at module import. ``memo`` false: the
+        # memo loop's design is unchanged (its check takes about 1 s, a sample stall the
+        # supervisor would see; the LQG's takes about 10 ms).
         from vla_servo.design import check_design
+        margins = {}
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter('always')
-            margins = check_design(p)     # raises ValueError if unstable: node refuses
+            if memo:
+                margins = check_design(p)     # raises ValueError if unstable: node refuses
+            if p.controller == 'lqg':
+                # the memo's loop commands during the hand-over: both are checked
+                from vla_servo.lqg import check_design as check_lqg
+                check_lqg(p)
         # the design's notes once, in one line; the margins belong in the design report
         if caught:
             self.get_logger().warning(
@@ -155,9 +227,11 @@ class ServoNode(Node):
     def _on_set(self, params) -> SetParametersResult:
         changes = {p.name: p.value for p in params if p.name in _RUNTIME}
         try:
-            new = replace(self.params, **{k: float(v) for k, v in changes.items()})
+            new = replace(self.params, **{k: v if k == 'controller' else float(v)
+                                          for k, v in changes.items()})
             if changes:
-                self._check(new)
+                self._check(new, memo=any(k != 'controller' and not k.startswith('lqg_')
+                                          for k in changes))
         except (ValueError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         if changes:
@@ -222,40 +296,12 @@ class ServoNode(Node):
         self.cycle_times.append(t)
         if len(self.cycle_times) > 100000:
             del self.cycle_times[:50000]
-        out = r.loop
-        d = DriveCommand()
-        d.header.stamp = msg.header.stamp
-        d.axis = msg.axis
-        d.power_on = out.power_on
-        d.brakes_released = out.brakes_released
-        d.rate_command_rad_s = float(out.rate_command_rad_s)
-        d.current_feedforward_a = float(out.current_feedforward_a)
-        d.servo_mode = int(r.mode)      # the drive echoes it; the supervisor checks it
-        self.pub_drive.publish(d)
+        self.pub_drive.publish(drive_command_msg(msg.header.stamp, msg.axis, r))
         self._publish_status(msg, r)
 
     def _publish_status(self, msg: AxisSensors, r) -> None:
-        out = r.loop
-        source = self.core.blender.source
-        s = AxisStatus()
-        s.header.stamp = msg.header.stamp
-        s.axis = AxisStatus.AXIS_AZ if self.axis == 'az' else AxisStatus.AXIS_EL
-        s.mode = int(r.mode)
-        s.interlocks = 0     # the supervisor owns interlocks; see antenna_status
-        s.position_source = {'encoder': AxisStatus.POSITION_SOURCE_ENCODER,
-                             'gree': AxisStatus.POSITION_SOURCE_GREE,
-                             'blend': AxisStatus.POSITION_SOURCE_BLEND}[source]
-        s.command_rad = float(r.reference_rad)
-        s.position_rad = float(r.position_rad)
-        s.error_rad = float(out.error_rad)
-        s.rate_command_rad_s = float(out.rate_command_rad_s)
-        s.rate_rad_s = float(msg.tach_rate_rad_s)
-        s.motor_current_a = [float(msg.motor_current_a[0]), float(msg.motor_current_a[1])]
-        s.current_limited = bool(out.current_limited)
-        s.brakes_set = not out.brakes_released
-        s.command_stale = bool(r.stale)
-        s.override_active = self.core.override
-        s.gree_minus_encoder_rad = float(self.core.blender.gree_minus_encoder_rad)
+        s = axis_status_msg(msg.header.stamp, self.axis, r, msg.tach_rate_rad_s,
+                            msg.motor_current_a, self.core)
         self.pub_status.publish(s)
         t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
         if t - self._diag_s >= 1.0 or t < self._diag_s:

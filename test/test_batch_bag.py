@@ -1,0 +1,99 @@
+"""The batch writes the live graph's bag: same topics, types, QoS and sim-time stamps, read
+back by the project's bag report to the batch's own numbers."""
+
+import math
+
+import numpy as np
+import pytest
+
+from vla_bringup.bag_report import analyse, read_run
+from vla_bringup.batch import BatchConfig, main, run_tracking
+from vla_bringup.recorder import BagExistsError
+from vla_ephemeris.tracker import FRAME_HADEC, SourceSpec
+
+T0 = 1.8e9
+SOURCE = SourceSpec(name='bagged', frame=FRAME_HADEC, ha_rad=-0.5,
+                    dec_rad=math.radians(20.0), epoch_unix_s=T0)
+
+
+@pytest.fixture(scope='module')
+def bagged(tmp_path_factory):
+    path = tmp_path_factory.mktemp('batch') / 'bag'
+    result = run_tracking(BatchConfig(SOURCE, T0, 30.0, seed=3), bag_path=path,
+                          namespace='/ea07')
+    return path, result
+
+
+def test_the_bag_has_the_graphs_topics_and_types(bagged):
+    from rosbags.highlevel import AnyReader
+    path, _ = bagged
+    with AnyReader([path]) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        counts = {c.topic: c.msgcount for c in reader.connections}
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+    expected = {'/ea07/az/sensors': 'vla_interfaces/msg/AxisSensors',
+                '/ea07/el/sensors': 'vla_interfaces/msg/AxisSensors',
+                '/ea07/az/drive_command': 'vla_interfaces/msg/DriveCommand',
+                '/ea07/el/drive_command': 'vla_interfaces/msg/DriveCommand',
+                '/ea07/az/servo_status': 'vla_interfaces/msg/AxisStatus',
+                '/ea07/el/servo_status': 'vla_interfaces/msg/AxisStatus',
+                '/ea07/plant/truth': 'vla_interfaces/msg/PlantTruth',
+                '/ea07/pointing_command': 'vla_interfaces/msg/PointingCommand',
+                '/ea07/source_status': 'vla_interfaces/msg/SourceStatus'}
+    assert topics == expected
+    assert counts['/ea07/az/sensors'] == 1500            # 30 s at 50 Hz
+    # one per delivered command: every round(50 / 20) = 2nd sample (the batch's stream)
+    assert counts['/ea07/pointing_command'] == 750
+    assert counts['/ea07/source_status'] == 2            # accepted, then on source
+    # the publishers' QoS: sensors reliable depth 5, source status latched
+    assert qos['/ea07/az/sensors'][0].depth == 5
+    assert qos['/ea07/source_status'][0].durability.name == 'TRANSIENT_LOCAL'
+
+
+def test_stamps_are_sim_time_from_the_start_and_sensors_answer_the_last_command(bagged):
+    from rosbags.highlevel import AnyReader
+    from vla_bringup.recorder import make_typestore
+    path, _ = bagged
+    with AnyReader([path], default_typestore=make_typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic == '/ea07/az/sensors']
+        msgs = []
+        for conn, t_ns, raw in reader.messages(connections=conns):
+            msgs.append((t_ns, reader.deserialize(raw, conn.msgtype)))
+            if len(msgs) == 3:
+                break
+    (t0, m0), (t1, m1), _ = msgs
+    assert t0 == round(T0 * 1e9) and t1 - t0 == 20_000_000
+    assert m0.header.stamp.sec == int(T0) and m0.servo_mode == 255   # no command yet
+    stamp = m1.drive_command_stamp
+    assert stamp.sec * 10 ** 9 + stamp.nanosec == t0                 # answers sample 0
+
+
+def test_the_bag_report_reads_the_batchs_own_errors(bagged):
+    path, result = bagged
+    run = read_run(path)
+    assert run.namespace == '/ea07'
+    stats = analyse(run)
+    for axis in ('az', 'el'):
+        # the report's samples: tracking (after acquisition), position mode, but the last
+        # (no command after it to interpolate to); its command is the ephemeris' stream
+        # interpolated, the batch's the servo's reference: the same on a track
+        keep = result.t_s >= result.acquired_s - 1e-9
+        e = result.true_error_rad[axis][keep]
+        assert stats[axis].true.n == e.size - 1
+        assert stats[axis].true.rms_arcsec == pytest.approx(
+            math.degrees(np.sqrt(np.mean(e[:-1] ** 2))) * 3600.0, rel=2e-3)
+
+
+def test_an_existing_bag_is_never_overwritten(bagged):
+    path, _ = bagged
+    with pytest.raises(BagExistsError):
+        run_tracking(BatchConfig(SOURCE, T0, 1.0), bag_path=path)
+    assert main(['--duration-s', '1', '--bag', str(path)]) == 2
+
+
+def test_the_command_line_prints_the_true_error_per_axis(tmp_path, capsys):
+    assert main(['--duration-s', '40', '--controller', 'lqg', '--bag',
+                 str(tmp_path / 'b')]) == 0
+    out = capsys.readouterr().out
+    assert 'lqg position law' in out and '3-sigma' in out
+    assert out.count('ft-lb') == 2 and (tmp_path / 'b' / 'metadata.yaml').exists()
