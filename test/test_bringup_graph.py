@@ -21,7 +21,7 @@ def test_every_node_has_an_installed_entry_point_that_guards_its_import():
     # node's entry point through vla_common.entry.run, as the runner does
     import importlib
     setup_text = {p.parent.name: p.read_text() for p in (TOP / 'src').glob('*/setup.py')}
-    for spec in graph.NODES + (graph.RECORDER, graph.SIM_CLOCK, graph.CONTAINER):
+    for spec in graph.NODES + (graph.RECORDER, graph.SIM_CLOCK, graph.CONTAINER, graph.ARRAY):
         entry = f"'{spec.executable} = {spec.package}.console:{spec.executable}'"
         assert entry in setup_text[spec.package], f'{spec.name}: {entry} not in setup.py'
         console = importlib.import_module(f'{spec.package}.console')
@@ -143,11 +143,32 @@ def test_per_antenna_layout_gives_each_antenna_one_container():
             assert sorted(e.label for e in placed) == sorted(e.label for e in planned)
 
 
+def test_the_array_controller_is_planned_global_and_in_its_own_process():
+    from vla_bringup.runner import parse_args, plan_from_args
+    entries = plan_from_args(parse_args(['--antennas', '3', '--array']))
+    arrays = [e for e in entries if e.spec.name == 'array_controller']
+    assert len(arrays) == 1 and arrays[0].namespace == ''
+    assert arrays[0].params['subarrays'] == ['all=/ea01,/ea02,/ea03']
+    split = plan_from_args(parse_args(['--antennas', '3', '--array', 'A=/ea01,/ea02; B=/ea03']))
+    assert [e.params['subarrays'] for e in split if e.spec.name == 'array_controller'] == [
+        ['A=/ea01,/ea02', 'B=/ea03']]
+    assert not any(e.spec.name == 'array_controller'
+                   for e in plan_from_args(parse_args(['--antennas', '2'])))
+    for layout in graph.LAYOUTS:       # a command waits for answers: never beside the loops
+        group = [g for g in graph.process_groups(entries, layout)
+                 if any(e.spec.name == 'array_controller' for e in g.entries)]
+        assert len(group) == 1 and not group[0].composed
+    # the launch file's array:= words
+    assert graph.array_parameters(['/ea01', '/ea02']) == {'subarrays': ['all=/ea01,/ea02']}
+    assert 'false' in graph.NO_ARRAY and 'off' in graph.NO_ARRAY
+
+
 def test_launch_file_uses_the_graph_description():
     tree = ast.parse((TOP / 'src/vla_bringup/launch/antenna.launch.py').read_text())
     imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
                 and node.module == 'vla_bringup.graph' for alias in node.names}
-    assert {'NODES', 'default_param_files', 'sim_time_parameters', 'dds_environment'} <= imported
+    assert {'NODES', 'default_param_files', 'sim_time_parameters', 'dds_environment',
+            'array_parameters'} <= imported
     assert any(isinstance(n, ast.FunctionDef) and n.name == 'generate_launch_description'
                for n in tree.body)
 

@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'ephemeris = vla_ephemeris.console:ephemeris',
+            'array_controller = vla_ephemeris.console:array_controller',
         ],
     },
 )

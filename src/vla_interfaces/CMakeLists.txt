@@ -20,10 +20,13 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PlantTruth.msg"
   "msg/GreeReading.msg"
   "msg/PointingObservation.msg"
+  "msg/ArrayAntenna.msg"
+  "msg/ArrayStatus.msg"
   "srv/SetSource.srv"
   "srv/SetMode.srv"
   "srv/SetOverride.srv"
   "srv/CommandAuthority.srv"
+  "srv/SetSubarraySource.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

@@ -4,6 +4,7 @@
     ros2 launch vla_bringup antenna.launch.py antennas:=8 layout:=per-antenna
     ros2 launch vla_bringup antenna.launch.py namespace:=/ea01 record:=out/bag1
     ros2 launch vla_bringup antenna.launch.py dds_transport:=shm
+    ros2 launch vla_bringup antenna.launch.py antennas:=4 array:="A=/ea01,/ea02;B=/ea03,/ea04"
 
 The nodes, parameter files and processes come from vla_bringup.graph (``plan``,
 ``process_groups``), the same description the pip-only runner (python -m
@@ -19,9 +20,10 @@ from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from vla_bringup.graph import (CONTAINER, DDS_TRANSPORTS, LAYOUTS, NODES, antenna_namespaces,
-                               container_entries, dds_environment, default_param_files, plan,
-                               process_groups, recorder_parameters, sim_time_parameters)
+from vla_bringup.graph import (CONTAINER, DDS_TRANSPORTS, LAYOUTS, NO_ARRAY, NODES,
+                               antenna_namespaces, array_parameters, container_entries,
+                               dds_environment, default_param_files, plan, process_groups,
+                               recorder_parameters, sim_time_parameters)
 
 
 def _nodes(context):
@@ -39,8 +41,13 @@ def _nodes(context):
     overrides, per_node, clock = {}, {}, None
     if sim_time:
         overrides, per_node['plant'], clock = sim_time_parameters(namespaces=namespaces)
+    # array:=false (default) none; true: the array controller, every antenna in one
+    # subarray; else the subarrays as "A=/ea01,/ea02;B=/ea03"
+    word = value('array').strip()
+    array = None if word.lower() in NO_ARRAY else array_parameters(
+        namespaces, '' if word.lower() == 'true' else word)
     entries = plan(NODES, namespaces, param_files, overrides, per_node, clock,
-                   recorder_parameters(value('record')))
+                   recorder_parameters(value('record')), array)
     files = [str(p) for p in param_files]
     actions = []
     for group in process_groups(entries, layout):
@@ -77,6 +84,10 @@ def generate_launch_description():
                               description="bag directory to record into; 'true': a new "
                               "bags/vla_<UTC time>; 'false' (default), 'none' or 'off': no "
                               'recorder'),
+        DeclareLaunchArgument('array', default_value='false',
+                              description="'true': the array controller with every antenna "
+                              "in subarray all; subarrays as 'A=/ea01,/ea02;B=/ea03'; "
+                              "'false' (default): none"),
         DeclareLaunchArgument('respawn', default_value='false', choices=['true', 'false'],
                               description='true: restart a process that exits'),
         DeclareLaunchArgument('respawn_delay', default_value='2.0',

@@ -60,6 +60,9 @@ RECORDER = NodeSpec('recorder', 'vla_bringup', 'recorder', 'vla_bringup.recorder
 # The one simulated clock of a domain with several antennas (global: no namespace).
 SIM_CLOCK = NodeSpec('sim_clock', 'vla_plant', 'sim_clock', 'vla_plant.sim_clock_node:main',
                      'vla_plant.sim_clock_node:SimClockNode')
+# The central computer's array controller (global: it commands every antenna's namespace).
+ARRAY = NodeSpec('array_controller', 'vla_ephemeris', 'array_controller',
+                 'vla_ephemeris.array_node:main', 'vla_ephemeris.array_node:ArrayControllerNode')
 # Every node of one or more antennas in one process (composed layout).
 CONTAINER = NodeSpec('antenna_container', 'vla_bringup', 'antenna_container',
                      'vla_bringup.container:main', '')
@@ -196,7 +199,8 @@ class NodeLaunch:
 def plan(specs: Sequence[NodeSpec], namespaces: Sequence[str] = ('',),
          param_files: Sequence[Path] = (), overrides: Dict[str, object] = None,
          per_node: Dict[str, dict] = None, sim_clock: Dict[str, object] = None,
-         recorder: Dict[str, object] = None) -> List[NodeLaunch]:
+         recorder: Dict[str, object] = None,
+         array: Dict[str, object] = None) -> List[NodeLaunch]:
     """Plan the nodes of one or more antenna graphs, as the runner and the launch file start.
 
     Parameters
@@ -216,6 +220,9 @@ def plan(specs: Sequence[NodeSpec], namespaces: Sequence[str] = ('',),
     recorder : dict, optional
         Parameters of the recorder; when given one recorder is planned (global namespace
         for several antennas, so it records all of them; the antenna's namespace for one).
+    array : dict, optional
+        Parameters of the array controller (``subarrays``); when given it is planned
+        (global namespace; :func:`array_parameters`).
     """
     overrides = dict(overrides or {})
     per_node = per_node or {}
@@ -230,10 +237,24 @@ def plan(specs: Sequence[NodeSpec], namespaces: Sequence[str] = ('',),
                    for spec in specs)
     if sim_clock is not None:
         out.append(entry(SIM_CLOCK, '', {**overrides, **sim_clock}))
+    if array is not None:
+        out.append(entry(ARRAY, '', {**overrides, **array}))
     if recorder is not None:
         out.append(entry(RECORDER, namespaces[0] if len(namespaces) == 1 else '',
                          {**overrides, **recorder}))
     return out
+
+
+# The launch file's `array:=` words that mean no array controller.
+NO_ARRAY = ('false', 'none', 'off', '')
+
+
+def array_parameters(namespaces: Sequence[str], subarrays: str = '') -> Dict[str, object]:
+    """The array controller's parameters: ``subarrays`` as ``A=/ea01,/ea02;B=/ea03``, or
+    (empty) every antenna in one subarray named ``all``."""
+    entries = [e.strip() for e in subarrays.split(';') if e.strip()] if subarrays else \
+        ['all=' + ','.join(namespaces)]
+    return {'subarrays': entries}
 
 
 # The launch file's `record:=` words that mean no recorder: `ros2 launch` refuses an empty
@@ -311,8 +332,10 @@ def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
     a second of CPU in one callback, which would stall the antenna's loops beside it.
     ``one-process``: one container for every node of every antenna and the sim_clock. In
     every layout the recorder keeps its own process (a fault in the graph cannot lose the
-    recording). Sim time with several antennas (a sim_clock) runs per-node or one-process:
-    with the plants in per-antenna containers the sim_clock, in its own process, gets their
+    recording), and so does the array controller (a command waits up to its
+    ``answer_timeout_s`` for the antennas' answers, which would stall the loops beside
+    it). Sim time with several antennas (a sim_clock) runs per-node or one-process: with
+    the plants in per-antenna containers the sim_clock, in its own process, gets their
     answers late (measured: 2 ticks/s instead of 50, cause not found), so that is refused.
     """
     if layout not in LAYOUTS:
@@ -320,8 +343,8 @@ def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
     if layout == 'per-antenna' and any(e.spec.name == SIM_CLOCK.name for e in entries):
         raise ValueError('layout per-antenna runs live time or one antenna in sim time; '
                          'several antennas in sim time: per-node or one-process')
-    own = {RECORDER.name} | (set(PER_ANTENNA_OWN_PROCESS)
-                             if layout == 'per-antenna' else set())
+    own = {RECORDER.name, ARRAY.name} | (set(PER_ANTENNA_OWN_PROCESS)
+                                         if layout == 'per-antenna' else set())
     alone = [e for e in entries if layout == 'per-node' or e.spec.name in own]
     groups: Dict[str, List[NodeLaunch]] = {}
     for e in entries:
@@ -340,11 +363,17 @@ def container_entries(entries: Sequence[NodeLaunch]) -> List[Dict[str, object]]:
             for e in entries]
 
 
-def _param_literal(value: object) -> str:
+_YAML_SPECIAL = set(",:[]{}#&*!|>'\"%@`")
+
+
+def _param_literal(value: object, in_list: bool = False) -> str:
+    # the -p name:=value text, which ROS parses as YAML: a string that YAML would read
+    # otherwise (a leading '/', a comma or colon, or any string in a list) is quoted
     if isinstance(value, bool):
         return 'true' if value else 'false'
     if isinstance(value, (list, tuple)):
-        return '[' + ', '.join(_param_literal(v) for v in value) + ']'
-    if isinstance(value, str) and value.startswith('/'):
-        return f"'{value}'"
+        return '[' + ', '.join(_param_literal(v, True) for v in value) + ']'
+    if isinstance(value, str) and (in_list or value.startswith('/')
+                                   or _YAML_SPECIAL & set(value)):
+        return "'" + value.replace("'", "''") + "'"
     return str(value)

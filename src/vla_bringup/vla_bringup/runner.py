@@ -35,9 +35,9 @@ from pathlib import Path
 from typing import Dict, List, Optional, Sequence
 
 from vla_bringup.graph import (DDS_TRANSPORTS, LAYOUTS, RECORDER, NodeLaunch,
-                               antenna_namespaces, container_entries, dds_environment,
-                               default_param_files, plan, process_groups, select_nodes,
-                               sim_time_parameters)
+                               antenna_namespaces, array_parameters, container_entries,
+                               dds_environment, default_param_files, plan, process_groups,
+                               select_nodes, sim_time_parameters)
 
 
 def node_command(entry: NodeLaunch) -> List[str]:
@@ -221,6 +221,9 @@ def add_graph_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--real-time-factor', type=float, default=1.0,
                         help='with --sim-time: simulated s per wall s (0: as fast as the '
                         'servos answer)')
+    parser.add_argument('--array', nargs='?', const='', default=None, metavar='SUBARRAYS',
+                        help='also start the array controller; SUBARRAYS as '
+                        '"A=/ea01,/ea02;B=/ea03" (default: every antenna in subarray all)')
 
 
 def plan_from_args(args: argparse.Namespace, per_node: Optional[Dict[str, dict]] = None,
@@ -235,8 +238,10 @@ def plan_from_args(args: argparse.Namespace, per_node: Optional[Dict[str, dict]]
         per_node['plant'] = {**plant, **per_node.get('plant', {})}
         if not any(spec.name == 'plant' for spec in specs):
             clock = None
+    array = None if getattr(args, 'array', None) is None else \
+        array_parameters(namespaces, args.array)
     return plan(specs, namespaces, default_param_files() + list(args.params), overrides,
-                per_node, clock, recorder)
+                per_node, clock, recorder, array)
 
 
 def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:

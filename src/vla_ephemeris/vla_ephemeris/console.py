@@ -5,3 +5,4 @@ process with 0 (ros2 launch's stop in its first seconds)."""
 from vla_common.entry import console
 
 ephemeris = console('vla_ephemeris.ephemeris_node:main')
+array_controller = console('vla_ephemeris.array_node:main')

@@ -1,0 +1,204 @@
+"""The array controller's core: named subarrays of antennas, what each antenna last said,
+and when a whole subarray is on source (issue 12 item 1).
+
+Pure (no rclpy): ``vla_ephemeris.array_node`` wires it to each antenna's latched
+``antenna_status`` and ``source_status`` and its ``set_source`` service. An antenna is
+known by its graph namespace (``/ea01``). An antenna that refuses a source, or does not
+answer, or falls silent, is reported as such and holds up no other: a subarray is on
+source when every one of its antennas is, and each antenna's state is its own.
+"""
+
+from dataclasses import dataclass, field
+import math
+import re
+from typing import Dict, List, Optional, Sequence, Tuple
+
+# SourceStatus.STATE_TRACKING, STATE_STOPPED and AxisStatus.MODE_REMOTE_POSITION
+# (vla_interfaces; the core needs no ROS import; test_ephemeris_array checks they agree)
+STATE_TRACKING = 2
+STATE_STOPPED = 6                 # a fixed az/el position held: on it
+ON_SOURCE_STATES = (STATE_TRACKING, STATE_STOPPED)
+MODE_REMOTE_POSITION = 6
+NO_STATE = 255                    # no source_status heard yet
+
+_NAME = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
+_NAMESPACE = re.compile(r'^(/[A-Za-z][A-Za-z0-9_]*)+$')
+
+
+def parse_subarrays(entries: Sequence[str]) -> Dict[str, Tuple[str, ...]]:
+    """Subarrays from ``NAME=/ns1,/ns2`` entries (the node's ``subarrays`` parameter).
+
+    Raises
+    ------
+    ValueError
+        On a malformed entry, a bad name or namespace, an empty subarray, a name given
+        twice or an antenna in two subarrays; the message names the entry.
+    """
+    out: Dict[str, Tuple[str, ...]] = {}
+    owner: Dict[str, str] = {}
+    for entry in entries:
+        if '=' not in entry:
+            raise ValueError(f'subarray {entry!r}: must be NAME=/ns1,/ns2')
+        name, _, members = (x.strip() for x in entry.partition('='))
+        if not _NAME.match(name):
+            raise ValueError(f'subarray {entry!r}: name {name!r} must be a letter then '
+                             'letters, digits or _')
+        if name in out:
+            raise ValueError(f'subarray {name!r} is given twice')
+        antennas = tuple(m.strip().rstrip('/') for m in members.split(',') if m.strip())
+        if not antennas:
+            raise ValueError(f'subarray {name!r} has no antenna')
+        for ns in antennas:
+            if not _NAMESPACE.match(ns):
+                raise ValueError(f'subarray {name!r}: {ns!r} is not a namespace like /ea01')
+            if ns in owner:
+                raise ValueError(f'antenna {ns} is in subarrays {owner[ns]!r} and {name!r}')
+            owner[ns] = name
+        out[name] = antennas
+    return out
+
+
+@dataclass
+class AntennaView:
+    """What the array controller last heard from one antenna (ArrayAntenna's fields)."""
+
+    ns: str
+    subarray: str
+    heard_s: float = -math.inf            # receipt time of its last antenna_status [s]
+    source: str = ''
+    source_state: int = NO_STATE
+    az_mode: int = 0
+    el_mode: int = 0
+    az_interlocks: int = 0
+    el_interlocks: int = 0
+    set_at_s: float = math.nan            # [s] when its source sets (now + time_to_set)
+    last_accepted: bool = False
+    message: str = ''
+
+    def responding(self, now_s: float, stale_after_s: float) -> bool:
+        """An antenna_status within ``stale_after_s`` of ``now_s``."""
+        return now_s - self.heard_s <= stale_after_s
+
+    def on_source(self, now_s: float, stale_after_s: float) -> bool:
+        """Responding, tracking its source (or holding its fixed position), and both axes
+        in remote position."""
+        return (self.responding(now_s, stale_after_s)
+                and self.source_state in ON_SOURCE_STATES
+                and self.az_mode == MODE_REMOTE_POSITION
+                and self.el_mode == MODE_REMOTE_POSITION)
+
+    def time_to_set_s(self, now_s: float) -> float:
+        """[s] until its source sets (inf: never; NaN: no source)."""
+        return self.set_at_s - now_s if math.isfinite(self.set_at_s) else self.set_at_s
+
+
+@dataclass
+class CommandResult:
+    """The answers of one subarray to one source."""
+
+    subarray: str
+    antennas: Tuple[str, ...]
+    accepted: Tuple[bool, ...]
+    reasons: Tuple[str, ...]
+
+    @property
+    def success(self) -> bool:
+        """Every antenna accepted."""
+        return all(self.accepted)
+
+    def summary(self, source: str) -> str:
+        """The answers in words."""
+        n, ok = len(self.accepted), sum(self.accepted)
+        text = f'subarray {self.subarray}: {ok} of {n} antennas accepted {source!r}'
+        answers = zip(self.antennas, self.accepted, self.reasons)
+        refused = [f'{a}: {r}' for a, good, r in answers if not good]
+        return text + ('; refused ' + '; '.join(refused) if refused else '')
+
+
+@dataclass
+class ArrayCore:
+    """Subarrays, the view of every antenna, and the subarrays' on-source events."""
+
+    subarrays: Dict[str, Tuple[str, ...]]
+    stale_after_s: float = 3.0
+    antennas: Dict[str, AntennaView] = field(default_factory=dict)
+    _on_source: Dict[str, bool] = field(default_factory=dict)
+
+    def __post_init__(self):
+        """Build a view per antenna; validate the staleness window."""
+        if not (math.isfinite(self.stale_after_s) and self.stale_after_s > 0.0):
+            raise ValueError(f'stale_after_s={self.stale_after_s!r} must be finite and > 0')
+        for name, members in self.subarrays.items():
+            for ns in members:
+                self.antennas[ns] = AntennaView(ns, name)
+            self._on_source[name] = False
+
+    def members(self, subarray: str) -> Tuple[str, ...]:
+        """The namespaces of ``subarray``.
+
+        Raises
+        ------
+        ValueError
+            For an unknown subarray, naming the known ones.
+        """
+        if subarray not in self.subarrays:
+            known = ', '.join(sorted(self.subarrays)) or 'none'
+            raise ValueError(f'unknown subarray {subarray!r} (known: {known})')
+        return self.subarrays[subarray]
+
+    def antenna_status(self, ns: str, now_s: float, az_mode: int, el_mode: int,
+                       az_interlocks: int, el_interlocks: int, message: str) -> None:
+        """An antenna_status of ``ns`` received at ``now_s`` [s]."""
+        v = self.antennas[ns]
+        v.heard_s = now_s
+        v.az_mode, v.el_mode = int(az_mode), int(el_mode)
+        v.az_interlocks, v.el_interlocks = int(az_interlocks), int(el_interlocks)
+        if message:
+            v.message = message
+
+    def source_status(self, ns: str, now_s: float, name: str, state: int, accepted: bool,
+                      reason: str, time_to_set_s: float) -> None:
+        """A source_status of ``ns`` received at ``now_s`` [s]: the track in force."""
+        v = self.antennas[ns]
+        if accepted:
+            v.source, v.source_state = name, int(state)
+            v.set_at_s = math.nan if math.isnan(time_to_set_s) else now_s + time_to_set_s
+        if reason:
+            v.message = reason
+
+    def command_result(self, subarray: str, source: str,
+                       answers: Dict[str, Optional[Tuple[bool, str]]]) -> CommandResult:
+        """Record each antenna's answer to ``source`` (None: it did not answer)."""
+        members = self.members(subarray)
+        accepted, reasons = [], []
+        for ns in members:
+            answer = answers.get(ns)
+            ok, why = answer if answer is not None else (
+                False, 'no answer from its set_source service')
+            v = self.antennas[ns]
+            v.last_accepted = bool(ok)
+            v.message = why if why else ('accepted ' + repr(source) if ok else '')
+            accepted.append(bool(ok))
+            reasons.append(why if not ok else '')
+        return CommandResult(subarray, members, tuple(accepted), tuple(reasons))
+
+    def subarray_on_source(self, subarray: str, now_s: float) -> bool:
+        """Every antenna of ``subarray`` on source."""
+        return all(self.antennas[ns].on_source(now_s, self.stale_after_s)
+                   for ns in self.members(subarray))
+
+    def events(self, now_s: float) -> List[str]:
+        """The subarrays that came on source, or left it, since the last call, in words."""
+        out = []
+        for name in self.subarrays:
+            now_on = self.subarray_on_source(name, now_s)
+            if now_on != self._on_source[name]:
+                self._on_source[name] = now_on
+                members = ', '.join(self.subarrays[name])
+                if now_on:
+                    out.append(f'subarray {name}: every antenna on source ({members})')
+                else:
+                    off = [ns for ns in self.subarrays[name]
+                           if not self.antennas[ns].on_source(now_s, self.stale_after_s)]
+                    out.append(f'subarray {name}: off source ({", ".join(off)})')
+        return out

@@ -1,0 +1,194 @@
+"""The array controller node: subarrays of antennas commanded from the central computer.
+
+Wraps ``vla_ephemeris.array.ArrayCore``. Per antenna namespace ``<ns>`` of its subarrays it
+reads ``<ns>/antenna_status`` and ``<ns>/source_status`` (both latched) and calls
+``<ns>/set_source``. It offers:
+
+* ``array/set_source`` (vla_interfaces/SetSubarraySource): a source to every antenna of a
+  subarray; the answer has each antenna's acceptance and reason, an antenna that does not
+  answer within ``answer_timeout_s`` counted as refusing (the others are not held up);
+* ``array/<subarray>/source`` (vla_interfaces/Source): the same, by topic;
+* ``array/status`` (vla_interfaces/ArrayStatus, latched): every antenna's mode,
+  interlocks, source, state, on-source flag, time to set and last answer; on each command,
+  each event and every ``status_period_s``;
+* ``array/events`` (std_msgs/String): each command's answers, and each subarray coming on
+  source (every antenna of it) or leaving it.
+
+The set_source calls go out through a private client node spun by a private executor
+inside the callback, so the node works on any executor (rclpy's EventsExecutor does not
+serve async service callbacks in Jazzy, and a blocking wait on the main executor would
+never see the answers).
+"""
+
+import math
+import time
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from std_msgs.msg import String
+from vla_interfaces.msg import AntennaStatus, ArrayAntenna, ArrayStatus, Source, SourceStatus
+from vla_interfaces.srv import SetSource, SetSubarraySource
+
+from vla_common.spin import run_node
+from vla_ephemeris import qos
+from vla_ephemeris.array import ArrayCore, parse_subarrays
+
+
+class ArrayControllerNode(Node):
+    """The central computer's array controller (see the module docstring)."""
+
+    def __init__(self, **kwargs):
+        """Declare parameters, build the core, then the clients, subscriptions and API."""
+        super().__init__(kwargs.pop('node_name', 'array_controller'), **kwargs)
+        self.declare_parameter('subarrays', ['A=/ea01'], ParameterDescriptor(
+            description='subarrays as NAME=/ns1,/ns2 entries (an antenna in one at most)',
+            read_only=True))
+        for name, default, text, lo, hi in (
+                ('stale_after_s', 3.0, 'an antenna without antenna_status (1 Hz) this long '
+                 '[s] is not responding', 1.5, 60.0),
+                ('answer_timeout_s', 2.0, "wait this long [s] for each antenna's set_source "
+                 'answer (none: refused)', 0.1, 30.0),
+                ('status_period_s', 1.0, 'array/status at least this often [s]', 0.1, 60.0)):
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=text, read_only=True,
+                floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
+        value = self.get_parameter
+        self.core = ArrayCore(parse_subarrays(list(value('subarrays').value)),
+                              value('stale_after_s').value)
+        self._timeout_s = value('answer_timeout_s').value
+        # the set_source clients live on a node of their own, spun while a command waits
+        self._client_node = rclpy.create_node(f'{self.get_name()}_clients',
+                                              namespace=self.get_namespace(),
+                                              context=self.context)
+        self._client_exec = SingleThreadedExecutor(context=self.context)
+        self._client_exec.add_node(self._client_node)
+        self._set_source_clients = {}
+        for ns in self.core.antennas:
+            self._set_source_clients[ns] = self._client_node.create_client(
+                SetSource, f'{ns}/set_source')
+            self.create_subscription(AntennaStatus, f'{ns}/antenna_status',
+                                     lambda m, ns=ns: self._on_antenna(ns, m), qos.LATCHED)
+            self.create_subscription(SourceStatus, f'{ns}/source_status',
+                                     lambda m, ns=ns: self._on_source_status(ns, m),
+                                     qos.LATCHED)
+        self.pub_status = self.create_publisher(ArrayStatus, 'array/status', qos.LATCHED)
+        self.pub_events = self.create_publisher(String, 'array/events', qos.COMMAND)
+        self.create_service(SetSubarraySource, 'array/set_source', self._on_set_source)
+        for name in self.core.subarrays:
+            self.create_subscription(Source, f'array/{name}/source',
+                                     lambda m, name=name: self._on_source_topic(name, m),
+                                     qos.COMMAND)
+        self.create_timer(value('status_period_s').value, self._publish_status)
+        self._publish_status()
+
+    def _now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # ---- antennas ---------------------------------------------------------------------
+    def _on_antenna(self, ns: str, m: AntennaStatus) -> None:
+        self.core.antenna_status(ns, self._now_s(), m.az_mode, m.el_mode, m.az_interlocks,
+                                 m.el_interlocks, m.message)
+        self._events()
+
+    def _on_source_status(self, ns: str, m: SourceStatus) -> None:
+        self.core.source_status(ns, self._now_s(), m.name, m.state, m.accepted, m.reason,
+                                m.time_to_set_s)
+        self._events()
+
+    def _events(self) -> None:
+        events = self.core.events(self._now_s())
+        for text in events:
+            self._event(text)
+        if events:
+            self._publish_status()
+
+    def _event(self, text: str) -> None:
+        self.get_logger().info(text)
+        self.pub_events.publish(String(data=text))
+
+    # ---- commands ---------------------------------------------------------------------
+    def command(self, subarray: str, source: Source):
+        """Send ``source`` to every antenna of ``subarray``; return the CommandResult.
+
+        Raises ValueError for an unknown subarray (nothing is sent)."""
+        members = self.core.members(subarray)
+        deadline = time.monotonic() + self._timeout_s
+        futures = {}
+        for ns in members:
+            client = self._set_source_clients[ns]
+            while not client.service_is_ready() and time.monotonic() < deadline:
+                self._client_exec.spin_once(timeout_sec=0.02)
+            if client.service_is_ready():
+                futures[ns] = client.call_async(SetSource.Request(source=source))
+        while any(not f.done() for f in futures.values()) and time.monotonic() < deadline:
+            self._client_exec.spin_once(timeout_sec=0.02)
+        answers = {}
+        for ns in members:
+            f = futures.get(ns)
+            if f is None:
+                answers[ns] = (False, f'no {ns}/set_source service within '
+                                      f'{self._timeout_s:.1f} s')
+            elif not f.done() or f.result() is None:
+                answers[ns] = (False, f'no answer from {ns}/set_source within '
+                                      f'{self._timeout_s:.1f} s')
+            else:
+                answers[ns] = (bool(f.result().success), f.result().message)
+        result = self.core.command_result(subarray, source.name, answers)
+        self._event(result.summary(source.name))
+        self._publish_status()
+        return result
+
+    def _on_set_source(self, request, response):
+        try:
+            result = self.command(request.subarray, request.source)
+        except ValueError as exc:
+            response.success = False
+            response.message = str(exc)
+            return response
+        response.success = result.success
+        response.message = result.summary(request.source.name)
+        response.antennas = list(result.antennas)
+        response.accepted = list(result.accepted)
+        response.reasons = list(result.reasons)
+        return response
+
+    def _on_source_topic(self, subarray: str, m: Source) -> None:
+        self.command(subarray, m)
+
+    # ---- status -----------------------------------------------------------------------
+    def _publish_status(self) -> None:
+        now = self._now_s()
+        stale = self.core.stale_after_s
+        msg = ArrayStatus()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        for v in self.core.antennas.values():
+            ttl = v.time_to_set_s(now)
+            msg.antennas.append(ArrayAntenna(
+                ns=v.ns, subarray=v.subarray, responding=v.responding(now, stale),
+                source=v.source, source_state=v.source_state,
+                on_source=v.on_source(now, stale), az_mode=v.az_mode, el_mode=v.el_mode,
+                az_interlocks=v.az_interlocks, el_interlocks=v.el_interlocks,
+                time_to_set_s=float(ttl) if not math.isnan(ttl) else math.nan,
+                last_accepted=v.last_accepted, message=v.message))
+        msg.subarrays = list(self.core.subarrays)
+        msg.subarray_on_source = [self.core.subarray_on_source(n, now)
+                                  for n in self.core.subarrays]
+        self.pub_status.publish(msg)
+
+    def destroy_node(self):
+        """Destroy the private client node with this one."""
+        self._client_exec.remove_node(self._client_node)
+        self._client_node.destroy_node()
+        self._client_exec.shutdown()
+        return super().destroy_node()
+
+
+def main(args=None):
+    """``ros2 run vla_ephemeris array_controller``."""
+    return run_node(ArrayControllerNode, args)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,194 @@
+"""The array controller: its core over every subarray rule and antenna state (pure), and
+its node against stub antennas (one refusing, one silent) on a private domain."""
+
+import math
+import threading
+
+import pytest
+
+from vla_ephemeris.array import (MODE_REMOTE_POSITION, STATE_STOPPED, STATE_TRACKING,
+                                 ArrayCore, parse_subarrays)
+
+
+def test_the_cores_constants_are_the_interfaces():
+    from vla_interfaces.msg import AxisStatus, SourceStatus
+    assert STATE_TRACKING == SourceStatus.STATE_TRACKING
+    assert STATE_STOPPED == SourceStatus.STATE_STOPPED
+    assert MODE_REMOTE_POSITION == AxisStatus.MODE_REMOTE_POSITION
+
+
+def test_subarrays_parse():
+    assert parse_subarrays(['A=/ea01, /ea02', 'B = /ea03/']) == {
+        'A': ('/ea01', '/ea02'), 'B': ('/ea03',)}
+
+
+@pytest.mark.parametrize('entries, words', [
+    (['A/ea01'], 'NAME=/ns1'), (['1A=/ea01'], 'name'), (['A='], 'no antenna'),
+    (['A=/ea01', 'A=/ea02'], 'twice'), (['A=ea01'], 'namespace'),
+    (['A=/ea01', 'B=/ea01'], 'in subarrays')])
+def test_bad_subarrays_are_refused_with_the_reason(entries, words):
+    with pytest.raises(ValueError, match=words):
+        parse_subarrays(entries)
+
+
+def _core():
+    return ArrayCore(parse_subarrays(['A=/ea01,/ea02', 'B=/ea03']), stale_after_s=3.0)
+
+
+def _tracking(core, ns, t):
+    core.antenna_status(ns, t, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
+    core.source_status(ns, t, '3C286', STATE_TRACKING, True, '', 3600.0)
+
+
+def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
+    core = _core()
+    _tracking(core, '/ea01', 0.0)
+    assert not core.subarray_on_source('A', 0.0) and core.events(0.0) == []
+    _tracking(core, '/ea02', 0.5)
+    assert core.subarray_on_source('A', 0.5)
+    assert core.events(0.5) == ['subarray A: every antenna on source (/ea01, /ea02)']
+    assert core.events(0.6) == []                  # an edge, once
+    assert not core.subarray_on_source('B', 0.6)   # B is its own
+    assert core.antennas['/ea01'].time_to_set_s(100.0) == pytest.approx(3500.0)
+    # a fixed az/el position held is on it, too
+    core.source_status('/ea03', 1.0, 'park', STATE_STOPPED, True, '', math.inf)
+    core.antenna_status('/ea03', 1.0, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
+    assert core.subarray_on_source('B', 1.0)
+    assert core.antennas['/ea03'].time_to_set_s(1.0) == math.inf
+
+
+@pytest.mark.parametrize('change, off', [
+    (lambda c: c.antenna_status('/ea02', 1.0, 3, 6, 0, 0, 'az to standby'), '/ea02'),
+    (lambda c: c.source_status('/ea01', 1.0, '3C286', 1, True, 'slewing', 3600.0), '/ea01'),
+    (lambda c: None, '/ea01, /ea02')])   # silent past stale_after_s at t = 4
+def test_an_antenna_that_leaves_takes_its_subarray_off_source(change, off):
+    core = _core()
+    _tracking(core, '/ea01', 0.0)
+    _tracking(core, '/ea02', 0.0)
+    core.events(0.0)
+    change(core)
+    t = 4.0 if off == '/ea01, /ea02' else 1.0
+    assert core.events(t) == [f'subarray A: off source ({off})']
+
+
+def test_a_refused_source_does_not_replace_the_track_in_force():
+    core = _core()
+    _tracking(core, '/ea01', 0.0)
+    core.source_status('/ea01', 1.0, 'sun-ish', 0, False, 'too close to the Sun', math.nan)
+    v = core.antennas['/ea01']
+    assert v.source == '3C286' and v.message == 'too close to the Sun'
+
+
+def test_each_antenna_answers_for_itself():
+    core = _core()
+    r = core.command_result('A', '3C286', {'/ea01': (True, 'accepted'),
+                                           '/ea02': None})
+    assert not r.success and r.accepted == (True, False)
+    assert r.reasons[1] == 'no answer from its set_source service'
+    assert '1 of 2 antennas accepted' in r.summary('3C286') and '/ea02' in r.summary('3C286')
+    assert core.antennas['/ea01'].last_accepted and not core.antennas['/ea02'].last_accepted
+
+
+def test_an_unknown_subarray_names_the_known_ones():
+    with pytest.raises(ValueError, match=r"unknown subarray 'C' \(known: A, B\)"):
+        _core().members('C')
+    with pytest.raises(ValueError):
+        ArrayCore({}, stale_after_s=0.0)
+
+
+# ---- the node ---------------------------------------------------------------------------
+
+def _stub_antenna(context, ns, refuse):
+    """A stand-in for one antenna graph: set_source (refusing ``refuse``), latched
+    source_status and antenna_status, as the ephemeris and supervisor publish them."""
+    import rclpy
+    from vla_interfaces.msg import AntennaStatus, SourceStatus
+    from vla_interfaces.srv import SetSource
+
+    from vla_ephemeris import qos
+    node = rclpy.create_node('stub', namespace=ns, context=context)
+    src_pub = node.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
+    ant_pub = node.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+
+    def set_source(request, response):
+        ok = request.source.name != refuse
+        response.success = ok
+        response.message = 'accepted' if ok else f'{ns} refuses {refuse!r}: below the mask'
+        if ok:
+            src_pub.publish(SourceStatus(name=request.source.name, accepted=True,
+                                         state=SourceStatus.STATE_TRACKING,
+                                         time_to_set_s=1800.0))
+        return response
+    node.create_service(SetSource, 'set_source', set_source)
+    node.create_timer(0.2, lambda: ant_pub.publish(AntennaStatus(
+        az_mode=MODE_REMOTE_POSITION, el_mode=MODE_REMOTE_POSITION)))
+    return node
+
+
+def test_the_node_commands_a_subarray_and_reports_each_antenna(ros_context):
+    import rclpy
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+    from vla_interfaces.msg import ArrayStatus, Source
+    from vla_interfaces.srv import SetSubarraySource
+
+    from vla_ephemeris import qos
+    from vla_ephemeris.array_node import ArrayControllerNode
+    # /ea01 and /ea02 answer (ea02 refuses 'low'), /ea03 has no graph at all
+    stubs = [_stub_antenna(ros_context, '/ea01', None), _stub_antenna(ros_context, '/ea02',
+                                                                      'low')]
+    stub_ex = SingleThreadedExecutor(context=ros_context)
+    for s in stubs:
+        stub_ex.add_node(s)
+    stop = threading.Event()
+    thread = threading.Thread(target=lambda: [stub_ex.spin_once(timeout_sec=0.05)
+                                              for _ in iter(stop.is_set, True)], daemon=True)
+    thread.start()
+    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+        Parameter('subarrays', value=['A=/ea01,/ea02', 'B=/ea03']),
+        Parameter('answer_timeout_s', value=1.0)])
+    probe = rclpy.create_node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        status, events = [], []
+        probe.create_subscription(ArrayStatus, '/array/status', status.append, qos.LATCHED)
+        probe.create_subscription(String, '/array/events', lambda m: events.append(m.data),
+                                  qos.COMMAND)
+        client = probe.create_client(SetSubarraySource, '/array/set_source')
+        assert spin_until(ex, lambda: client.service_is_ready() and status, 5.0)
+
+        def call(sub, name):
+            f = client.call_async(SetSubarraySource.Request(
+                subarray=sub, source=Source(name=name, frame=Source.FRAME_AZEL,
+                                            az_rad=1.0, el_rad=0.8)))
+            assert spin_until(ex, f.done, 10.0)
+            return f.result()
+
+        r = call('A', '3C286')
+        assert r.success and list(r.antennas) == ['/ea01', '/ea02'] and all(r.accepted)
+        assert spin_until(ex, lambda: any('subarray A: every antenna on source' in e
+                                          for e in events), 5.0)
+        assert spin_until(ex, lambda: status[-1].subarray_on_source == [True, False], 3.0)
+        r = call('A', 'low')                    # ea02 refuses; ea01 accepts: not held up
+        assert not r.success and list(r.accepted) == [True, False]
+        assert 'below the mask' in r.reasons[1] and '1 of 2' in r.message
+        r = call('B', '3C286')                  # no antenna graph: refused, with why
+        assert not r.success and 'no /ea03/set_source service' in r.reasons[0]
+        r = call('C', '3C286')
+        assert not r.success and 'known: A, B' in r.message and not r.antennas
+        by_ns = {a.ns: a for a in status[-1].antennas}
+        assert by_ns['/ea01'].on_source and not by_ns['/ea03'].responding
+        assert by_ns['/ea02'].message.endswith('below the mask')
+    finally:
+        stop.set()
+        thread.join(2.0)
+        ex.shutdown()
+        stub_ex.shutdown()
+        probe.destroy_node()
+        node.destroy_node()
+        for s in stubs:
+            s.destroy_node()
