@@ -154,8 +154,8 @@ def _record(calls, obj, name, methods):
 def servo_share(config):
     """(loop CPU s, replayed servo-core CPU s, replayed supervisor-core CPU s) of one
     run_tracking loop."""
-    dt, n, every = B._loop_shape(config)
-    stream = B._command_stream(config, None, n, dt, every)
+    dt, n = B._loop_shape(config)
+    stream = B._command_stream(config, None, n)
     calls, sup_calls = [], []
     run = B._Run(config, stream)
     run.servos = {a: _Recorder(calls, run.servos[a], a) for a in B.AXES}
@@ -215,8 +215,8 @@ def main():
           '(sim s per CPU s, best of 3)')
     t_ref = best(lambda: reference_loop(cfg), 2)
     t_new = best(lambda: B.run_tracking(cfg))
-    dt, n, every = B._loop_shape(cfg)
-    t_plan = best(lambda: B._command_stream(cfg, None, n, dt, every))
+    dt, n = B._loop_shape(cfg)
+    t_plan = best(lambda: B._command_stream(cfg, None, n))
     t_loop, t_servo, t_sup = servo_share(cfg)
     print(f'  reference (plain node-style loop)  {t_ref:7.3f} CPU s  {SIM_S / t_ref:8.0f}x')
     print(f'  run_tracking                       {t_new:7.3f} CPU s  {SIM_S / t_new:8.0f}x')

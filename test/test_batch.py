@@ -103,7 +103,7 @@ def _reference_run(config):
     from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
     dt = 1.0 / config.rate_hz
     n = int(round(config.duration_s * config.rate_hz))
-    every = max(1, int(round(config.rate_hz / config.pointing_hz)))
+    next_j = 0            # the next pointing command, stamped next_j / pointing_hz
     tracker = Tracker(TrackerParams())
     az0, el0 = source_position(config.source, config.start_unix_s, tracker.params)
     az0 += config.start_offset_rad[0]
@@ -123,7 +123,6 @@ def _reference_run(config):
         out[a] = []
     for k in range(n):
         t_s = k * dt
-        t_unix = config.start_unix_s + t_s
         sensed = {a: plant.sensors(a) for a in ('az', 'el')}
         for a, s in sensed.items():
             sup.sample(a, t_s, t_s, t_s - dt, s.tach_rate_rad_s, s.motor_current_a,
@@ -134,13 +133,17 @@ def _reference_run(config):
             sup.machine.request_mode(md.AXIS_BOTH, config.mode, md.REQUESTER_REMOTE, t_s)
             asked = True
         guard.enable(t_s, *sup.drive_enable())
-        if k % every == 0:
-            cmd = tracker.command(t_unix)
+        if t_s >= next_j / config.pointing_hz - 1e-9:
+            # the ephemeris' 20 Hz command, taken at the first sample at or after its stamp
+            t_cmd = next_j / config.pointing_hz
+            next_j += 1
+            cmd = tracker.command(config.start_unix_s + t_cmd)
             for a in ('az', 'el'):
-                refs[a].set(t_s, getattr(cmd, f'{a}_rad'), getattr(cmd, f'{a}_rate_rad_s'),
-                            getattr(cmd, f'{a}_accel_rad_s2'))
-            if out['acquired'] is None and tracker.status(t_unix).state == STATE_TRACKING:
-                out['acquired'] = t_s
+                refs[a].set(t_cmd, getattr(cmd, f'{a}_rad'),
+                            getattr(cmd, f'{a}_rate_rad_s'), getattr(cmd, f'{a}_accel_rad_s2'))
+            if out['acquired'] is None and \
+                    tracker.status(config.start_unix_s + t_cmd).state == STATE_TRACKING:
+                out['acquired'] = t_cmd
         drives, rows = {}, {}
         # (the servo's sample period comes from the stamps, as AxisServo takes it)
         dt_stamps = t_s - (k - 1) * dt if k else dt

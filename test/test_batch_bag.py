@@ -42,8 +42,7 @@ def test_the_bag_has_the_graphs_topics_and_types(bagged):
                 '/ea07/source_status': 'vla_interfaces/msg/SourceStatus'}
     assert topics == expected
     assert counts['/ea07/az/sensors'] == 1500            # 30 s at 50 Hz
-    # one per delivered command: every round(50 / 20) = 2nd sample (the batch's stream)
-    assert counts['/ea07/pointing_command'] == 750
+    assert counts['/ea07/pointing_command'] == 600       # at 20 Hz, as the ephemeris
     assert counts['/ea07/source_status'] == 2            # accepted, then on source
     # the publishers' QoS: sensors reliable depth 5, source status latched
     assert qos['/ea07/az/sensors'][0].depth == 5
@@ -74,14 +73,16 @@ def test_the_bag_report_reads_the_batchs_own_errors(bagged):
     assert run.namespace == '/ea07'
     stats = analyse(run)
     for axis in ('az', 'el'):
-        # the report's samples: tracking (after acquisition), position mode, but the last
-        # (no command after it to interpolate to); its command is the ephemeris' stream
-        # interpolated, the batch's the servo's reference: the same on a track
+        # the report's samples: tracking (after acquisition), position mode, up to the last
+        # command's stamp (none after it to interpolate to); its command is the
+        # ephemeris' 20 Hz stream interpolated linearly to the 50 Hz stamps, the batch's
+        # the servo's reference (CommandReference's own interpolation): within 1 %
         keep = result.t_s >= result.acquired_s - 1e-9
         e = result.true_error_rad[axis][keep]
-        assert stats[axis].true.n == e.size - 1
+        n = stats[axis].true.n
+        assert e.size - 3 <= n < e.size
         assert stats[axis].true.rms_arcsec == pytest.approx(
-            math.degrees(np.sqrt(np.mean(e[:-1] ** 2))) * 3600.0, rel=2e-3)
+            math.degrees(np.sqrt(np.mean(e[:n] ** 2))) * 3600.0, rel=1e-2)
 
 
 def test_an_existing_bag_is_never_overwritten(bagged):

@@ -151,14 +151,28 @@ class _Stream:
 
     az0_rad: float
     el0_rad: float
-    commands: list              # PointingSample at every pointing_every-th loop sample
+    commands: list              # PointingSample j, valid from t = j / pointing_hz
     acquired_s: Optional[float]
     statuses: list = field(default_factory=list)   # TrackStatus at the start, on source
+    deliver: Dict[int, int] = field(default_factory=dict)   # loop sample k -> command j
+
+
+def delivery_samples(n_steps: int, rate_hz: float, pointing_hz: float) -> Dict[int, int]:
+    """Loop sample k -> the index j of the pointing command it takes first: command j
+    is stamped j / pointing_hz (the ephemeris' own 20 Hz timer) and reaches the servos at
+    the first loop sample at or after it (every 2nd or 3rd 50 Hz sample, as live)."""
+    out = {}
+    j = 0
+    while True:
+        k = math.ceil(j * rate_hz / pointing_hz - 1e-9)
+        if k >= n_steps:
+            return out
+        out[k] = j
+        j += 1
 
 
 def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams],
-                    n_steps: int, dt_s: float, pointing_every: int,
-                    pointing_model: PointingModel = NO_MODEL) -> _Stream:
+                    n_steps: int, pointing_model: PointingModel = NO_MODEL) -> _Stream:
     """Plan the track and evaluate the whole 20 Hz command stream in one call."""
     tracker = Tracker(tracker_params or TrackerParams(), pointing_model)
     az0, el0 = source_position(config.source, config.start_unix_s, tracker.params)
@@ -167,9 +181,10 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
     status = tracker.set_source(config.source, config.start_unix_s, az0, el0)
     if not status.accepted:
         raise ValueError(f'source {config.source.name!r} rejected: {status.reason}')
-    # the times the loop would ask at: t_unix = start + k dt (same float expressions)
-    ks = range(0, n_steps, pointing_every)
-    t_unix = [config.start_unix_s + k * dt_s for k in ks]
+    # the ephemeris' command times j / pointing_hz, delivered at the samples after them
+    deliver = delivery_samples(n_steps, config.rate_hz, config.pointing_hz)
+    ks = sorted(deliver)
+    t_unix = [config.start_unix_s + deliver[k] / config.pointing_hz for k in ks]
     commands = tracker.samples(np.array(t_unix)) if t_unix else []
     # acquisition: the first pointing sample the tracker reports TRACKING. No sample before
     # the tracker's planned acquisition (both axes on the first followed segment) can be,
@@ -178,15 +193,15 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
     hint = tracker.status(config.start_unix_s).acquisition_time_s
     j0 = 0
     if math.isfinite(hint):
-        j0 = max(0, int(hint / (pointing_every * dt_s)) - 1)
+        j0 = max(0, int(hint * config.pointing_hz) - 1)
     statuses = [status]
     for j in range(j0, len(t_unix)):
         st = tracker.status(t_unix[j])
         if st.state == STATE_TRACKING:
-            acquired_s = ks[j] * dt_s
+            acquired_s = deliver[ks[j]] / config.pointing_hz
             statuses.append(st)
             break
-    return _Stream(az0, el0, commands, acquired_s, statuses)
+    return _Stream(az0, el0, commands, acquired_s, statuses, deliver)
 
 
 class _Run:
@@ -215,7 +230,8 @@ class _Run:
         """
         config = self.config
         dt_s = 1.0 / config.rate_hz
-        pointing_every = max(1, int(round(config.rate_hz / config.pointing_hz)))
+        deliver = self.stream.deliver
+        pointing_hz = config.pointing_hz
         record_every = config.record_every
         mode = config.mode
         commands = self.stream.commands
@@ -269,12 +285,14 @@ class _Run:
             if changed or k % word_every == 0:
                 words[0](machine.mode('az'), machine.override('az'), t_s)
                 words[1](machine.mode('el'), machine.override('el'), t_s)
-            if k % pointing_every == 0:
-                cmd = commands[k // pointing_every]
-                point_az(t_s, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
-                point_el(t_s, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
+            j = deliver.get(k)
+            if j is not None:
+                cmd = commands[j]
+                t_cmd = j / pointing_hz          # the command's own stamp
+                point_az(t_cmd, cmd.az_rad, cmd.az_rate_rad_s, cmd.az_accel_rad_s2)
+                point_el(t_cmd, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
                 if bag is not None:
-                    bag.pointing(config.start_unix_s + t_s, config.source.name, cmd)
+                    bag.pointing(config.start_unix_s + t_cmd, config.source.name, cmd)
             drive_az, rec_az, r_az = axis(readings[0], step_az, t_s)
             drive_el, rec_el, r_el = axis(readings[1], step_el, t_s)
             guard.command('az', t_s)
@@ -315,8 +333,7 @@ class _Run:
 def _loop_shape(config: BatchConfig):
     dt_s = 1.0 / config.rate_hz
     n_steps = int(round(config.duration_s * config.rate_hz))
-    pointing_every = max(1, int(round(config.rate_hz / config.pointing_hz)))
-    return dt_s, n_steps, pointing_every
+    return dt_s, n_steps
 
 
 def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = None,
@@ -333,9 +350,8 @@ def run_tracking(config: BatchConfig, tracker_params: Optional[TrackerParams] = 
     ValueError
         If the ephemeris rejects the source (its reason is the message).
     """
-    dt_s, n_steps, pointing_every = _loop_shape(config)
-    stream = _command_stream(config, tracker_params, n_steps, dt_s, pointing_every,
-                             pointing_model)
+    dt_s, n_steps = _loop_shape(config)
+    stream = _command_stream(config, tracker_params, n_steps, pointing_model)
     bag = None
     if bag_path is not None:
         from vla_bringup.batch_bag import BatchBag     # rclpy messages: only for a bag
@@ -381,15 +397,13 @@ def run_many(configs: Sequence[BatchConfig], tracker_params: Optional[TrackerPar
                 c.plant.step_s != h:
             raise ValueError('run_many needs one rate_hz, duration_s and plant step_s '
                              'for all configs')
-    dt_s, n_steps, _ = shape
+    dt_s, n_steps = shape
     streams: Dict[tuple, _Stream] = {}
     runs = []
     for c in configs:
-        pe = _loop_shape(c)[2]
-        key = (c.source, c.start_unix_s, tuple(c.start_offset_rad), pe)
+        key = (c.source, c.start_unix_s, tuple(c.start_offset_rad), c.pointing_hz)
         if key not in streams:
-            streams[key] = _command_stream(c, tracker_params, n_steps, dt_s, pe,
-                                           pointing_model)
+            streams[key] = _command_stream(c, tracker_params, n_steps, pointing_model)
         runs.append(_Run(c, streams[key]))
     bank = PlantBank([r.plant for r in runs], parallel=parallel)
     ticks = [r.tick for r in runs]
