@@ -71,6 +71,10 @@ def test_the_bag_report_reads_the_batchs_own_errors(bagged):
     path, result = bagged
     run = read_run(path)
     assert run.namespace == '/ea07'
+    # the truth it reads is the batch's, sample for sample and bit for bit
+    for axis in ('az', 'el'):
+        np.testing.assert_array_equal(run.truth[f'{axis}_rad'], result.boresight_rad[axis])
+    np.testing.assert_allclose(run.truth['t'] - T0, result.t_s, rtol=0.0, atol=1e-6)  # ns
     stats = analyse(run)
     for axis in ('az', 'el'):
         # the report's samples: tracking (after acquisition), position mode, up to the last
