@@ -464,13 +464,6 @@ class LqgLaw:
         p = d.a @ self._pf @ d.a.T + d.q
         self._p = 0.5 * (p + p.T)
 
-    @property
-    def boresight_estimate_rad(self) -> float:
-        """The estimated antenna angle minus the command [rad] (NaN when disengaged)."""
-        if self._xf is None:
-            return math.nan
-        return float(self.design.c_boresight[0] @ self._xf) / RAD_TO_ARCSEC
-
 
 if __name__ == '__main__':
     print(report())
