@@ -6,7 +6,8 @@ import threading
 
 import pytest
 
-from vla_ephemeris.array import (MODE_REMOTE_POSITION, STATE_STOPPED, STATE_TRACKING,
+from vla_ephemeris.array import (MODE_REMOTE_POSITION, MODE_STANDBY, RESUMABLE_CAUSES,
+                                 RESUME_RETRY_S, STATE_STOPPED, STATE_TRACKING, STOW_NONE,
                                  ArrayCore, parse_subarrays)
 
 
@@ -15,6 +16,42 @@ def test_the_cores_constants_are_the_interfaces():
     assert STATE_TRACKING == SourceStatus.STATE_TRACKING
     assert STATE_STOPPED == SourceStatus.STATE_STOPPED
     assert MODE_REMOTE_POSITION == AxisStatus.MODE_REMOTE_POSITION
+    assert MODE_STANDBY == AxisStatus.MODE_STANDBY
+    from vla_interfaces.msg import AntennaStatus as A
+    assert STOW_NONE == A.STOW_NONE
+    assert RESUMABLE_CAUSES == A.STOW_CAUSE_WIND | A.STOW_CAUSE_CONTACT
+
+
+# (stow state, causes, release allowed, responding) -> released by resume_after_stow
+_RESUME = [((state, causes, allowed, responding),
+            state != STOW_NONE and causes in (1, 2, 3) and allowed and responding)
+           for state in (0, 1, 2) for causes in (0, 1, 2, 3, 4, 5, 8) for allowed in (False, True)
+           for responding in (False, True)]
+
+
+@pytest.mark.parametrize('case, released', _RESUME)
+def test_the_array_releases_only_a_wind_or_contact_stow_its_supervisor_allows(case, released):
+    state, causes, allowed, responding = case
+    core = ArrayCore(parse_subarrays(['A=/ea01']))
+    core.antenna_status('/ea01', 0.0, MODE_STANDBY, MODE_STANDBY, 32, 32, '',
+                        (state, causes, 'why', allowed))
+    now = 1.0 if responding else 1.0 + core.stale_after_s + 1.0
+    assert core.to_resume(now) == (['/ea01'] if released else [])
+    if released:
+        assert core.to_resume(now + 1.0) == []                   # not again at once ...
+        core.antenna_status('/ea01', now + RESUME_RETRY_S, MODE_STANDBY, MODE_STANDBY, 0, 0,
+                            '', (state, causes, 'why', allowed))
+        assert core.to_resume(now + RESUME_RETRY_S) == ['/ea01']   # ... but after the retry
+
+
+def test_a_released_antenna_goes_back_to_remote_position_once_in_standby():
+    core = ArrayCore(parse_subarrays(['A=/ea01,/ea02']))
+    core.released('/ea01')
+    core.antenna_status('/ea01', 0.0, 2, MODE_STANDBY, 32, 0, '', (0, 0, '', False))
+    assert core.to_reengage() == []                   # az still in pre-standby (pin)
+    core.antenna_status('/ea01', 0.1, MODE_STANDBY, MODE_STANDBY, 0, 0, '', (0, 0, '', False))
+    assert core.to_reengage() == ['/ea01']
+    assert core.to_reengage() == []                   # once
 
 
 def test_subarrays_parse():

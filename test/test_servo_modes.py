@@ -243,8 +243,9 @@ def test_authority_take_release():
 def test_mode_numbers_match_the_interface():
     from vla_interfaces.msg import AxisStatus as s
     assert (s.MODE_EMERGENCY_OFF, s.MODE_POWER_OFF, s.MODE_PRE_STANDBY, s.MODE_STANDBY,
-            s.MODE_LOCAL_RATE, s.MODE_LOCAL_POSITION, s.MODE_REMOTE_POSITION) == \
-        tuple(range(7)) == al.ALL_MODES
+            s.MODE_LOCAL_RATE, s.MODE_LOCAL_POSITION, s.MODE_REMOTE_POSITION, s.MODE_STOW) == \
+        tuple(range(8)) == al.ALL_MODES
+    assert al.MODE_STOW == s.MODE_STOW
     for name in md.INTERLOCK_NAMES:
         assert name in (s.INTERLOCK_LIMIT_UPPER, s.INTERLOCK_LIMIT_LOWER, s.INTERLOCK_OVERSPEED,
                         s.INTERLOCK_OVERLOAD, s.INTERLOCK_MOTOR_THERMAL, s.INTERLOCK_STOW,

@@ -22,11 +22,13 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/PointingObservation.msg"
   "msg/ArrayAntenna.msg"
   "msg/ArrayStatus.msg"
+  "msg/Anemometer.msg"
   "srv/SetSource.srv"
   "srv/SetMode.srv"
   "srv/SetOverride.srv"
   "srv/CommandAuthority.srv"
   "srv/SetSubarraySource.srv"
+  "srv/SetStow.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

@@ -48,3 +48,13 @@
     lookahead_n: 5                   # [1] look-ahead samples per command
     # Pointing model (vla_ephemeris.pointing_model; fitted by vla_ephemeris.pointing_fit).
     pointing_model_file: ''          # [path] YAML model file; '' = none (set at run time)
+
+# The array controller (vla_ephemeris array_controller; `runner --array`, launch `array:=`),
+# its subarrays given on its command line.
+/**/array_controller:
+  ros__parameters:
+    stale_after_s: 3.0                # an antenna without antenna_status this long is not responding
+    answer_timeout_s: 2.0             # per antenna set_source / set_stow / set_mode answer
+    status_period_s: 1.0              # array/status at least this often
+    heartbeat_period_s: 1.0           # /array/heartbeat to every supervisor (0: none)
+    resume_after_stow: false          # true: release a wind / contact stow once allowed, back to remote position

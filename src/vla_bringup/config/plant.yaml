@@ -2,7 +2,8 @@
 # Conversions: 1 ft-lb = 1.3558179483 N m; 1 slug ft^2 = 1.3558179483 kg m^2;
 # 1 deg = 0.017453292519943 rad; 1 mph = 0.44704 m/s.
 # Model parameters are read-only at run time (changing a model under a running servo makes
-# no sense); run-time: az/el.failed_motor, az/el.stow_pin_inserted, switch_faults,
+# no sense); run-time: az/el.failed_motor, az/el.stow_pin_inserted, wind.mean_speed_m_s,
+# wind.gust_speed_m_s, switch_faults,
 # watchdog_timeout_s, lockstep_timeout_s.
 /**/plant:
   ros__parameters:
@@ -20,6 +21,8 @@
     watchdog_timeout_s: 0.1       # [s] drive-command age that sets the brakes (fail-safe)
     lockstep_timeout_s: 0.05      # [s] wall time to wait for both drive commands (sim time)
     max_real_time_factor: 0.0     # sim time: cap on simulated s per wall s (0: no cap)
+    anemometer_period_s: 1.0      # [s] anemometer sample period (topic anemometer)
+    anemometer_window_s: 60.0     # [s] its mean and gust window
     switch_faults: ''             # e.g. 'az.upper.0:stuck_open,el.lower.1:stuck_closed'
     az:
       stow_pin_inserted: false    # spec 3.2.7.5 (insertion refused unless within stow_tolerance)
@@ -96,6 +99,8 @@
       mean_torque_n_m: 0.0        # memo Eq. 2.11: C_w (V0^2 + <V1^2>), C_w = 200 lb s^2/ft = 2918.7 N m/(m/s)^2
       gust_rms_torque_n_m: 35793.59383512  # memo Eq. 2.17 / spec 3.2.8: beta = 26,400 ft-lb x 1.35582
       break_rad_s: 0.36           # memo Eq. 2.18 / spec 3.2.8: wg
+      mean_speed_m_s: 0.0         # the anemometer's V0 (presets fill it: worst_case 15 mph); run-time: the wind follows it (a wind ramp)
+      gust_speed_m_s: 0.0         # its peak gust, V0 + 3 sigma_V1 (worst_case 21.1 mph); run-time with mean_speed_m_s
     mount:                        # geometric errors, TPOINT names [rad] (vla_plant.mount); 0 = perfect
       ia_rad: 0.0                 # IA: azimuth encoder zero offset
       ie_rad: 0.0                 # IE: elevation encoder zero offset

@@ -110,3 +110,19 @@
     el_lower_limit_rad: 0.0872664625997165  # +5 deg (spec 3.2.1.6)
     el_upper_limit_rad: 2.18166156499291    # +125 deg
     travel_check_margin_rad: 3.4906585e-4   # 0.02 deg (~7 counts) beyond: both switches failed
+    # stow (vla_servo.stow): wind (spec 3.2.7.1: operable in 20 mph gusting to 30 mph), contact
+    wind_stow_mean_m_s: 8.9408        # 20 mph mean ...
+    wind_stow_gust_m_s: 13.4112       # ... or a 30 mph gust, held wind_holdoff_s: stow
+    wind_holdoff_s: 10.0
+    wind_resume_mean_m_s: 6.7056      # a wind stow may be released once below 15 mph ...
+    wind_resume_gust_m_s: 11.176      # ... and 25 mph gusts ...
+    wind_resume_hold_s: 600.0         # ... for 10 min
+    wind_timeout_s: 10.0              # an older anemometer reading is no reading
+    heartbeat_topic: /array/heartbeat  # the central computer's (the array controller's)
+    heartbeat_hold_s: 10.0            # T1: no heartbeat -> remote position held (0: off; armed by the first)
+    heartbeat_stow_s: 60.0            # T2: no heartbeat -> stow
+    az_stow_rad: .nan                 # azimuth: brakes where it stands (0.0: the az stow pin, spec 3.2.7.5)
+    el_stow_rad: 1.5707963267948966   # the zenith (spec 3.2.7.5)
+    pin_window_rad: 8.7266463e-4      # 0.05 deg: the pin is commanded in ...
+    pin_rate_rad_s: 5.8177642e-5      # ... below 0.2 deg/min ...
+    pin_settle_s: 1.0                 # ... held this long

@@ -23,7 +23,13 @@ supervisor killed for a stretch and restarted. After every sample it checks:
 5. an axis with healthy limit switches never more than 0.5 deg past its switch angle;
 6. a dead servo's axis braked and unpowered once the drive's command watchdog (0.1 s) has
    run out, every axis once the supervisor's enable (0.3 s) has (``DriveGuard``, the plant
-   node's own watchdogs).
+   node's own watchdogs);
+7. while a stow is in force (wind, lost heartbeat, a stow request; its times shortened to
+   the fuzz's seconds) no axis in an operating mode but the stow slew, and no axis in
+   remote position while the heartbeat is missing for T1.
+
+The actions also include wind speeds (up to past the stow thresholds), the central
+computer's heartbeat started, cut or its sender killed, and stow and release requests.
 
 A violation is reported with its sequence's seed, so ``--seed S --sequences 1`` replays it.
 """
@@ -43,6 +49,8 @@ from vla_servo import modes as md
 from vla_servo.axis_loop import CONTROLLERS, AxisLoopParams, OPERATING_MODES
 from vla_servo.axis_servo import POSITION_MODES, shaper_limits
 from vla_servo.shaper import ReferenceShaper
+from vla_servo.stow import CONTACT_HOLD, CONTACT_LOST, StowParams
+from vla_plant.params import wind_from_speeds
 DEG = math.pi / 180.0
 
 
@@ -66,9 +74,12 @@ class _Antenna(AntennaCores):
         starts = {a: float(rng.uniform(loops[a].lower_limit_rad + 0.05,
                                        loops[a].upper_limit_rad - 0.05))
                   for a in md.AXES}
+        if rng.random() < 0.3:       # near the zenith: a stow there runs to its pins
+            starts['el'] = FUZZ_STOW.el_stow_rad + float(rng.uniform(-0.02, 0.02)) * DEG
         # either position law: the invariants hold whichever commands
         super().__init__(params, int(rng.integers(1 << 30)), starts['az'], starts['el'],
-                         controller=str(rng.choice(CONTROLLERS)))
+                         controller=str(rng.choice(CONTROLLERS)), stow_params=FUZZ_STOW,
+                         anemometer_window_s=0.1)
         self.soft = {a: shaper_limits(self.loops[a]) for a in md.AXES}
         self.healthy = {(a, side): True for a in md.AXES for side in ('upper', 'lower')}
         self.overpowered = {a: False for a in md.AXES}
@@ -97,6 +108,18 @@ class _Antenna(AntennaCores):
         if sup.machine.authority == md.AUTHORITY_LOCAL and \
                 md.MODE_REMOTE_POSITION in sup.machine.modes.values():
             out.append(f'remote position under local authority: {sup.machine.modes}')
+        st = sup.stow
+        # (one exchange late: the supervisor judged the contact at the sample before)
+        hold = not dead['supervisor'] and st.contact.state(t - DT) in (CONTACT_HOLD,
+                                                                       CONTACT_LOST)
+        for a in md.AXES:
+            mode = sup.machine.mode(a)
+            if not dead['supervisor'] and st.stowing and mode in OPERATING_MODES and \
+                    mode != md.MODE_STOW:
+                out.append(f'{a} in {md.MODE_NAMES[mode]} while stowing ({st.reason})')
+            if hold and mode == md.MODE_REMOTE_POSITION:
+                out.append(f'{a} in remote position without a heartbeat '
+                           f'({st.contact.age_s(t):.2f} s)')
         for a in md.AXES:
             mode = sup.machine.mode(a)
             s = self.readings[a]
@@ -145,6 +168,11 @@ class _Antenna(AntennaCores):
         return out
 
 
+# the stow's times shortened to the fuzz's seconds
+FUZZ_STOW = StowParams(wind_holdoff_s=0.1, wind_resume_hold_s=0.4, wind_timeout_s=2.0,
+                       heartbeat_hold_s=0.2, heartbeat_stow_s=0.5, pin_settle_s=0.1)
+
+
 def _random_angle(rng, lp: AxisLoopParams) -> float:
     kind = rng.integers(5)
     if kind == 0:
@@ -159,9 +187,10 @@ def _random_angle(rng, lp: AxisLoopParams) -> float:
 def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
     """Apply one random action; return the invariants the requests themselves broke."""
     m, t = ant.sup.machine, ant.t
-    kind = int(rng.integers(13))
+    kind = int(rng.integers(16))
     ant.rogue = {a: False for a in md.AXES}    # a rogue publisher lasts one stretch
     ant.revive()                               # a dead node is restarted after a stretch
+    ant.dead['central'] = False
     axis_name = md.AXES[int(rng.integers(2))]
     lp = ant.loops[axis_name]
     servo = ant.servos[axis_name]
@@ -210,6 +239,24 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
         ant.kill(axis_name)
     elif kind == 12:
         ant.kill('supervisor')
+    elif kind == 13:
+        mean, gust = [(0.0, 0.0), (5.0, 8.0), (9.5, 12.0), (7.0, 14.0)][int(rng.integers(4))]
+        ant.plant.set_wind_speeds(mean, gust)
+        torque, beta = wind_from_speeds(mean, gust)
+        for a in md.AXES:
+            if torque + 3.0 * beta > 2 * getattr(ant.plant.params, a).brake_torque_n_m:
+                for side in ('upper', 'lower'):      # as a torque beyond the brakes below
+                    ant.healthy[(a, side)] = False
+                ant.overpowered[a] = True
+    elif kind == 14:
+        choice = int(rng.integers(3))
+        if choice == 2:
+            ant.kill('central')
+        else:
+            ant.dead['central'] = False
+            ant.heartbeat_period_s = (0.0, 0.05)[choice]
+    elif kind == 15:
+        ant.sup.request_stow(bool(rng.integers(2)), int(rng.choice([0, 1, 3])), t)
     else:
         torque = float(rng.choice([0.0, 1e5, -1e5, 5e5, -5e5]))
         ant.plant.set_disturbance_torque(axis_name, torque)

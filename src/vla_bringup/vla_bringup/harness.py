@@ -22,14 +22,19 @@ import numpy as np
 from vla_plant.drive_guard import DriveGuard
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant
+from vla_plant.wind import Anemometer
 from vla_servo import modes as md
 from vla_servo.axis_loop import AxisLoopParams
 from vla_servo.axis_servo import AxisServo, AxisServoOutput
+from vla_servo.stow import StowParams
 from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
 
 DT = 0.02                       # [s] the 50 Hz exchange
-NODES = ('supervisor', 'az', 'el', 'plant', 'ephemeris')   # 'az'/'el': that axis' servo
-LINKS = ('sensors', 'antenna_status', 'drive_command', 'drive_enable', 'pointing')
+NODES = ('supervisor', 'az', 'el', 'plant', 'ephemeris', 'central')
+# 'az'/'el': that axis' servo; 'central': the central computer (its heartbeat)
+LINKS = ('sensors', 'antenna_status', 'drive_command', 'drive_enable', 'pointing',
+         'anemometer', 'heartbeat')
+ANEMOMETER_PERIOD_S = 1.0       # [s] the plant node's anemometer_period_s default
 ROGUE_DRIVE = (True, True, 2e-3, 0.0)     # power on, brakes released, 2e-3 rad/s
 
 
@@ -49,13 +54,16 @@ class AntennaCores:
 
     def __init__(self, plant_params: PlantParams, seed: int, az0_rad: float, el0_rad: float,
                  mode_params: md.ModeParams = md.ModeParams(startup_hold_s=0.0),
-                 controller: str = 'memo'):
+                 controller: str = 'memo', stow_params: StowParams = StowParams(),
+                 anemometer_window_s: float = 60.0):
         """Build the cores at t = 0: the plant at rest, the supervisor powering on; the
-        servos' position law ``controller``."""
+        servos' position law ``controller``; the stow's ``stow_params``, the anemometer
+        averaging over ``anemometer_window_s`` [s] (sampled every ANEMOMETER_PERIOD_S)."""
         self.mode_params = mode_params
         self.loops = {a: AxisLoopParams.for_axis(a, controller=controller) for a in md.AXES}
         self.plant = AntennaPlant(plant_params, seed=seed, az0_rad=az0_rad, el0_rad=el0_rad)
-        self.sup = Supervisor(mode_params, SERVO_TIMEOUT_S, 0.0)
+        self.stow_params = stow_params
+        self.sup = Supervisor(mode_params, SERVO_TIMEOUT_S, 0.0, stow_params)
         self.servos = {a: AxisServo(self.loops[a], axis=a) for a in md.AXES}
         self.guard = DriveGuard()            # the plant node's watchdogs
         self.dead = {n: False for n in NODES}        # killed or frozen: answers nothing
@@ -69,6 +77,10 @@ class AntennaCores:
         self._servo_mode = {a: None for a in md.AXES}   # of the last command delivered
         self._drives = {a: (False, False, 0.0, 0.0) for a in md.AXES}
         self.stepped = ()             # the axes whose servo answered the last sample
+        self.anemometer = Anemometer(anemometer_window_s)
+        self._anemometer_next = 0.0
+        self.heartbeat_period_s = 0.0   # > 0: the central computer's heartbeat, this often
+        self._heartbeat_next = 0.0
         self.refresh()
 
     def refresh(self) -> None:
@@ -95,7 +107,7 @@ class AntennaCores:
             self.servos[node] = AxisServo(self.loops[node], axis=node)
             self.outputs[node] = None
         elif node == 'supervisor':
-            self.sup = Supervisor(self.mode_params, SERVO_TIMEOUT_S, self.t)
+            self.sup = Supervisor(self.mode_params, SERVO_TIMEOUT_S, self.t, self.stow_params)
         elif node == 'plant':
             self.guard = DriveGuard()
         self.dead[node] = False
@@ -125,8 +137,18 @@ class AntennaCores:
         readings = self.readings
         self.stepped = []
         sensed = {a: self._delivered('sensors') for a in md.AXES}
+        wind = None
+        if t >= self._anemometer_next - 1e-9:       # the plant node's anemometer
+            self._anemometer_next = t + ANEMOMETER_PERIOD_S
+            wind = self.anemometer.sample(t, plant.wind_speed_m_s())
         if not self.dead['supervisor']:
             sup = self.sup
+            if wind is not None and self._delivered('anemometer'):
+                sup.anemometer(t, *wind)
+            if self.heartbeat_period_s > 0.0 and t >= self._heartbeat_next - 1e-9:
+                self._heartbeat_next = t + self.heartbeat_period_s
+                if not self.dead['central'] and self._delivered('heartbeat'):
+                    sup.heartbeat(t)
             for a in md.AXES:
                 if sensed[a]:
                     s = readings[a]
@@ -137,12 +159,15 @@ class AntennaCores:
             sup.tick(t)
             if self._delivered('drive_enable'):
                 self.guard.enable(t, *sup.drive_enable())
+                for a, insert in zip(md.AXES, sup.stow_pins()):
+                    plant.command_stow_pin(a, insert)
         for a in md.AXES:
             if self.dead[a] or not sensed[a]:
                 continue             # the drive holds its last command; the watchdog acts
             servo = self.servos[a]
             if not self.dead['supervisor'] and self._delivered('antenna_status'):
-                servo.set_mode(self.sup.machine.mode(a), self.sup.machine.override(a), t)
+                servo.set_mode(self.sup.machine.mode(a), self.sup.machine.override(a), t,
+                               self.sup.stow.params.stow_rad(a))
             s = readings[a]
             r = servo.step(t, t, s.encoder_angle_rad, s.tach_rate_rad_s, any(s.limit_upper),
                            any(s.limit_lower), s.current_limited, s.motor_current_a,

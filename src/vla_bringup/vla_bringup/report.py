@@ -21,7 +21,7 @@ import numpy as np
 from vla_bringup import bag_report as br
 
 MODE_NAMES = ('EMERGENCY_OFF', 'POWER_OFF', 'PRE_STANDBY', 'STANDBY', 'LOCAL_RATE',
-              'LOCAL_POSITION', 'REMOTE_POSITION')
+              'LOCAL_POSITION', 'REMOTE_POSITION', 'STOW')
 
 
 def _plt():

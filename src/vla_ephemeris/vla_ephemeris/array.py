@@ -18,8 +18,14 @@ from typing import Dict, List, Optional, Sequence, Tuple
 STATE_TRACKING = 2
 STATE_STOPPED = 6                 # a fixed az/el position held: on it
 ON_SOURCE_STATES = (STATE_TRACKING, STATE_STOPPED)
+MODE_STANDBY = 3
 MODE_REMOTE_POSITION = 6
 NO_STATE = 255                    # no source_status heard yet
+# AntennaStatus.STOW_NONE and STOW_CAUSE_WIND / _CONTACT: a stow the array controller may
+# release by itself (``resume_after_stow``): one caused by nothing but wind and contact
+STOW_NONE = 0
+RESUMABLE_CAUSES = 1 | 2
+RESUME_RETRY_S = 10.0             # [s] between two resume attempts on one antenna
 
 _NAME = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 _NAMESPACE = re.compile(r'^(/[A-Za-z][A-Za-z0-9_]*)+$')
@@ -74,6 +80,12 @@ class AntennaView:
     set_at_s: float = math.nan            # [s] when its source sets (now + time_to_set)
     last_accepted: bool = False
     message: str = ''
+    stow_state: int = STOW_NONE
+    stow_causes: int = 0
+    stow_reason: str = ''
+    stow_release_allowed: bool = False
+    resume_tried_s: float = -math.inf     # [s] the last resume attempt
+    reengage: bool = False                # released: remote position once in standby
 
     def responding(self, now_s: float, stale_after_s: float) -> bool:
         """An antenna_status within ``stale_after_s`` of ``now_s``."""
@@ -147,10 +159,14 @@ class ArrayCore:
         return self.subarrays[subarray]
 
     def antenna_status(self, ns: str, now_s: float, az_mode: int, el_mode: int,
-                       az_interlocks: int, el_interlocks: int, message: str) -> None:
-        """An antenna_status of ``ns`` received at ``now_s`` [s]."""
+                       az_interlocks: int, el_interlocks: int, message: str,
+                       stow: Tuple[int, int, str, bool] = (STOW_NONE, 0, '', False)) -> None:
+        """An antenna_status of ``ns`` received at ``now_s`` [s]; ``stow``: its stow
+        state, causes, reason and whether a release would be taken."""
         v = self.antennas[ns]
         v.heard_s = now_s
+        v.stow_state, v.stow_causes, v.stow_reason, v.stow_release_allowed = (
+            int(stow[0]), int(stow[1]), str(stow[2]), bool(stow[3]))
         v.az_mode, v.el_mode = int(az_mode), int(el_mode)
         v.az_interlocks, v.el_interlocks = int(az_interlocks), int(el_interlocks)
         if message:
@@ -181,6 +197,35 @@ class ArrayCore:
             accepted.append(bool(ok))
             reasons.append(why if not ok else '')
         return CommandResult(subarray, members, tuple(accepted), tuple(reasons))
+
+    def to_resume(self, now_s: float) -> List[str]:
+        """The antennas whose stow the controller may release now (``resume_after_stow``):
+        responding, stowed for wind or lost contact only, the release allowed, not tried
+        within RESUME_RETRY_S; each returned is marked as tried."""
+        out = []
+        for ns, v in self.antennas.items():
+            if (v.responding(now_s, self.stale_after_s) and v.stow_state != STOW_NONE
+                    and v.stow_causes and not v.stow_causes & ~RESUMABLE_CAUSES
+                    and v.stow_release_allowed
+                    and now_s - v.resume_tried_s >= RESUME_RETRY_S):
+                v.resume_tried_s = now_s
+                out.append(ns)
+        return out
+
+    def released(self, ns: str) -> None:
+        """``ns`` took a release: put it back in remote position once both axes are in
+        standby (the pins out, the stow interlock cleared)."""
+        self.antennas[ns].reengage = True
+
+    def to_reengage(self) -> List[str]:
+        """The released antennas now in standby with no stow (each returned once)."""
+        out = []
+        for ns, v in self.antennas.items():
+            if v.reengage and v.stow_state == STOW_NONE and \
+                    v.az_mode == v.el_mode == MODE_STANDBY:
+                v.reengage = False
+                out.append(ns)
+        return out
 
     def subarray_on_source(self, subarray: str, now_s: float) -> bool:
         """Every antenna of ``subarray`` on source."""

@@ -12,7 +12,14 @@ reads ``<ns>/antenna_status`` and ``<ns>/source_status`` (both latched) and call
   interlocks, source, state, on-source flag, time to set and last answer; on each command,
   each event and every ``status_period_s``;
 * ``array/events`` (std_msgs/String): each command's answers, and each subarray coming on
-  source (every antenna of it) or leaving it.
+  source (every antenna of it) or leaving it;
+* the central computer's heartbeat (std_msgs/Header on /array/heartbeat, every
+  ``heartbeat_period_s``; 0: none), which each antenna's supervisor holds and then stows
+  without (vla_servo.stow);
+* with ``resume_after_stow``: an antenna stowed for wind or lost contact only, whose
+  supervisor says a release would be taken, is released (``<ns>/set_stow``) and, once its
+  axes are back in standby, put in remote position (``<ns>/set_mode``) on the source it
+  still holds.
 
 The set_source calls go out through a private client node spun by a private executor
 inside the callback, so the node works on any executor (rclpy's EventsExecutor does not
@@ -27,10 +34,12 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from std_msgs.msg import String
-from vla_interfaces.msg import AntennaStatus, ArrayAntenna, ArrayStatus, Source, SourceStatus
-from vla_interfaces.srv import SetSource, SetSubarraySource
+from std_msgs.msg import Header, String
+from vla_interfaces.msg import (AntennaStatus, ArrayAntenna, ArrayStatus, AxisStatus, Source,
+                                SourceStatus)
+from vla_interfaces.srv import SetMode, SetSource, SetStow, SetSubarraySource
 
+from vla_common.heartbeat import HEARTBEAT_PERIOD_S, HEARTBEAT_QOS, HEARTBEAT_TOPIC
 from vla_common.spin import run_node
 from vla_ephemeris import qos
 from vla_ephemeris.array import ArrayCore, parse_subarrays
@@ -50,10 +59,15 @@ class ArrayControllerNode(Node):
                  '[s] is not responding', 1.5, 60.0),
                 ('answer_timeout_s', 2.0, "wait this long [s] for each antenna's set_source "
                  'answer (none: refused)', 0.1, 30.0),
-                ('status_period_s', 1.0, 'array/status at least this often [s]', 0.1, 60.0)):
+                ('status_period_s', 1.0, 'array/status at least this often [s]', 0.1, 60.0),
+                ('heartbeat_period_s', HEARTBEAT_PERIOD_S, 'the heartbeat to the antennas '
+                 'this often [s] (0: none)', 0.0, 60.0)):
             self.declare_parameter(name, default, ParameterDescriptor(
                 description=text, read_only=True,
                 floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
+        self.declare_parameter('resume_after_stow', False, ParameterDescriptor(
+            description='release an antenna stowed for wind or lost contact once its '
+            'supervisor allows it, and put it back in remote position', read_only=False))
         value = self.get_parameter
         self.core = ArrayCore(parse_subarrays(list(value('subarrays').value)),
                               value('stale_after_s').value)
@@ -65,9 +79,12 @@ class ArrayControllerNode(Node):
         self._client_exec = SingleThreadedExecutor(context=self.context)
         self._client_exec.add_node(self._client_node)
         self._set_source_clients = {}
+        self._stow_clients, self._mode_clients = {}, {}
         for ns in self.core.antennas:
             self._set_source_clients[ns] = self._client_node.create_client(
                 SetSource, f'{ns}/set_source')
+            self._stow_clients[ns] = self._client_node.create_client(SetStow, f'{ns}/set_stow')
+            self._mode_clients[ns] = self._client_node.create_client(SetMode, f'{ns}/set_mode')
             self.create_subscription(AntennaStatus, f'{ns}/antenna_status',
                                      lambda m, ns=ns: self._on_antenna(ns, m), qos.LATCHED)
             self.create_subscription(SourceStatus, f'{ns}/source_status',
@@ -81,16 +98,32 @@ class ArrayControllerNode(Node):
                                      lambda m, name=name: self._on_source_topic(name, m),
                                      qos.COMMAND)
         self.create_timer(value('status_period_s').value, self._publish_status)
+        period = value('heartbeat_period_s').value
+        if period > 0.0:
+            self.pub_heartbeat = self.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
+            self.create_timer(period, self._heartbeat)
         self._publish_status()
 
     def _now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     # ---- antennas ---------------------------------------------------------------------
+    def _heartbeat(self) -> None:
+        h = Header(frame_id=self.get_fully_qualified_name())
+        h.stamp = self.get_clock().now().to_msg()
+        self.pub_heartbeat.publish(h)
+
     def _on_antenna(self, ns: str, m: AntennaStatus) -> None:
         self.core.antenna_status(ns, self._now_s(), m.az_mode, m.el_mode, m.az_interlocks,
-                                 m.el_interlocks, m.message)
+                                 m.el_interlocks, m.message,
+                                 (m.stow_state, m.stow_causes, m.stow_reason,
+                                  m.stow_release_allowed))
         self._events()
+        if self.get_parameter('resume_after_stow').value:
+            for ready in self.core.to_resume(self._now_s()):
+                self.release(ready)
+            for ready in self.core.to_reengage():
+                self.reengage(ready)
 
     def _on_source_status(self, ns: str, m: SourceStatus) -> None:
         self.core.source_status(ns, self._now_s(), m.name, m.state, m.accepted, m.reason,
@@ -140,6 +173,39 @@ class ArrayControllerNode(Node):
         self._publish_status()
         return result
 
+    def _call(self, client, request):
+        """Call ``client`` through the private executor; the response, or None."""
+        deadline = time.monotonic() + self._timeout_s
+        while not client.service_is_ready() and time.monotonic() < deadline:
+            self._client_exec.spin_once(timeout_sec=0.02)
+        if not client.service_is_ready():
+            return None
+        future = client.call_async(request)
+        while not future.done() and time.monotonic() < deadline:
+            self._client_exec.spin_once(timeout_sec=0.02)
+        return future.result() if future.done() else None
+
+    def release(self, ns: str) -> bool:
+        """Release ``ns``'s stow; once its axes are in standby it is put back in remote
+        position (:meth:`reengage`). Each answer goes to array/events."""
+        answer = self._call(self._stow_clients[ns], SetStow.Request(stow=False))
+        ok = answer is not None and answer.success
+        self._event(f'{ns}: {answer.message}' if ok else
+                    f'{ns}: stow release not taken: {answer.message if answer else "no answer"}')
+        if ok:
+            self.core.released(ns)
+        return ok
+
+    def reengage(self, ns: str) -> bool:
+        """Put both axes of ``ns`` in remote position (on the source it holds)."""
+        answer = self._call(self._mode_clients[ns], SetMode.Request(
+            axis=SetMode.Request.AXIS_BOTH, mode=AxisStatus.MODE_REMOTE_POSITION,
+            requester=SetMode.Request.REQUESTER_REMOTE))
+        ok = answer is not None and answer.success
+        self._event(f'{ns}: remote position {"taken" if ok else "refused"}: '
+                    f'{answer.message if answer else "no answer"}')
+        return ok
+
     def _on_set_source(self, request, response):
         try:
             result = self.command(request.subarray, request.source)
@@ -171,7 +237,9 @@ class ArrayControllerNode(Node):
                 on_source=v.on_source(now, stale), az_mode=v.az_mode, el_mode=v.el_mode,
                 az_interlocks=v.az_interlocks, el_interlocks=v.el_interlocks,
                 time_to_set_s=float(ttl) if not math.isnan(ttl) else math.nan,
-                last_accepted=v.last_accepted, message=v.message))
+                last_accepted=v.last_accepted, message=v.message,
+                stow_state=v.stow_state, stow_causes=v.stow_causes,
+                stow_reason=v.stow_reason, stow_release_allowed=v.stow_release_allowed))
         msg.subarrays = list(self.core.subarrays)
         msg.subarray_on_source = [self.core.subarray_on_source(n, now)
                                   for n in self.core.subarrays]

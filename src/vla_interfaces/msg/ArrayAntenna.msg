@@ -13,6 +13,10 @@ uint8 az_mode                # AxisStatus.MODE_*
 uint8 el_mode
 uint32 az_interlocks         # AxisStatus.INTERLOCK_* bits
 uint32 el_interlocks
+uint8 stow_state             # AntennaStatus.STOW_*
+uint8 stow_causes            # AntennaStatus.STOW_CAUSE_* bits
+string stow_reason
+bool stow_release_allowed
 float64 time_to_set_s        # [s] until its source sets, from now (inf: never; NaN: no source)
 bool last_accepted           # the antenna accepted the last source the array sent it
 string message               # why not (its reason), or its last transition, in words

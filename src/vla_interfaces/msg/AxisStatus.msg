@@ -6,7 +6,7 @@
 uint8 AXIS_AZ = 0
 uint8 AXIS_EL = 1
 
-# Modes of spec 3.2 (non-operating 0-3, operating 4-6)
+# Modes of spec 3.2 (non-operating 0-3, operating 4-6), and the stow slew (7, operating)
 uint8 MODE_EMERGENCY_OFF = 0
 uint8 MODE_POWER_OFF = 1
 uint8 MODE_PRE_STANDBY = 2
@@ -14,6 +14,7 @@ uint8 MODE_STANDBY = 3
 uint8 MODE_LOCAL_RATE = 4
 uint8 MODE_LOCAL_POSITION = 5
 uint8 MODE_REMOTE_POSITION = 6
+uint8 MODE_STOW = 7               # operating: the supervisor slews the axis to its stow position
 
 # Interlock bits (spec 3.2.1.4-3.2.1.6)
 uint32 INTERLOCK_LIMIT_UPPER = 1        # az +270 deg / el +125 deg limit

@@ -8,3 +8,12 @@ std_msgs/Header header
 bool emergency_off                   # the antenna is in emergency off: nothing is enabled
 bool az_enabled                      # azimuth in an operating mode: it may be powered
 bool el_enabled
+# The stow-pin actuators (spec 3.2.7.5). HOLD leaves a pin as it is (so a restarted
+# supervisor, which does not know yet, changes nothing); INSERT puts the axis' pin in once
+# the shaft is within its pin window of the stow position; WITHDRAW takes out a pin its
+# actuator put in (a pin put in by hand stays: the plant's `<axis>.stow_pin_inserted`).
+uint8 PIN_HOLD = 0
+uint8 PIN_INSERT = 1
+uint8 PIN_WITHDRAW = 2
+uint8 az_stow_pin
+uint8 el_stow_pin

@@ -13,12 +13,16 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from typing import Dict, Tuple
 
+from vla_common.units import MPH_M_S
+
 FT_LB = 1.3558179483          # N m per ft-lb (and kg m^2 per slug ft^2)
-MPH = 0.44704                 # m/s per mph
+MPH = MPH_M_S                 # m/s per mph (vla_common.units)
 FT = 0.3048                   # m per ft
 # memo Eq. 2.8 (Rohr): C_w = 200 lb s^2/ft; torque [ft-lb] = C_w V^2 with V in ft/s,
 # so in SI C_w = 200 * 1.3558 / 0.3048^2 = 2918.7 N m / (m/s)^2.
 C_W_SI = 200.0 * FT_LB / FT ** 2
+
+WORST_CASE_MEAN_SPEED_M_S = 15.0 * MPH    # CHOSEN: the anemometer's V0 of worst_case
 
 FIDELITIES = ('rigid', 'flexible', 'geared')
 WIND_PRESETS = ('calm', 'worst_case', 'gusty_20_30_mph', 'custom')
@@ -251,6 +255,12 @@ class WindParams:
       3 sigma, sigma_V1 = 1.490 m/s; beta = 2 C_w V0 sigma_V1 = 77,770 N m = 57,360 ft-lb
       (Eq. 2.13/2.17); mean = C_w (V0^2 + sigma_V1^2) = 239,800 N m = 176,870 ft-lb
       (Eq. 2.11); wg = 0.36 rad/s (the worst-case break).
+
+    ``mean_speed_m_s`` and ``gust_speed_m_s`` are what the anemometer reads of it (vla_plant
+    .wind.Anemometer: V0 + V1, V1 the gust torque over 2 C_w V0, memo Eq. 2.13): calm 0/0;
+    gusty 20/30 mph; worst_case V0 = 15 mph (CHOSEN: the spec gives the torque only) with
+    the fluctuation its beta implies, sigma_V1 = beta / (2 C_w V0) = 0.914 m/s, so a gust
+    to V0 + 3 sigma_V1 = 21.1 mph; custom: as given.
     """
 
     preset: str = field(default='worst_case', metadata={
@@ -259,6 +269,11 @@ class WindParams:
     mean_torque_n_m: float = _f(0.0, 'N m', 'memo Eq. 2.11: C_w (V0^2 + <V1^2>)', -1e7, 1e7)
     gust_rms_torque_n_m: float = _f(26400.0 * FT_LB, 'N m', 'memo Eq. 2.17: beta', 0.0)
     break_rad_s: float = _f(0.36, 'rad/s', 'memo Eq. 2.18: wg (spec 3.2.8)', 1e-6, 1e3)
+    mean_speed_m_s: float = _f(0.0, 'm/s', "the anemometer's mean speed V0 (presets fill it; "
+                               'set at run time, the wind torques follow it, Eq. 2.11-2.17)',
+                               0.0, 100.0)
+    gust_speed_m_s: float = _f(0.0, 'm/s', "the anemometer's peak gust, V0 + 3 sigma_V1",
+                               0.0, 100.0)
 
     def __post_init__(self):
         """Validate the preset name and the numbers."""
@@ -269,14 +284,18 @@ class WindParams:
     def resolved(self) -> 'WindParams':
         """Return the parameters with the preset's numbers filled in."""
         if self.preset == 'calm':
-            return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=0.0)
+            return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=0.0,
+                           mean_speed_m_s=0.0, gust_speed_m_s=0.0)
         if self.preset == 'worst_case':
-            return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=26400.0 * FT_LB,
-                           break_rad_s=0.36)
+            beta, v0 = 26400.0 * FT_LB, WORST_CASE_MEAN_SPEED_M_S
+            return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=beta,
+                           break_rad_s=0.36, mean_speed_m_s=v0,
+                           gust_speed_m_s=v0 + 3.0 * beta / (2.0 * C_W_SI * v0))
         if self.preset == 'gusty_20_30_mph':
             mean, beta = wind_from_speeds(20.0 * MPH, 30.0 * MPH)
             return replace(self, mean_torque_n_m=mean, gust_rms_torque_n_m=beta,
-                           break_rad_s=0.36)
+                           break_rad_s=0.36, mean_speed_m_s=20.0 * MPH,
+                           gust_speed_m_s=30.0 * MPH)
         return self
 
 

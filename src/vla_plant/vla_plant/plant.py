@@ -47,13 +47,14 @@ from vla_plant import kernel as K
 from vla_plant.faults import Fault, HOT_LOAD, SensorFaults
 from vla_plant.models import build_model
 from vla_plant.mount import MountGeometry
-from vla_plant.params import AxisParams, PlantParams, WindParams
+from vla_plant.params import AxisParams, PlantParams, WindParams, wind_from_speeds
 from vla_plant.thermal import MotorThermal
 from vla_plant.wind import GustTorque
 
 SWITCH_MODES = ('ok', 'stuck_open', 'stuck_closed')
 AXES = ('az', 'el')
 _INDEX = {'az': 0, 'el': 1}
+PIN_HOLD, PIN_INSERT, PIN_WITHDRAW = 0, 1, 2   # DriveEnable.PIN_*: the stow-pin actuator
 NOISE_BLOCK = 2048          # gust draws buffered per axis (kernel.py)
 SENSOR_READS = 256          # sensor readings buffered per axis (3 draws each, kernel.py)
 _SWITCH_CODE = {'ok': K.SWITCH_OK, 'stuck_open': K.SWITCH_STUCK_OPEN,
@@ -348,6 +349,8 @@ class AntennaPlant:
             if not _finite(a0):
                 raise ValueError(f'{name} = {a0!r} must be finite [rad]')
         wind = self.params.wind.resolved()
+        self._wind_speeds = (wind.mean_speed_m_s, wind.gust_speed_m_s)
+        self._pins = {'az': [False, False], 'el': [False, False]}    # [by hand, actuator]
         streams = [np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(4)]
         self._axes = (
             _Axis(0, 'az', self.params.az, self.params.fidelity, wind, streams[0],
@@ -506,9 +509,40 @@ class AntennaPlant:
         (success, reason)
         """
         ax = self._axis(axis)
+        pins = self._pins[ax.name]
         if not inserted:
-            ax.iv[K.I_STOW] = 0
-            return True, 'stow pin withdrawn'
+            pins[0] = False
+            if not pins[1]:
+                ax.iv[K.I_STOW] = 0
+            return True, 'stow pin withdrawn' if not pins[1] else (
+                'hand pin withdrawn; the actuator holds its pin in')
+        ok, why = self._insert_pin(axis)
+        pins[0] = pins[0] or ok
+        return ok, why
+
+    def command_stow_pin(self, axis: str, command: int) -> Tuple[bool, str]:
+        """The stow-pin actuator (DriveEnable.<axis>_stow_pin, spec 3.2.7.5): PIN_HOLD (0)
+        changes nothing; PIN_INSERT (1) puts the pin in once the shaft is within
+        ``stow_tolerance_rad`` (a refusal changes nothing; the command is tried again with
+        the next enable); PIN_WITHDRAW (2) takes out the pin the actuator put in, not one
+        put in by hand (:meth:`set_stow_pin`). Returns (success, what happened or '')."""
+        if command not in (PIN_HOLD, PIN_INSERT, PIN_WITHDRAW):
+            return False, f'stow pin command {command!r} not one of 0 hold, 1 insert, 2 withdraw'
+        pins = self._pins[self._axis(axis).name]
+        if command == PIN_HOLD or (command == PIN_INSERT) == pins[1]:
+            return True, ''
+        if command == PIN_INSERT:
+            ok, why = self._insert_pin(axis)
+            if ok:
+                pins[1] = True
+            return ok, why
+        pins[1] = False
+        if not pins[0]:
+            self._axis(axis).iv[K.I_STOW] = 0
+        return True, 'stow pin withdrawn by its actuator'
+
+    def _insert_pin(self, axis: str) -> Tuple[bool, str]:
+        ax = self._axis(axis)
         err = K.shaft(ax.f, ax.par, ax.iv)[0] - ax.p.stow_angle_rad
         if abs(err) > ax.p.stow_tolerance_rad:
             return False, (f'{axis} is {math.degrees(err):+.3f} deg from the stow position; '
@@ -518,6 +552,53 @@ class AntennaPlant:
         ax.iv[K.I_STUCK] = 1
         ax.f[K.X0 + ax.model.i_vel] = 0.0
         return True, 'stow pin inserted'
+
+    def wind_speed_m_s(self) -> float:
+        """[m/s] the speed the anemometer reads now: V0 + V1, V1 = sigma_V1 times the
+        azimuth gust over its rms (the gust torque is 2 C_w V0 V1, memo Eq. 2.13)."""
+        mean, gust = self._wind_speeds
+        ax = self._axes[0]
+        beta = ax.gust.beta_n_m
+        v1 = (gust - mean) / 3.0 * ax.f[K.F_GUST] / beta if beta > 0.0 else 0.0
+        return max(0.0, mean + v1)
+
+    @property
+    def wind_speeds(self) -> Tuple[float, float]:
+        """(mean, peak gust) [m/s] of the wind the plant blows (WindParams' reading)."""
+        return self._wind_speeds
+
+    def set_wind_speeds(self, mean_speed_m_s: float, gust_speed_m_s: float) -> None:
+        """Blow a wind of ``mean_speed_m_s`` gusting to ``gust_speed_m_s`` [m/s] from now:
+        mean torque C_w (V0^2 + sigma^2) and rms gust 2 C_w V0 sigma (memo Eq. 2.11-2.17,
+        ``params.wind_from_speeds``) on both axes, the gust's present value rescaled (or
+        drawn from its stationary law when it was off). Raises ValueError, changing
+        nothing, on a bad pair."""
+        for name, v in (('mean_speed_m_s', mean_speed_m_s), ('gust_speed_m_s', gust_speed_m_s)):
+            if not (_finite(v) and 0.0 <= v <= 100.0):
+                raise ValueError(f'{name} {v!r} must be finite, in [0, 100] m/s')
+        if gust_speed_m_s < mean_speed_m_s:
+            raise ValueError(f'gust {gust_speed_m_s:g} m/s below the mean {mean_speed_m_s:g} '
+                             'm/s: raise wind.gust_speed_m_s first (or set both at once)')
+        mean_t, beta = wind_from_speeds(mean_speed_m_s, gust_speed_m_s)
+        for ax in self._axes:
+            k, scale = ax.k, ax.p.wind_torque_scale
+            g = ax.gust
+            new_beta = beta * abs(scale)
+            if g.beta_n_m > 0.0:
+                ax.f[K.F_GUST] *= new_beta / g.beta_n_m
+            else:
+                ax.f[K.F_GUST] = new_beta * float(g._rng.standard_normal())
+            g.beta_n_m, g._dt = new_beta, None
+            ax.mean_wind_n_m = mean_t * scale
+            ax.par[K.P_MEAN_WIND] = ax.mean_wind_n_m
+            was_on = bool(self._iv[k, K.I_GUST])
+            self._iv[k, K.I_GUST] = 1 if new_beta > 0.0 else 0
+            if new_beta > 0.0 and not was_on:
+                self._iv[k, K.I_NPOS] = NOISE_BLOCK     # no draws buffered: fill them
+            ax.load_slot(self._hs[k, 0], self._h)
+        self._slot1_h = None
+        self._refill()
+        self._wind_speeds = (float(mean_speed_m_s), float(gust_speed_m_s))
 
     def set_switch_fault(self, axis: str, side: str, index: int, mode: str) -> None:
         """Inject a limit-switch failure: ``mode`` ok | stuck_open | stuck_closed."""

@@ -6,8 +6,11 @@ step) and ``drive_enable`` (DriveEnable: the supervisor's interlock chain; an ax
 enable is clear or older than ``enable_timeout_s`` has no drive power and its brakes set,
 whatever its drive commands say); publishes ``az/sensors``, ``el/sensors`` (AxisSensors)
 at ``publish_rate_hz`` (50 Hz, the position-loop rate), ``joint_states`` (names 'azimuth',
-'elevation', true shaft angles and rates), ``plant/truth`` (PlantTruth) and, with
-``sim_time: true``, ``/clock``.
+'elevation', true shaft angles and rates), ``plant/truth`` (PlantTruth), ``anemometer``
+(Anemometer: the wind model's speed every ``anemometer_period_s``, with its mean and gust
+over ``anemometer_window_s``) and, with ``sim_time: true``, ``/clock``. The stow-pin
+actuators follow DriveEnable's ``az_stow_pin`` / ``el_stow_pin``; ``wind.mean_speed_m_s`` and
+``wind.gust_speed_m_s`` set at run time change the wind the antenna feels (a wind ramp).
 
 Live mode: a wall timer steps the plant by the elapsed ROS (system) time. Sim-time mode,
 ``clock_source: self`` (one antenna): the plant is the clock; it publishes /clock and the
@@ -29,21 +32,25 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.clock import Clock as RclClock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter as RclParameter
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from vla_common.spin import run_node
-from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
+from vla_interfaces.msg import Anemometer, AxisSensors, DriveCommand, DriveEnable, \
+    PlantTruth
 
 from vla_plant.drive_guard import DriveGuard, ENABLE_TIMEOUT_S, WATCHDOG_TIMEOUT_S
 from vla_plant.faults import FAULT_KINDS, Fault, parse_faults
 from vla_plant.params import PlantParams
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
+from vla_plant.wind import Anemometer as AnemometerCore
 from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
                            TELEMETRY_QOS)
 
 AXES = ('az', 'el')
-RUNTIME_PLANT_PARAMS = ('az.failed_motor', 'el.failed_motor')
+RUNTIME_PLANT_PARAMS = ('az.failed_motor', 'el.failed_motor', 'wind.mean_speed_m_s',
+                        'wind.gust_speed_m_s')
 CLOCK_SOURCES = ('self', 'sim_clock')
 LIVE_CATCH_UP_S = 0.1      # [s] live time: the most simulated time one tick catches up
 
@@ -159,6 +166,9 @@ class PlantNode(Node):
         self._declare('max_real_time_factor', 0.0,
                       '[1] sim time: at most this many simulated seconds per wall second '
                       '(0: as fast as the servos answer)', (0.0, 1000.0), read_only=False)
+        self._declare('anemometer_period_s', 1.0, '[s] anemometer sample period', (0.05, 60.0))
+        self._declare('anemometer_window_s', 60.0, '[s] anemometer mean and gust window',
+                      (0.05, 3600.0))
         self._declare('az.stow_pin_inserted', False, 'azimuth stow pin (spec 3.2.7.5)', None,
                       read_only=False)
         self._declare('el.stow_pin_inserted', False, 'elevation stow pin (spec 3.2.7.5)',
@@ -196,12 +206,20 @@ class PlantNode(Node):
         self._last_stamp = {a: -math.inf for a in AXES}     # command stamp [s]
         self._servo_mode = {a: AxisSensors.SERVO_MODE_NONE for a in AXES}  # its servo_mode
         self._ticks = 0
+        self._anemometer = AnemometerCore(gp('anemometer_window_s').value)
+        self._anemometer_period = gp('anemometer_period_s').value
+        self._anemometer_next = -math.inf
+        self._pin_refusal = {a: '' for a in AXES}
         self.add_on_set_parameters_callback(self._on_set)
+        # the speeds the preset blows, so that `ros2 param get` reads them (no change)
+        self.set_parameters([RclParameter(name, value=float(v)) for name, v in zip(
+            ('wind.mean_speed_m_s', 'wind.gust_speed_m_s'), self._plant.wind_speeds)])
 
         self._pub_sensors = {a: self.create_publisher(AxisSensors, f'{a}/sensors', SENSOR_QOS)
                              for a in AXES}
         self._pub_joints = self.create_publisher(JointState, 'joint_states', TELEMETRY_QOS)
         self._pub_truth = self.create_publisher(PlantTruth, 'plant/truth', TELEMETRY_QOS)
+        self._pub_wind = self.create_publisher(Anemometer, 'anemometer', TELEMETRY_QOS)
         self._pub_clock = (self.create_publisher(Clock, '/clock', CLOCK_QOS)
                            if self._sim and not self._follower else None)
         for axis in AXES:
@@ -246,9 +264,13 @@ class PlantNode(Node):
 
     def _on_set(self, params):
         """Validate and apply run-time changes; a refusal says why."""
+        speeds = dict(zip(('wind.mean_speed_m_s', 'wind.gust_speed_m_s'),
+                          self._plant.wind_speeds))
         for prm in params:
             try:
-                if prm.name in RUNTIME_PLANT_PARAMS:
+                if prm.name in speeds:
+                    speeds[prm.name] = float(prm.value)
+                elif prm.name in RUNTIME_PLANT_PARAMS:
                     self._plant.set_failed_motor(prm.name[:2], int(prm.value))
                 elif prm.name.endswith('.stow_pin_inserted'):
                     ok, why = self._plant.set_stow_pin(prm.name[:2], bool(prm.value))
@@ -272,6 +294,13 @@ class PlantNode(Node):
                     self._max_rtf = float(prm.value)
             except (ValueError, TypeError) as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
+        if tuple(speeds.values()) != self._plant.wind_speeds:
+            try:        # both speeds of one request at once (a gust below the mean is refused)
+                self._plant.set_wind_speeds(*speeds.values())
+            except ValueError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            self.get_logger().info('wind now %.1f m/s gusting to %.1f m/s'
+                                   % tuple(speeds.values()))
         return SetParametersResult(successful=True)
 
     def _set_faults(self, faults) -> None:
@@ -313,6 +342,12 @@ class PlantNode(Node):
         self._guard.enable(self._now_s(), msg.emergency_off, msg.az_enabled, msg.el_enabled,
                            time.monotonic() if self._sim else None)
         self._watchdog(self._now_s())
+        for axis, insert in (('az', msg.az_stow_pin), ('el', msg.el_stow_pin)):
+            ok, why = self._plant.command_stow_pin(axis, insert)
+            if why and why != self._pin_refusal[axis]:
+                (self.get_logger().info if ok else self.get_logger().warning)(
+                    f'{axis} stow pin: {why}')
+            self._pin_refusal[axis] = why
 
     def _watchdog(self, now_s: float) -> None:
         for event in self._guard.apply(self._plant, now_s,
@@ -417,6 +452,13 @@ class PlantNode(Node):
             self._pub_sensors[axis].publish(sensors_to_msg(
                 r, axis, stamp, self._last_stamp[axis], self._servo_mode[axis]))
         self._ticks += 1
+        if t >= self._anemometer_next:
+            self._anemometer_next = t + self._anemometer_period
+            speed = self._plant.wind_speed_m_s()
+            mean, gust = self._anemometer.sample(t, speed)
+            self._pub_wind.publish(Anemometer(
+                header=Header(stamp=stamp), speed_m_s=speed, mean_speed_m_s=mean,
+                gust_speed_m_s=gust, mean_window_s=self._anemometer.mean_window_s))
         if (self._ticks - 1) % self._divider:
             return
         tr = self._plant.truth()

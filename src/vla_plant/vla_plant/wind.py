@@ -11,6 +11,7 @@ plant takes the draws w[k] of its axis in blocks (:meth:`GustTorque.fill`) from 
 Generator, in the same order, so its gust is the one :meth:`GustTorque.step` would give.
 """
 
+from collections import deque
 import math
 from typing import Tuple
 
@@ -64,3 +65,35 @@ class GustTorque:
         self.value_n_m = kernel.ou_step(self.value_n_m, self._a, self._b,
                                         float(self._rng.standard_normal()))
         return self.value_n_m
+
+
+class Anemometer:
+    """The antenna's anemometer: speed samples, their mean and highest value over a window.
+
+    A sample is the speed the plant's wind model blows (:meth:`AntennaPlant.wind_speed_m_s`:
+    V0 + V1 with V1 = gust torque / (2 C_w V0), memo Eq. 2.13); the mean speed and the gust
+    are over the last ``mean_window_s`` (the gust: its highest sample, as a weather
+    station's peak gust).
+    """
+
+    def __init__(self, mean_window_s: float):
+        """Build with no sample."""
+        if not (math.isfinite(mean_window_s) and mean_window_s > 0.0):
+            raise ValueError(f'mean_window_s {mean_window_s!r} must be finite and > 0')
+        self.mean_window_s = float(mean_window_s)
+        self._samples: deque = deque()        # (t [s], speed [m/s])
+        self._sum = 0.0
+
+    def sample(self, t_s: float, speed_m_s: float) -> Tuple[float, float]:
+        """Take a sample at ``t_s`` [s]; return (mean, gust) [m/s] over the window."""
+        if not (math.isfinite(speed_m_s) and speed_m_s >= 0.0):
+            raise ValueError(f'speed_m_s {speed_m_s!r} must be finite and >= 0')
+        q = self._samples
+        q.append((t_s, speed_m_s))
+        self._sum += speed_m_s
+        while q and t_s - q[0][0] >= self.mean_window_s:
+            self._sum -= q.popleft()[1]
+        if not q:                       # a window shorter than the sample period
+            q.append((t_s, speed_m_s))
+            self._sum = speed_m_s
+        return max(0.0, self._sum / len(q)), max(v for _, v in q)

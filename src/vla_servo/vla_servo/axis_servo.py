@@ -8,7 +8,8 @@ an axis servo decides on each encoder sample (spec 3.2.1-3.2.4):
   interlocks);
 - the reference: the remote pointing stream (``CommandReference``: interpolated, held when
   stale) in remote position; the local control unit's rate or position (``local``) in the
-  local modes, each for this axis only;
+  local modes, each for this axis only; the supervisor's stow position in the stow slew
+  (``MODE_STOW``, shaped as a local position move; vla_servo.stow);
 - the range checks of every command (travel, rate, acceleration, finite values), each
   refusal returned with its reason and nothing changed;
 - the measured position: the encoder interpolated between counts by the tachometer
@@ -35,12 +36,10 @@ from typing import NamedTuple, Optional
 
 from vla_servo.axis_loop import (AxisLoop, AxisLoopOutput, AxisLoopParams,
                                  MODE_LOCAL_POSITION, MODE_LOCAL_RATE, MODE_POWER_OFF,
-                                 MODE_PRE_STANDBY, MODE_REMOTE_POSITION, OPERATING_MODES,
-                                 drive_saturation)
+                                 MODE_PRE_STANDBY, MODE_REMOTE_POSITION, MODE_STOW,
+                                 OPERATING_MODES, POSITION_MODES, drive_saturation)
 from vla_servo.reference import CommandReference, EncoderInterpolator, PositionBlender
 from vla_servo.shaper import ReferenceShaper, ShaperLimits
-
-POSITION_MODES = (MODE_LOCAL_POSITION, MODE_REMOTE_POSITION)
 
 
 def shaper_limits(p: AxisLoopParams, smoothed: bool = False) -> ShaperLimits:
@@ -179,16 +178,23 @@ class AxisServo:
         self._local_rate: Optional[tuple] = None    # (receipt t [s], rate [rad/s])
         self._local_target: Optional[float] = None  # [rad] local position target
         self._local_hold: Optional[float] = None    # [rad] position held in local position
+        self._stow_rad = math.nan                   # [rad] the stow target (NaN: hold)
         self._t_prev: Optional[float] = None
 
     # ---- inputs -------------------------------------------------------------------------
-    def set_mode(self, mode: int, override: bool, now_s: float) -> None:
-        """Take the supervisor's mode for this axis, received at ``now_s`` [s].
+    def set_mode(self, mode: int, override: bool, now_s: float,
+                 stow_rad: float = math.nan) -> None:
+        """Take the supervisor's mode for this axis, received at ``now_s`` [s], and where
+        its stow slew goes (``stow_rad`` [rad], used in MODE_STOW; NaN or outside the
+        travel: the stow holds where the axis is).
 
         A mode change forgets every hold and local command (a command given for the old
         mode is no command for the new one) and re-engages the reference shaper from the
         axis.
         """
+        p = self.params
+        self._stow_rad = (float(stow_rad) if math.isfinite(stow_rad)
+                          and p.lower_limit_rad <= stow_rad <= p.upper_limit_rad else math.nan)
         if mode != self.mode:
             self._reset_shapers()        # the new mode's reference starts from the axis
             self.reference.clear_hold()
@@ -299,6 +305,11 @@ class AxisServo:
             lr = self._local_rate
             fresh = lr is not None and now_s - lr[0] <= self.config.local_command_timeout_s
             rate = lr[1] if fresh else 0.0
+        elif mode == MODE_STOW:
+            if self._local_hold is None and math.isfinite(pos):
+                self._local_hold = pos    # no stow position: hold where it is
+            ref = self._stow_rad if math.isfinite(self._stow_rad) else (
+                self._local_hold if self._local_hold is not None else math.nan)
         elif mode == MODE_LOCAL_POSITION:
             if self._local_target is not None:
                 self._local_hold = self._local_target
@@ -317,6 +328,7 @@ class AxisServo:
         if mode in POSITION_MODES and math.isfinite(ref) and math.isfinite(pos) \
                 and math.isfinite(tach_rate_rad_s):
             shaper = self.shaper if mode == MODE_REMOTE_POSITION else self.local_shaper
+            # (the stow slew is shaped as a local position move: smoothed, 20 deg/min)
             ref, rate, acc = shaper.step(ref, rate, acc, dt, pos, tach_rate_rad_s)
         else:
             self._reset_shapers()    # out of the position modes: re-engage from the axis

@@ -26,6 +26,11 @@ Rules (spec paragraph in brackets):
   limit interlock only while the axis does not move further into that limit (the servo
   also clamps its rate command, see axis_loop); it is withdrawn when the limit clears.
 
+* Stow (vla_servo.stow drives it): the stow slew (MODE_STOW, an operating mode) is entered
+  by the supervisor only; while a stow is in force every request but emergency off and
+  power off is refused with its reason (``stow_refusal``); without the central computer's
+  heartbeat remote position is refused (``remote_refusal``) and held (``hold_remote``).
+
 Every refused request returns a reason in words and changes no state.
 """
 
@@ -36,7 +41,8 @@ from typing import Dict, Optional, Sequence, Tuple
 
 from vla_servo.axis_loop import (ALL_MODES, MODE_EMERGENCY_OFF, MODE_LOCAL_POSITION,
                                  MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
-                                 MODE_REMOTE_POSITION, MODE_STANDBY, OPERATING_MODES)
+                                 MODE_REMOTE_POSITION, MODE_STANDBY, MODE_STOW,
+                                 OPERATING_MODES)
 
 INTERLOCK_LIMIT_UPPER = 1
 INTERLOCK_LIMIT_LOWER = 2
@@ -62,6 +68,7 @@ INTERLOCK_NAMES = {
     INTERLOCK_ENCODER_TACH: 'encoder and tachometer disagree',
 }
 
+NOTES_KEPT = 50                # transitions kept until the caller drains them
 REQUESTER_REMOTE = 0
 REQUESTER_LOCAL = 1
 AUTHORITY_REMOTE = 0
@@ -74,7 +81,7 @@ MODE_NAMES = {
     MODE_EMERGENCY_OFF: 'emergency off', MODE_POWER_OFF: 'power off',
     MODE_PRE_STANDBY: 'pre-standby', MODE_STANDBY: 'standby',
     MODE_LOCAL_RATE: 'local rate', MODE_LOCAL_POSITION: 'local position',
-    MODE_REMOTE_POSITION: 'remote position',
+    MODE_REMOTE_POSITION: 'remote position', MODE_STOW: 'stow',
 }
 REQUESTER_NAMES = {REQUESTER_REMOTE: 'central computer', REQUESTER_LOCAL: 'local control unit'}
 
@@ -347,11 +354,13 @@ class ModeMachine:
         self._override = {'az': False, 'el': False}
         self._rate = {'az': 0.0, 'el': 0.0}
         self._servo_ok = {'az': True, 'el': True}
-        self.notes = []            # what the last update() changed, in words
+        self.notes = []            # what changed since the caller last drained it, in words
         self.power_on = False
         self.authority = AUTHORITY_REMOTE
         self._hold_until = -math.inf
         self.message = 'power off'
+        self.stow_refusal = ''     # why every mode request is refused ('' none): a stow
+        self.remote_refusal = ''   # why remote position is refused ('' none): no heartbeat
         if params.power_on_at_start:
             self._power_on(t_s)
 
@@ -451,8 +460,10 @@ class ModeMachine:
         if axis not in (AXIS_AZ, AXIS_EL, AXIS_BOTH):
             return self._refuse(f'unknown axis {axis!r}: use 0 (az), 1 (el) or 2 (both)')
         if mode not in ALL_MODES:
-            return self._refuse(f'unknown mode {mode!r}: valid modes are 0..6 '
+            return self._refuse(f'unknown mode {mode!r}: valid modes are 0..7 '
                                 f'({", ".join(MODE_NAMES.values())})')
+        if mode == MODE_STOW:
+            return self._refuse('stow is requested with set_stow, not set_mode')
         if requester not in REQUESTER_NAMES:
             return self._refuse(f'unknown requester {requester!r}: 0 remote, 1 local')
         who = REQUESTER_NAMES[requester]
@@ -480,6 +491,11 @@ class ModeMachine:
         if MODE_EMERGENCY_OFF in self._mode.values():
             return self._refuse(f'{name} refused: emergency off is active; reset it with a '
                                 'power-off request first')
+        if self.stow_refusal:
+            return self._refuse(f'{name} refused: {self.stow_refusal}; release the stow '
+                                'with set_stow first')
+        if mode == MODE_REMOTE_POSITION and self.remote_refusal:
+            return self._refuse(f'remote position refused: {self.remote_refusal}')
         if mode in (MODE_PRE_STANDBY, MODE_STANDBY) and not self.power_on:
             self._power_on(t_s)
             self.message = f'{self.message} (power on by the {who}, both axes)'
@@ -562,6 +578,38 @@ class ModeMachine:
                         'only')
         return Decision(True, self.message)
 
+    def stow_axis(self, axis: str, slew: bool) -> None:
+        """The stow's word for ``axis`` (vla_servo.stow): ``slew`` -- into MODE_STOW from
+        standby or an operating mode, unless blocked; else -- out of any operating mode to
+        standby (the brakes hold it where it stands)."""
+        m = self._mode[axis]
+        if slew and m != MODE_STOW and (m == MODE_STANDBY or m in OPERATING_MODES) \
+                and not self._blocked(axis):
+            self._mode[axis] = MODE_STOW
+            self._note(f'{axis} {MODE_NAMES[m]} -> stow slew')
+        elif not slew and m in OPERATING_MODES:
+            self._mode[axis] = MODE_STANDBY
+            self._note(f'{axis} {MODE_NAMES[m]} -> standby: stow, brakes set where it stands')
+
+    def end_stow(self) -> None:
+        """The stow released: an axis still in its stow slew stops in standby."""
+        self.stow_refusal = ''
+        for a in AXES:
+            if self._mode[a] == MODE_STOW:
+                self._mode[a] = MODE_STANDBY
+                self._note(f'{a} stow slew -> standby: stow released')
+
+    def hold_remote(self, why: str) -> None:
+        """Drop every axis in remote position to standby (brakes set): ``why``."""
+        for a in AXES:
+            if self._mode[a] == MODE_REMOTE_POSITION:
+                self._mode[a] = MODE_STANDBY
+                self._note(f'{a} remote position -> standby: {why}')
+
+    def _note(self, text: str) -> None:
+        self.notes.append(text)
+        self.message = text
+
     def update(self, t_s: float, interlocks: Dict[str, int],
                rates_rad_s: Optional[Dict[str, float]] = None,
                servo_ok: Optional[Dict[str, bool]] = None) -> bool:
@@ -606,7 +654,8 @@ class ModeMachine:
             elif (m == MODE_STANDBY or m in OPERATING_MODES) and why:
                 self._mode[a] = MODE_PRE_STANDBY
                 notes.append(f'{a} {MODE_NAMES[m]} -> pre-standby: {why}')
-        self.notes = notes
+        self.notes += notes
+        del self.notes[:-NOTES_KEPT]       # undrained (the batch, the fuzz): the latest only
         if notes:
             self.message = '; '.join(notes)
         return self.snapshot() != before

@@ -252,7 +252,8 @@ class ServoNode(Node):
     def _on_antenna(self, msg: AntennaStatus) -> None:
         az = self.axis == 'az'
         self.core.set_mode(msg.az_mode if az else msg.el_mode,
-                           msg.az_override if az else msg.el_override, self._now_s())
+                           msg.az_override if az else msg.el_override, self._now_s(),
+                           msg.az_stow_rad if az else msg.el_stow_rad)
 
     def _on_pointing(self, msg: PointingCommand) -> None:
         c = msg.current

@@ -10,7 +10,9 @@ the interlock monitors of both axes (``InterlockMonitor``) and their drive-feedb
   drive, so a descheduled supervisor cannot misjudge a live servo;
 - the interlock bits (limits, switch faults, overspeed, overload, thermal, stow, drive
   feedback against the mode in force) and the sensor-stale interlock when samples stop;
-- the drive enable of the interlock chain (:meth:`drive_enable`).
+- the drive enable of the interlock chain (:meth:`drive_enable`);
+- the stow (vla_servo.stow: wind from :meth:`anemometer`, contact from :meth:`heartbeat`,
+  an operator's :meth:`request_stow`) and its pin commands (:meth:`stow_pins`).
 """
 
 import math
@@ -20,7 +22,8 @@ from vla_servo.modes import (AXES, DriveFeedbackCheck, EncoderTachCheck,
                              INTERLOCK_DRIVE_FEEDBACK, INTERLOCK_ENCODER_TACH,
                              INTERLOCK_SENSOR_STALE, InterlockMonitor, Lasting,
                              MODE_EMERGENCY_OFF, MODE_NAMES, MODE_POWER_OFF, ModeMachine,
-                             ModeParams, OPERATING_MODES)
+                             ModeParams, OPERATING_MODES, REQUESTER_NAMES, Decision)
+from vla_servo.stow import CAUSE_OPERATOR, PIN_WITHDRAW, StowCore, StowParams
 
 SERVO_TIMEOUT_S = 0.5    # [s] default: a drive command answering a sample older is no servo
 
@@ -38,7 +41,8 @@ class Supervisor:
         [s] start time (the start-up hold runs from it).
     """
 
-    def __init__(self, params: ModeParams, servo_timeout_s: float, t_s: float):
+    def __init__(self, params: ModeParams, servo_timeout_s: float, t_s: float,
+                 stow_params: StowParams = StowParams()):
         """Build powered as ``params.power_on_at_start`` says, with no sample seen."""
         if not (math.isfinite(servo_timeout_s) and servo_timeout_s > 0.0):
             raise ValueError(f'servo_timeout_s={servo_timeout_s!r} must be finite and > 0')
@@ -54,6 +58,8 @@ class Supervisor:
         self._quiet_ticks = {a: 0 for a in AXES}
         self._not_following = {a: Lasting() for a in AXES}
         self.events: List[str] = []      # what to log (errors), drained by the caller
+        self.stow = StowCore(stow_params)
+        self._sensed = {a: (math.nan, math.nan) for a in AXES}   # (encoder, tach)
 
     def sample(self, axis: str, now_s: float, stamp_s: float, drive_command_stamp_s: float,
                tach_rate_rad_s: float, motor_current_a: Sequence[float],
@@ -67,6 +73,8 @@ class Supervisor:
         (None: not reported, not checked)."""
         self._last_sample[axis] = now_s
         self._quiet_ticks[axis] = 0
+        self._sensed[axis] = (encoder_rad, tach_rate_rad_s)
+        self.stow.sensed(axis, bool(stow_pin_engaged))
         alive = (drive_command_stamp_s > 0.0
                  and stamp_s - drive_command_stamp_s <= self.servo_timeout_s)
         self.servo_alive[axis] = alive and self._follows(axis, stamp_s, servo_mode)
@@ -84,8 +92,57 @@ class Supervisor:
         self._bits[axis] = fb_bits | enc_bits | self.monitors[axis].update(
             now_s, tach_rate_rad_s, list(motor_current_a), list(motor_overload),
             list(limit_upper), list(limit_lower), stow_pin_engaged, encoder_rad)
-        return self.machine.update(now_s, {axis: self._bits[axis]}, {axis: tach_rate_rad_s},
-                                   dict(self.servo_alive))
+        changed = self.machine.update(now_s, {axis: self._bits[axis]},
+                                      {axis: tach_rate_rad_s}, dict(self.servo_alive))
+        return self._stow_update(now_s) or changed
+
+    def _stow_update(self, now_s: float) -> bool:
+        """Run the stow after a machine update; return True if it changed anything."""
+        st = self.stow
+        if not (st.stowing or st.wind.too_high or st.contact.last_s is not None
+                or PIN_WITHDRAW in st.pins.values()):
+            return False                 # the common case: nothing to judge
+        before = (self.machine.snapshot(), st.state, dict(st.pins), tuple(st.causes))
+        st.update(self.machine, now_s, {a: v[0] for a, v in self._sensed.items()},
+                  {a: v[1] for a, v in self._sensed.items()})
+        return (self.machine.snapshot(), st.state, dict(st.pins), tuple(st.causes)) != before
+
+    def anemometer(self, now_s: float, mean_m_s: float, gust_m_s: float) -> Decision:
+        """Take an anemometer reading (mean and gust speed [m/s]) at ``now_s`` [s]."""
+        why = self.stow.wind.reading(now_s, mean_m_s, gust_m_s)
+        if why:
+            return Decision(False, why)
+        self._stow_update(now_s)
+        return Decision(True, self.stow.wind.describe())
+
+    def heartbeat(self, now_s: float) -> None:
+        """The central computer's heartbeat, received at ``now_s`` [s]."""
+        self.stow.contact.heartbeat(now_s)
+        self._stow_update(now_s)
+
+    def request_stow(self, stow: bool, requester: int, now_s: float) -> Decision:
+        """Stow now (from either requester, whoever holds authority: a safe state), or
+        release a stow (refused, with the reason, while its cause lasts)."""
+        st, who = self.stow, REQUESTER_NAMES.get(requester)
+        if stow:
+            if who is None:
+                return Decision(False, f'unknown requester {requester!r}: 0 remote, 1 local')
+            started = st.stow(CAUSE_OPERATOR, f'stow requested by the {who}')
+            self._stow_update(now_s)
+            return Decision(True, 'stowing' if started else f'already stowing: {st.reason}')
+        why = st.release_refusal(now_s, requester, self.machine.authority)
+        if why:
+            return Decision(False, f'release refused: {why}')
+        reason = st.reason
+        st.release(now_s)
+        self.machine.end_stow()
+        self.machine.message = f'stow released by the {who} (was: {reason})'
+        self._stow_update(now_s)
+        return Decision(True, self.machine.message)
+
+    def stow_pins(self) -> Tuple[int, int]:
+        """(az, el) stow-pin commands, PIN_* (DriveEnable.az_stow_pin, el_stow_pin)."""
+        return self.stow.pins['az'], self.stow.pins['el']
 
     def _follows(self, axis: str, t_s: float, servo_mode: Optional[int]) -> bool:
         """Whether the servo executes the operating mode in force, or has lagged it for
@@ -115,13 +172,20 @@ class Supervisor:
                 self._quiet_ticks[a] += 1
                 if last is None or self._quiet_ticks[a] >= 2:
                     bits[a] = self._bits[a] | INTERLOCK_SENSOR_STALE
-        return self.machine.update(now_s, bits, None, dict(self.servo_alive))
+        changed = self.machine.update(now_s, bits, None, dict(self.servo_alive))
+        return self._stow_update(now_s) or changed
 
     def drive_enable(self) -> Tuple[bool, bool, bool]:
         """(emergency off, az enabled, el enabled): the interlock chain to the drive."""
         m = self.machine
         return (m.mode('az') == MODE_EMERGENCY_OFF, m.drive_enabled('az'),
                 m.drive_enabled('el'))
+
+    def drain_notes(self) -> List[str]:
+        """Return and forget the transitions to log (the machine's and the stow's)."""
+        out = self.machine.notes + self.stow.notes
+        self.machine.notes, self.stow.notes = [], []
+        return out
 
     def drain_events(self) -> List[str]:
         """Return and forget the events to log since the last call."""

@@ -7,24 +7,35 @@ while the drive reports its commands: AxisSensors.drive_command_stamp within
 (the local control unit's); publishes drive_enable (DriveEnable, the interlock chain to the
 drive: on every change and at 10 Hz; the plant removes drive power and sets the brakes of
 an axis not enabled, or when it stops hearing it), antenna_status (latched, on every change
-and at 1 Hz, with the last sensed axis positions and rates for the ephemeris' planning)
-and /diagnostics (1 Hz, mode and interlocks per axis; each servo publishes its own).
+and at 1 Hz, with the last sensed axis positions and rates for the ephemeris' planning,
+and the stow's state, the wind and the contact) and /diagnostics (1 Hz, mode and
+interlocks per axis; each servo publishes its own).
+
+The stow (vla_servo.stow): subscribes ``anemometer`` (the plant's Anemometer) and the
+central computer's heartbeat (std_msgs/Header on ``heartbeat_topic``, /array/heartbeat);
+services ``set_stow`` and ``local/set_stow`` (SetStow); the pin commands go out on
+drive_enable.
 """
 
 import math
 
+from dataclasses import fields
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
+from std_msgs.msg import Header
+from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
 from vla_common.spin import run_node
-from vla_interfaces.msg import AntennaStatus, AxisSensors, DriveEnable
-from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride
+from vla_interfaces.msg import Anemometer, AntennaStatus, AxisSensors, DriveEnable
+from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride, SetStow
 
 from vla_servo import qos
 from vla_servo.diagnostics import diagnostic_hardware_id, diagnostic_level
 from vla_servo.modes import (AXES, Decision, INTERLOCK_MOTOR_THERMAL, MODE_EMERGENCY_OFF,
                              MODE_NAMES, ModeParams, REQUESTER_LOCAL, REQUESTER_NAMES,
                              REQUESTER_REMOTE, interlock_text)
+from vla_servo.stow import STOW_NAMES, StowParams
 from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
 
 _FLOATS = {
@@ -55,6 +66,24 @@ _FLOATS = {
                                     1e-5, 0.1),
     'encoder_check_fraction': ('share of the travel the tachometer may be off [1]',
                                0.001, 1.0),
+}
+_STOW_TEXT = {
+    'wind_stow_mean_m_s': 'stow when the mean wind exceeds this [m/s] (spec 3.2.7.1: 20 mph)',
+    'wind_stow_gust_m_s': 'stow when the gust exceeds this [m/s] (spec 3.2.7.1: 30 mph)',
+    'wind_resume_mean_m_s': 'a wind stow may be released once the mean stays below this '
+                            '[m/s] ...',
+    'wind_resume_gust_m_s': '... and the gust below this [m/s] ...',
+    'wind_resume_hold_s': '... for this long [s]',
+    'wind_holdoff_s': 'a stow threshold exceeded this long [s] stows',
+    'wind_timeout_s': 'an anemometer reading older than this [s] is no reading',
+    'heartbeat_hold_s': "T1: no central-computer heartbeat this long [s] holds remote "
+                        'position (0: no contact check; armed by the first heartbeat)',
+    'heartbeat_stow_s': 'T2: no heartbeat this long [s] stows',
+    'az_stow_rad': 'azimuth stow position [rad] (NaN: it brakes where it stands)',
+    'el_stow_rad': 'elevation stow position [rad] (spec 3.2.7.5: the zenith)',
+    'pin_window_rad': 'a stow pin is commanded in within this of the stow position [rad] ...',
+    'pin_rate_rad_s': '... slower than this [rad/s] ...',
+    'pin_settle_s': '... for this long [s]',
 }
 ENABLE_PERIOD_TICKS = 2      # drive_enable every 2nd 20 Hz tick: 10 Hz, 3 per plant timeout
 _SERVO_TIMEOUT = ('no drive command taken by the drive for this long [s] (the sample stamp '
@@ -88,11 +117,20 @@ class SupervisorNode(Node):
             description='antenna_status and /diagnostics republish period [s]',
             read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=60.0)]))
+        stow_nominal = StowParams()
+        for f in fields(StowParams):
+            self.declare_parameter(f.name, float(getattr(stow_nominal, f.name)),
+                                   ParameterDescriptor(description=_STOW_TEXT[f.name],
+                                                       read_only=True))
+        self.declare_parameter('heartbeat_topic', HEARTBEAT_TOPIC, ParameterDescriptor(
+            description="the central computer's heartbeat (std_msgs/Header)", read_only=True))
         kw = {n: self.get_parameter(n).value for n in _FLOATS}
         kw['power_on_at_start'] = self.get_parameter('power_on_at_start').value
         self.mparams = ModeParams(**kw)
+        self.stow_params = StowParams(**{f.name: float(self.get_parameter(f.name).value)
+                                         for f in fields(StowParams)})
         self.core = Supervisor(self.mparams, self.get_parameter('servo_timeout_s').value,
-                               self._now())
+                               self._now(), self.stow_params)
         self.machine = self.core.machine
         self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
         self._ticks = 0
@@ -107,6 +145,9 @@ class SupervisorNode(Node):
         for a in AXES:
             self.create_subscription(AxisSensors, f'{a}/sensors',
                                      lambda m, a=a: self._on_sensors(a, m), qos.SENSORS)
+        self.create_subscription(Anemometer, 'anemometer', self._on_anemometer, qos.STATUS)
+        self.create_subscription(Header, self.get_parameter('heartbeat_topic').value,
+                                 self._on_heartbeat, HEARTBEAT_QOS)
         # One set of endpoints per requester (spec 3.2.2-3.2.3), so the requester is the
         # endpoint, not a field anyone fills: a DDS permission layer can enforce them.
         for prefix, requester in (('', REQUESTER_REMOTE), ('local/', REQUESTER_LOCAL)):
@@ -116,6 +157,8 @@ class SupervisorNode(Node):
                                 lambda q, r, who=requester: self._on_set_override(q, r, who))
             self.create_service(CommandAuthority, f'{prefix}command_authority',
                                 lambda q, r, who=requester: self._on_authority(q, r, who))
+            self.create_service(SetStow, f'{prefix}set_stow',
+                                lambda q, r, who=requester: self._on_stow(q, r, who))
         self.create_timer(0.05, self._on_timer)
         self.get_logger().info(self.machine.message)
         self._publish(force=True)
@@ -135,6 +178,16 @@ class SupervisorNode(Node):
                                      else int(m.servo_mode)))
         self._after_update()
 
+    def _on_anemometer(self, m: Anemometer) -> None:
+        d = self.core.anemometer(self._now(), m.mean_speed_m_s, m.gust_speed_m_s)
+        if not d.success:
+            self.get_logger().warning(d.message, throttle_duration_sec=10.0)
+        self._after_update()
+
+    def _on_heartbeat(self, _m: Header) -> None:
+        self.core.heartbeat(self._now())
+        self._after_update()
+
     def _on_timer(self) -> None:
         t = self._now()
         self.core.tick(t)
@@ -148,9 +201,9 @@ class SupervisorNode(Node):
     def _after_update(self) -> None:
         for event in self.core.drain_events():
             self.get_logger().error(event)
-        if self.machine.notes:
-            self.get_logger().info('; '.join(self.machine.notes))
-            self.machine.notes = []
+        notes = self.core.drain_notes()
+        if notes:
+            self.get_logger().info('; '.join(notes))
         self._publish()
 
     # ---- services -------------------------------------------------------------------
@@ -195,6 +248,14 @@ class SupervisorNode(Node):
         self._publish()
         return resp
 
+    def _on_stow(self, req, resp, requester):
+        d = self.core.request_stow(bool(req.stow), requester, self._now())
+        resp.success, resp.message = d.success, d.message
+        resp.stow_state = self.core.stow.state
+        self._log(d)
+        self._after_update()
+        return resp
+
     def _log(self, d) -> None:
         if d.success:
             self.get_logger().info(d.message)
@@ -203,17 +264,21 @@ class SupervisorNode(Node):
 
     # ---- outputs --------------------------------------------------------------------
     def _publish_enable(self, force: bool = False) -> None:
-        e = self.core.drive_enable()
+        e = self.core.drive_enable() + self.core.stow_pins()
         if not force and e == self._enable_sent:
             return
         self._enable_sent = e
-        msg = DriveEnable(emergency_off=e[0], az_enabled=e[1], el_enabled=e[2])
+        msg = DriveEnable(emergency_off=e[0], az_enabled=e[1], el_enabled=e[2],
+                          az_stow_pin=e[3], el_stow_pin=e[4])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.pub_enable.publish(msg)
 
     def _publish(self, force: bool = False) -> None:
         self._publish_enable()          # a mode change reaches the drive first
-        snap = self.machine.snapshot()
+        st = self.core.stow
+        now = self._now()
+        snap = (self.machine.snapshot(), st.state, st.cause_bits, st.contact.state(now),
+                st.release_refusal(now, REQUESTER_REMOTE, self.machine.authority) == '')
         if not force and snap == self._snap:
             return
         changed = snap != self._snap
@@ -235,6 +300,12 @@ class SupervisorNode(Node):
             s.el_position_rad, s.el_rate_rad_s = el[1], el[2]
         else:
             s.az_position_rad = s.el_position_rad = math.nan
+        s.stow_state, s.stow_causes, s.stow_reason = st.state, st.cause_bits, st.reason
+        s.contact = snap[3]
+        s.stow_release_allowed = snap[4]
+        s.az_stow_rad, s.el_stow_rad = st.params.az_stow_rad, st.params.el_stow_rad
+        s.wind_mean_m_s, s.wind_gust_m_s = st.wind.mean_m_s, st.wind.gust_m_s
+        s.heartbeat_age_s = st.contact.age_s(now)
         self.pub_status.publish(s)
         self._last_pub = self._now()
         if force or changed:
@@ -259,7 +330,9 @@ class SupervisorNode(Node):
                     'override': str(mc.override(a)), 'brakes_set': str(mc.brakes_set(a)),
                     'thermal_overload': str(thermal),
                     'servo_alive': str(self.core.servo_alive[a]),
-                    'drive_feedback': self.core.feedback[a].reason or 'ok'}
+                    'drive_feedback': self.core.feedback[a].reason or 'ok',
+                    'stow': STOW_NAMES[self.core.stow.state],
+                    'stow_reason': self.core.stow.reason or 'none'}
             st.values = [KeyValue(key=k, value=v) for k, v in vals.items()]
             arr.status.append(st)
         self.pub_diag.publish(arr)
