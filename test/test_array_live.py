@@ -8,7 +8,7 @@ import time
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
-from vla_interfaces.msg import Source
+from vla_interfaces.msg import ArrayStatus, Source
 from vla_interfaces.srv import SetMode, SetSubarraySource
 
 from conftest import spin_until
@@ -26,9 +26,10 @@ def test_a_subarray_comes_on_source_and_a_bad_source_changes_nothing(ros_context
     probe = Node('array_live_probe', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(probe)
-    events = []
+    events, status = [], []
     probe.create_subscription(String, '/array/events', lambda m: events.append(m.data),
                               qos.COMMAND)
+    probe.create_subscription(ArrayStatus, '/array/status', status.append, qos.LATCHED)
     array = probe.create_client(SetSubarraySource, '/array/set_source')
     modes = [probe.create_client(SetMode, f'{ns}/set_mode') for ns in namespaces]
     procs.start()
@@ -54,6 +55,10 @@ def test_a_subarray_comes_on_source_and_a_bad_source_changes_nothing(ros_context
         assert r.success and list(r.accepted) == [True, True], r.message
         assert spin_until(ex, lambda: any('every antenna on source' in e for e in events),
                           120.0), events
+        # each antenna's tracking error, from its servos' 1 Hz /diagnostics
+        assert spin_until(ex, lambda: status and all(
+            abs(a.az_error_rad) < 1e-3 and abs(a.el_error_rad) < 1e-3
+            for a in status[-1].antennas), 5.0), status[-1:]
         n = len(events)
         bad = Source(name='bad', frame=Source.FRAME_HADEC, ha_rad=0.0, dec_rad=float('nan'))
         r = call(array, SetSubarraySource.Request(subarray='S', source=bad))

@@ -92,6 +92,20 @@ def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
     core.antenna_status('/ea03', 1.0, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
     assert core.subarray_on_source('B', 1.0)
     assert core.antennas['/ea03'].time_to_set_s(1.0) == math.inf
+    # a servo that still shapes its reference (a slew under way) is not on source yet
+    assert core.servo_diagnostic('ea03/el_drive', {'error_rad': '0.0',
+                                                   'reference_shaped': 'True'}, 1.1)
+    assert not core.subarray_on_source('B', 1.1)
+    core.servo_diagnostic('ea03/el_drive', {'error_rad': '0.0', 'reference_shaped': 'False'},
+                          1.2)
+    assert core.subarray_on_source('B', 1.2)
+    # a mode change: unknown again until the servo's next diagnostics (they lag by <= 1 s)
+    core.antenna_status('/ea03', 1.3, MODE_STANDBY, MODE_STANDBY, 0, 0, '')
+    core.antenna_status('/ea03', 1.4, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
+    assert not core.subarray_on_source('B', 1.4)
+    core.servo_diagnostic('ea03/el_drive', {'error_rad': '0.0', 'reference_shaped': 'False'},
+                          1.5)
+    assert core.subarray_on_source('B', 1.5)
 
 
 @pytest.mark.parametrize('change, off', [
@@ -229,3 +243,24 @@ def test_the_node_commands_a_subarray_and_reports_each_antenna(ros_context):
         node.destroy_node()
         for s in stubs:
             s.destroy_node()
+
+
+@pytest.mark.parametrize('hardware_id, values, taken', [
+    ('ea01/az_drive', {'error_rad': '1.500e-05', 'mode': '6'}, 'az'),
+    ('ea01/el_drive', {'error_rad': '-2.000e-06'}, 'el'),
+    ('ea09/az_drive', {'error_rad': '1.0e-5'}, None),       # not an antenna of the array
+    ('ea01/az_drive', {'mode': '6'}, None),                 # no error (the supervisor's)
+    ('ea01/az_drive', {'error_rad': 'fast'}, None),         # malformed
+    ('ea01/tilt_drive', {'error_rad': '1.0e-5'}, None),
+    ('az_drive', {'error_rad': '1.0e-5'}, None),            # the root namespace's
+])
+def test_the_tracking_error_comes_from_the_servos_diagnostics(hardware_id, values, taken):
+    core = ArrayCore(parse_subarrays(['A=/ea01']))
+    assert core.servo_diagnostic(hardware_id, values) == (taken is not None)
+    v = core.antennas['/ea01']
+    for axis in ('az', 'el'):
+        error = getattr(v, f'{axis}_error_rad')
+        if axis == taken:
+            assert error == float(values['error_rad'])
+        else:
+            assert math.isnan(error)

@@ -5,7 +5,9 @@ Pure (no rclpy): ``vla_ephemeris.array_node`` wires it to each antenna's latched
 ``antenna_status`` and ``source_status`` and its ``set_source`` service. An antenna is
 known by its graph namespace (``/ea01``). An antenna that refuses a source, or does not
 answer, or falls silent, is reported as such and holds up no other: a subarray is on
-source when every one of its antennas is, and each antenna's state is its own.
+source when every one of its antennas is, and each antenna's state is its own. An antenna
+whose servo still shapes its reference (a slew after a resume or a far source) is not on
+source yet.
 """
 
 from dataclasses import dataclass, field
@@ -86,18 +88,36 @@ class AntennaView:
     stow_release_allowed: bool = False
     resume_tried_s: float = -math.inf     # [s] the last resume attempt
     reengage: bool = False                # released: remote position once in standby
+    az_error_rad: float = math.nan        # [rad] the servos' last reported tracking error
+    el_error_rad: float = math.nan
+    # its servos' references shaped, off the command (a slew under way: not on source), and
+    # when their diagnostics came (receipt [s]; None: no servo diagnostics heard)
+    az_shaped: bool = False
+    el_shaped: bool = False
+    az_diag_s: Optional[float] = None
+    el_diag_s: Optional[float] = None
+    modes_changed_s: float = -math.inf    # receipt of the antenna_status that changed a mode
 
     def responding(self, now_s: float, stale_after_s: float) -> bool:
         """An antenna_status within ``stale_after_s`` of ``now_s``."""
         return now_s - self.heard_s <= stale_after_s
 
     def on_source(self, now_s: float, stale_after_s: float) -> bool:
-        """Responding, tracking its source (or holding its fixed position), and both axes
-        in remote position."""
+        """Responding, tracking its source (or holding its fixed position), both axes in
+        remote position, and neither servo's reference shaped (a slew under way, as its
+        last /diagnostics said)."""
         return (self.responding(now_s, stale_after_s)
                 and self.source_state in ON_SOURCE_STATES
                 and self.az_mode == MODE_REMOTE_POSITION
-                and self.el_mode == MODE_REMOTE_POSITION)
+                and self.el_mode == MODE_REMOTE_POSITION
+                and self._settled('az') and self._settled('el'))
+
+    def _settled(self, axis: str) -> bool:
+        """The axis' servo not shaping, by diagnostics that came after the last mode change
+        (an antenna without servo diagnostics is judged by its modes alone)."""
+        heard = getattr(self, f'{axis}_diag_s')
+        return heard is None or (heard > self.modes_changed_s
+                                 and not getattr(self, f'{axis}_shaped'))
 
     def time_to_set_s(self, now_s: float) -> float:
         """[s] until its source sets (inf: never; NaN: no source)."""
@@ -167,6 +187,8 @@ class ArrayCore:
         v.heard_s = now_s
         v.stow_state, v.stow_causes, v.stow_reason, v.stow_release_allowed = (
             int(stow[0]), int(stow[1]), str(stow[2]), bool(stow[3]))
+        if (v.az_mode, v.el_mode) != (int(az_mode), int(el_mode)):
+            v.modes_changed_s = now_s        # the servos' shaping is unknown until they say
         v.az_mode, v.el_mode = int(az_mode), int(el_mode)
         v.az_interlocks, v.el_interlocks = int(az_interlocks), int(el_interlocks)
         if message:
@@ -211,6 +233,26 @@ class ArrayCore:
                 v.resume_tried_s = now_s
                 out.append(ns)
         return out
+
+    def servo_diagnostic(self, hardware_id: str, values: Dict[str, str],
+                         now_s: float = math.inf) -> bool:
+        """A servo's /diagnostics status (``hardware_id`` ``ea01/az_drive``, its key-value
+        pairs), received at ``now_s`` [s]: take its ``error_rad`` and ``reference_shaped``
+        for that antenna and axis; return True if taken (another antenna's, the
+        supervisor's or a malformed one: False, nothing changes)."""
+        antenna, _, part = hardware_id.rpartition('/')
+        axis = part[:-len('_drive')] if part.endswith('_drive') else ''
+        v = self.antennas.get('/' + antenna)
+        if v is None or axis not in ('az', 'el') or 'error_rad' not in values:
+            return False
+        try:
+            error = float(values['error_rad'])
+        except ValueError:
+            return False
+        setattr(v, f'{axis}_error_rad', error)
+        setattr(v, f'{axis}_shaped', values.get('reference_shaped') == 'True')
+        setattr(v, f'{axis}_diag_s', now_s)
+        return True
 
     def released(self, ns: str) -> None:
         """``ns`` took a release: put it back in remote position once both axes are in

@@ -9,8 +9,9 @@ reads ``<ns>/antenna_status`` and ``<ns>/source_status`` (both latched) and call
   answer within ``answer_timeout_s`` counted as refusing (the others are not held up);
 * ``array/<subarray>/source`` (vla_interfaces/Source): the same, by topic;
 * ``array/status`` (vla_interfaces/ArrayStatus, latched): every antenna's mode,
-  interlocks, source, state, on-source flag, time to set and last answer; on each command,
-  each event and every ``status_period_s``;
+  interlocks, stow, source, state, on-source flag, tracking error (its servos' 1 Hz
+  ``/diagnostics``), time to set and last answer; on each command, each event and every
+  ``status_period_s``;
 * ``array/events`` (std_msgs/String): each command's answers, and each subarray coming on
   source (every antenna of it) or leaving it;
 * the central computer's heartbeat (std_msgs/Header on /array/heartbeat, every
@@ -31,6 +32,7 @@ import math
 import time
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -90,6 +92,8 @@ class ArrayControllerNode(Node):
             self.create_subscription(SourceStatus, f'{ns}/source_status',
                                      lambda m, ns=ns: self._on_source_status(ns, m),
                                      qos.LATCHED)
+        self.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics,
+                                 qos.COMMAND)
         self.pub_status = self.create_publisher(ArrayStatus, 'array/status', qos.LATCHED)
         self.pub_events = self.create_publisher(String, 'array/events', qos.COMMAND)
         self.create_service(SetSubarraySource, 'array/set_source', self._on_set_source)
@@ -124,6 +128,15 @@ class ArrayControllerNode(Node):
                 self.release(ready)
             for ready in self.core.to_reengage():
                 self.reengage(ready)
+
+    def _on_diagnostics(self, m: DiagnosticArray) -> None:
+        taken, now = False, self._now_s()
+        for st in m.status:
+            if st.name.endswith(' servo'):
+                taken |= self.core.servo_diagnostic(
+                    st.hardware_id, {kv.key: kv.value for kv in st.values}, now)
+        if taken:
+            self._events()        # a slew that ended may bring a subarray on source
 
     def _on_source_status(self, ns: str, m: SourceStatus) -> None:
         self.core.source_status(ns, self._now_s(), m.name, m.state, m.accepted, m.reason,
@@ -239,7 +252,8 @@ class ArrayControllerNode(Node):
                 time_to_set_s=float(ttl) if not math.isnan(ttl) else math.nan,
                 last_accepted=v.last_accepted, message=v.message,
                 stow_state=v.stow_state, stow_causes=v.stow_causes,
-                stow_reason=v.stow_reason, stow_release_allowed=v.stow_release_allowed))
+                stow_reason=v.stow_reason, stow_release_allowed=v.stow_release_allowed,
+                az_error_rad=v.az_error_rad, el_error_rad=v.el_error_rad))
         msg.subarrays = list(self.core.subarrays)
         msg.subarray_on_source = [self.core.subarray_on_source(n, now)
                                   for n in self.core.subarrays]

@@ -17,6 +17,8 @@ uint8 stow_state             # AntennaStatus.STOW_*
 uint8 stow_causes            # AntennaStatus.STOW_CAUSE_* bits
 string stow_reason
 bool stow_release_allowed
+float64 az_error_rad         # [rad] its servo's tracking error, command minus measured, as
+float64 el_error_rad         #   its last /diagnostics (1 Hz) said (NaN: none heard)
 float64 time_to_set_s        # [s] until its source sets, from now (inf: never; NaN: no source)
 bool last_accepted           # the antenna accepted the last source the array sent it
 string message               # why not (its reason), or its last transition, in words
