@@ -23,6 +23,10 @@ Run on a quiet machine (the monitor shares the cores with the graph):
 
     tools/vla-env python bench/bench_graph.py                       # K = 1, 2, 4, 8
     tools/vla-env python bench/bench_graph.py --k 8 --measure-s 600 --layouts per-antenna
+    tools/vla-env python bench/bench_graph.py --k 8 --layouts one-process/4   # 2 containers
+
+A layout ``one-process/M`` runs one container per M antennas (the runner's
+``--one-process --antennas-per-process M``).
 """
 
 import argparse
@@ -200,15 +204,17 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
     if sim:
         overrides, plant, clock = sim_time_parameters(0.0, time.time(), namespaces)
         per_node['plant'].update(plant)
-    log_dir = Path(tempfile.mkdtemp(prefix=f'bench_{layout}_{k}_', dir=log_root))
+    log_dir = Path(tempfile.mkdtemp(prefix=f"bench_{layout.replace('/', '-')}_{k}_",
+                                    dir=log_root))
     recorder = {'bag_path': str(log_dir / 'bag')} if record else None
     entries = plan(NODES, namespaces, default_param_files(), overrides, per_node, clock,
                    recorder)
     os.environ['VLA_EXECUTOR'] = executor
     row = {'layout': layout, 'k': k, 'executor': executor, 'sim': sim, 'why': '',
            'record': record, 'dds': dds}
+    name, _, per_process = layout.partition('/')     # one-process/4: 4 antennas a process
     try:
-        graph = GraphProcesses(entries, log_dir, layout, dds)
+        graph = GraphProcesses(entries, log_dir, name, dds, int(per_process or 0))
     except ValueError as exc:
         row['why'] = str(exc)
         return row

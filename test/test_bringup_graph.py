@@ -116,6 +116,29 @@ def test_one_process_layout_composes_all_but_the_recorder():
     assert 'vla_bringup.container' in commands['antenna_container'][2]
 
 
+def test_one_process_layout_groups_antennas_per_process():
+    namespaces = [f'/ea{i:02d}' for i in range(1, 6)]
+    _, plant, clock = graph.sim_time_parameters(0.0, 0.0, namespaces)
+    entries = graph.plan(graph.NODES, namespaces, per_node={'plant': plant}, sim_clock=clock,
+                         array=graph.array_parameters(namespaces))
+    groups = {g.label: g for g in graph.process_groups(entries, 'one-process', 2)}
+    assert set(groups) == {'antenna_container', 'antenna_container_2', 'antenna_container_3',
+                           'array_controller'}
+    members = {label: sorted({e.namespace for e in g.entries})
+               for label, g in groups.items()}
+    assert members['antenna_container'] == ['', '/ea01', '/ea02']     # with the sim_clock
+    assert members['antenna_container_2'] == ['/ea03', '/ea04']
+    assert members['antenna_container_3'] == ['/ea05']
+    placed = [e for g in groups.values() for e in g.entries]
+    assert sorted(e.label for e in placed) == sorted(e.label for e in entries)
+    for bad, layout in ((-1, 'one-process'), (2, 'per-node'), (1.5, 'one-process')):
+        with pytest.raises(ValueError, match='antennas_per_process'):
+            graph.process_groups(entries, layout, bad)
+    from vla_bringup.runner import parse_args
+    args = parse_args(['--antennas', '8', '--one-process', '--antennas-per-process', '4'])
+    assert (args.layout, args.antennas_per_process) == ('one-process', 4)
+
+
 def test_per_antenna_layout_gives_each_antenna_one_container():
     entries = graph.plan(graph.NODES, ['/ea01', '/ea02'], recorder={'bag_path': '/tmp/b'})
     groups = {g.label: g for g in graph.process_groups(entries, 'per-antenna')}

@@ -50,7 +50,7 @@ def _nodes(context):
                    recorder_parameters(value('record')), array)
     files = [str(p) for p in param_files]
     actions = []
-    for group in process_groups(entries, layout):
+    for group in process_groups(entries, layout, int(value('antennas_per_process'))):
         if group.composed:
             payload = json.dumps(container_entries(group.entries))
             actions.append(Node(package=CONTAINER.package, executable=CONTAINER.executable,
@@ -77,6 +77,9 @@ def generate_launch_description():
                               '(composed), or one for all'),
         DeclareLaunchArgument('one_process', default_value='false',
                               description='true: same as layout:=one-process'),
+        DeclareLaunchArgument('antennas_per_process', default_value='0',
+                              description='layout one-process: one container per this many '
+                              'antennas (0: one for all)'),
         DeclareLaunchArgument('use_sim_time', default_value='false',
                               description='lockstep simulated time, one /clock for all '
                               'antennas'),

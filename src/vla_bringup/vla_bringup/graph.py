@@ -320,8 +320,8 @@ class ProcessGroup:
     composed: bool
 
 
-def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
-                   ) -> List[ProcessGroup]:
+def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node',
+                   antennas_per_process: int = 0) -> List[ProcessGroup]:
     """Group planned nodes into processes, as the runner and the launch file start them.
 
     ``per-node``: one process per node (the default, what ``ros2 run`` does).
@@ -330,7 +330,11 @@ def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
     (FastDDS intra-process delivery) while the antennas use every core; the ephemeris (the
     VLA's central computer) keeps its own process, since planning a source takes a third of
     a second of CPU in one callback, which would stall the antenna's loops beside it.
-    ``one-process``: one container for every node of every antenna and the sim_clock. In
+    ``one-process``: one container for every node of every antenna and the sim_clock;
+    with ``antennas_per_process`` M > 0, one container per M antennas in their order
+    (``antenna_container``, ``antenna_container_2``, ...; the sim_clock in the first), so
+    that each executor thread has a core of its own (one container's executor is one
+    thread: 8 antennas in one process left 38 Hz of the 50 Hz sensors). In
     every layout the recorder keeps its own process (a fault in the graph cannot lose the
     recording), and so does the array controller (a command waits up to its
     ``answer_timeout_s`` for the antennas' answers, which would stall the loops beside
@@ -340,6 +344,11 @@ def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
     """
     if layout not in LAYOUTS:
         raise ValueError(f'layout {layout!r} is not one of {LAYOUTS}')
+    if not (isinstance(antennas_per_process, int) and antennas_per_process >= 0):
+        raise ValueError(f'antennas_per_process={antennas_per_process!r} must be an '
+                         'integer >= 0')
+    if antennas_per_process and layout != 'one-process':
+        raise ValueError('antennas_per_process groups the one-process layout only')
     if layout == 'per-antenna' and any(e.spec.name == SIM_CLOCK.name for e in entries):
         raise ValueError('layout per-antenna runs live time or one antenna in sim time; '
                          'several antennas in sim time: per-node or one-process')
@@ -347,11 +356,16 @@ def process_groups(entries: Sequence[NodeLaunch], layout: str = 'per-node'
                                          if layout == 'per-antenna' else set())
     alone = [e for e in entries if layout == 'per-node' or e.spec.name in own]
     groups: Dict[str, List[NodeLaunch]] = {}
+    order: List[str] = []                  # the antennas' namespaces as planned
     for e in entries:
         if e not in alone:
             ns = e.namespace.strip('/')
+            if ns and ns not in order:
+                order.append(ns)
             key = f'/{ns}/{CONTAINER.name}' if layout == 'per-antenna' and ns else \
                 CONTAINER.name
+            if antennas_per_process and ns and order.index(ns) >= antennas_per_process:
+                key = f'{CONTAINER.name}_{order.index(ns) // antennas_per_process + 1}'
             groups.setdefault(key, []).append(e)
     out = [ProcessGroup(label, tuple(group), True) for label, group in groups.items()]
     return out + [ProcessGroup(e.label, (e,), False) for e in alone]

@@ -71,13 +71,16 @@ class GraphProcesses:
     dds_transport : str
         One of :data:`vla_bringup.graph.DDS_TRANSPORTS`: ``udp`` (default) or ``shm``, set
         in the children's environment (:func:`vla_bringup.graph.dds_environment`).
+    antennas_per_process : int
+        One-process layout: one container per this many antennas (0: one for all).
     """
 
     def __init__(self, entries: Sequence[NodeLaunch], log_dir: Optional[Path] = None,
-                 layout: str = 'per-node', dds_transport: str = 'udp'):
+                 layout: str = 'per-node', dds_transport: str = 'udp',
+                 antennas_per_process: int = 0):
         self.entries = list(entries)
         self.log_dir = Path(log_dir) if log_dir else None
-        self.groups = process_groups(self.entries, layout)
+        self.groups = process_groups(self.entries, layout, antennas_per_process)
         dds_environment(dds_transport)           # ValueError now, not at the start
         self.dds_transport = dds_transport
         self.processes: Dict[str, subprocess.Popen] = {}
@@ -254,6 +257,9 @@ def parse_args(argv: Optional[Sequence[str]] = None) -> argparse.Namespace:
                         'one for all (each container: one executor)')
     parser.add_argument('--one-process', action='store_const', const='one-process',
                         dest='layout', help='same as --layout one-process')
+    parser.add_argument('--antennas-per-process', type=int, default=0, metavar='M',
+                        help='with --one-process: one container per M antennas, so each '
+                        'executor has a core (0, the default: one for all)')
     parser.add_argument('--dds-transport', choices=DDS_TRANSPORTS, default='udp',
                         help='udp (default): no shared memory, so a killed node cannot '
                         'stall its peers; shm: FastDDS\' default')
@@ -283,7 +289,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     recorder = None if args.record is None else {'bag_path': str(args.record)}
     try:
         entries = plan_from_args(args, recorder=recorder)
-        graph = GraphProcesses(entries, args.log_dir, args.layout, args.dds_transport)
+        graph = GraphProcesses(entries, args.log_dir, args.layout, args.dds_transport,
+                               args.antennas_per_process)
     except ValueError as exc:
         print(f'runner: {exc}', file=sys.stderr)
         return 2
