@@ -93,19 +93,14 @@ def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
     assert core.subarray_on_source('B', 1.0)
     assert core.antennas['/ea03'].time_to_set_s(1.0) == math.inf
     # a servo that still shapes its reference (a slew under way) is not on source yet
-    assert core.servo_diagnostic('ea03/el_drive', {'error_rad': '0.0',
-                                                   'reference_shaped': 'True'}, 1.1)
+    shaped = {'error_rad': '0.0', 'mode': '6', 'reference_shaped': 'True'}
+    assert core.servo_diagnostic('ea03/el_drive', shaped)
     assert not core.subarray_on_source('B', 1.1)
-    core.servo_diagnostic('ea03/el_drive', {'error_rad': '0.0', 'reference_shaped': 'False'},
-                          1.2)
+    core.servo_diagnostic('ea03/el_drive', {**shaped, 'reference_shaped': 'False'})
     assert core.subarray_on_source('B', 1.2)
-    # a mode change: unknown again until the servo's next diagnostics (they lag by <= 1 s)
-    core.antenna_status('/ea03', 1.3, MODE_STANDBY, MODE_STANDBY, 0, 0, '')
-    core.antenna_status('/ea03', 1.4, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
-    assert not core.subarray_on_source('B', 1.4)
-    core.servo_diagnostic('ea03/el_drive', {'error_rad': '0.0', 'reference_shaped': 'False'},
-                          1.5)
-    assert core.subarray_on_source('B', 1.5)
+    # a diagnostics from before the servo took remote position does not count
+    core.servo_diagnostic('ea03/el_drive', {**shaped, 'mode': '3', 'reference_shaped': 'False'})
+    assert not core.subarray_on_source('B', 1.3)
 
 
 @pytest.mark.parametrize('change, off', [
@@ -264,3 +259,16 @@ def test_the_tracking_error_comes_from_the_servos_diagnostics(hardware_id, value
             assert error == float(values['error_rad'])
         else:
             assert math.isnan(error)
+
+
+def test_a_subarray_stow_keeps_each_antennas_answer():
+    core = ArrayCore(parse_subarrays(['A=/ea01,/ea02,/ea03']))
+    r = core.answers('A', {'/ea01': (True, 'stowing'),
+                           '/ea02': (False, 'release refused: the wind has not fallen'),
+                           '/ea03': None})
+    assert r.accepted == (True, False, False) and not r.success
+    assert r.reasons == ('', 'release refused: the wind has not fallen', 'no answer')
+    assert core.antennas['/ea02'].message.startswith('release refused')
+    assert not core.antennas['/ea01'].last_accepted       # a stow is not a source
+    with pytest.raises(ValueError, match='known: A'):
+        core.answers('B', {})

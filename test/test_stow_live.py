@@ -3,7 +3,9 @@ array controller (its own process, ``resume_after_stow``) tracking a fixed posit
 from the zenith. A wind ramp on both plants stows both antennas within their slew time;
 once the wind has fallen for the hysteresis the array controller releases them and they
 come back on source. Then the array controller is frozen (SIGSTOP: its heartbeat stops):
-both antennas hold at T1, stow at T2, and are released when it is thawed.
+both antennas hold at T1, stow at T2, and are released when it is thawed. Last, an
+operator stows the subarray through the array controller (which does not release that
+stow by itself) and releases it.
 
 The times are printed (``pytest -s``) for the closing note."""
 
@@ -18,7 +20,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
 from vla_interfaces.msg import AntennaStatus, AxisStatus, Source
-from vla_interfaces.srv import SetMode, SetSubarraySource
+from vla_interfaces.srv import SetMode, SetSubarraySource, SetSubarrayStow
 
 from conftest import spin_until
 from test_stow import slew_time_s
@@ -57,6 +59,7 @@ def test_wind_and_a_lost_heartbeat_stow_the_antennas_and_they_resume(ros_context
         probe.create_subscription(AntennaStatus, f'{ns}/antenna_status',
                                   lambda m, ns=ns: status.__setitem__(ns, m), qos.LATCHED)
     set_source = probe.create_client(SetSubarraySource, '/array/set_source')
+    stow_all = probe.create_client(SetSubarrayStow, '/array/set_stow')
     modes = [probe.create_client(SetMode, f'{ns}/set_mode') for ns in NAMESPACES]
     plants = [probe.create_client(SetParameters, f'{ns}/plant/set_parameters')
               for ns in NAMESPACES]
@@ -119,7 +122,8 @@ def test_wind_and_a_lost_heartbeat_stow_the_antennas_and_they_resume(ros_context
         t_back = time.monotonic()
         print(f'wind fallen: back on source {t_back - t_calm:.1f} s later (window 3 s, '
               f'resume hold {STOW["wind_resume_hold_s"]:.0f} s)')
-        assert t_back - t_calm >= STOW['wind_resume_hold_s']
+        # on source only once the slew back from the zenith has ended (the servos say so)
+        assert t_back - t_calm >= STOW['wind_resume_hold_s'] + 0.8 * slew
         assert sum('stow released' in e for e in events) == 2, events
 
         # the heartbeat cut: the array controller frozen
@@ -147,6 +151,21 @@ def test_wind_and_a_lost_heartbeat_stow_the_antennas_and_they_resume(ros_context
         t_thaw = time.monotonic()
         assert spin_until(ex, lambda: on_source_events() == 3, 60.0), events
         print(f'heartbeat back: on source {time.monotonic() - t_thaw:.1f} s later')
+        assert time.monotonic() - t_thaw >= 0.8 * slew
+
+        # an operator's stow of the whole subarray, and its release, through the array
+        r = call(stow_all, SetSubarrayStow.Request(subarray='S', stow=True))
+        assert r.success and list(r.accepted) == [True, True], r.message
+        assert spin_until(ex, lambda: all_status(
+            lambda s: s.stow_causes == AntennaStatus.STOW_CAUSE_OPERATOR), 5.0), status
+        r = call(stow_all, SetSubarrayStow.Request(subarray='nope', stow=True))
+        assert not r.success and 'known: S' in r.message
+        spin_until(ex, lambda: False, 3.0)      # resume_after_stow leaves an operator's stow
+        assert all_status(lambda s: s.stow_state != AntennaStatus.STOW_NONE)
+        r = call(stow_all, SetSubarrayStow.Request(subarray='S', stow=False))
+        assert r.success and list(r.accepted) == [True, True], r.message
+        assert spin_until(ex, lambda: all_status(
+            lambda s: s.stow_state == AntennaStatus.STOW_NONE), 5.0), status
     finally:
         codes = procs.stop()
         ex.shutdown()

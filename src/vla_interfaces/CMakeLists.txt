@@ -29,6 +29,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/CommandAuthority.srv"
   "srv/SetSubarraySource.srv"
   "srv/SetStow.srv"
+  "srv/SetSubarrayStow.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

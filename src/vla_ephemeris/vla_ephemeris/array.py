@@ -91,12 +91,11 @@ class AntennaView:
     az_error_rad: float = math.nan        # [rad] the servos' last reported tracking error
     el_error_rad: float = math.nan
     # its servos' references shaped, off the command (a slew under way: not on source), and
-    # when their diagnostics came (receipt [s]; None: no servo diagnostics heard)
+    # the mode each servo ran in at that diagnostics (None: no servo diagnostics heard)
     az_shaped: bool = False
     el_shaped: bool = False
-    az_diag_s: Optional[float] = None
-    el_diag_s: Optional[float] = None
-    modes_changed_s: float = -math.inf    # receipt of the antenna_status that changed a mode
+    az_diag_mode: Optional[int] = None
+    el_diag_mode: Optional[int] = None
 
     def responding(self, now_s: float, stale_after_s: float) -> bool:
         """An antenna_status within ``stale_after_s`` of ``now_s``."""
@@ -113,11 +112,13 @@ class AntennaView:
                 and self._settled('az') and self._settled('el'))
 
     def _settled(self, axis: str) -> bool:
-        """The axis' servo not shaping, by diagnostics that came after the last mode change
-        (an antenna without servo diagnostics is judged by its modes alone)."""
-        heard = getattr(self, f'{axis}_diag_s')
-        return heard is None or (heard > self.modes_changed_s
-                                 and not getattr(self, f'{axis}_shaped'))
+        """The axis' servo in remote position and not shaping, by its last diagnostics (an
+        antenna without servo diagnostics is judged by its modes alone). A diagnostics
+        sampled before the servo took remote position does not count: the shaper engages
+        at the servo's first sample in the mode, so a slew then under way says so."""
+        mode = getattr(self, f'{axis}_diag_mode')
+        return mode is None or (mode == MODE_REMOTE_POSITION
+                                and not getattr(self, f'{axis}_shaped'))
 
     def time_to_set_s(self, now_s: float) -> float:
         """[s] until its source sets (inf: never; NaN: no source)."""
@@ -187,8 +188,6 @@ class ArrayCore:
         v.heard_s = now_s
         v.stow_state, v.stow_causes, v.stow_reason, v.stow_release_allowed = (
             int(stow[0]), int(stow[1]), str(stow[2]), bool(stow[3]))
-        if (v.az_mode, v.el_mode) != (int(az_mode), int(el_mode)):
-            v.modes_changed_s = now_s        # the servos' shaping is unknown until they say
         v.az_mode, v.el_mode = int(az_mode), int(el_mode)
         v.az_interlocks, v.el_interlocks = int(az_interlocks), int(el_interlocks)
         if message:
@@ -203,6 +202,20 @@ class ArrayCore:
             v.set_at_s = math.nan if math.isnan(time_to_set_s) else now_s + time_to_set_s
         if reason:
             v.message = reason
+
+    def answers(self, subarray: str,
+                answers: Dict[str, Optional[Tuple[bool, str]]]) -> CommandResult:
+        """Each antenna's answer to a command other than a source (a stow or a release;
+        None: it did not answer), its reason kept as the antenna's message."""
+        members = self.members(subarray)
+        accepted, reasons = [], []
+        for ns in members:
+            ok, why = answers.get(ns) or (False, 'no answer')
+            if why:
+                self.antennas[ns].message = why
+            accepted.append(bool(ok))
+            reasons.append('' if ok else why)
+        return CommandResult(subarray, members, tuple(accepted), tuple(reasons))
 
     def command_result(self, subarray: str, source: str,
                        answers: Dict[str, Optional[Tuple[bool, str]]]) -> CommandResult:
@@ -234,11 +247,10 @@ class ArrayCore:
                 out.append(ns)
         return out
 
-    def servo_diagnostic(self, hardware_id: str, values: Dict[str, str],
-                         now_s: float = math.inf) -> bool:
+    def servo_diagnostic(self, hardware_id: str, values: Dict[str, str]) -> bool:
         """A servo's /diagnostics status (``hardware_id`` ``ea01/az_drive``, its key-value
-        pairs), received at ``now_s`` [s]: take its ``error_rad`` and ``reference_shaped``
-        for that antenna and axis; return True if taken (another antenna's, the
+        pairs): take its ``error_rad``, ``reference_shaped`` and ``mode`` for that antenna
+        and axis; return True if taken (another antenna's, the
         supervisor's or a malformed one: False, nothing changes)."""
         antenna, _, part = hardware_id.rpartition('/')
         axis = part[:-len('_drive')] if part.endswith('_drive') else ''
@@ -247,11 +259,12 @@ class ArrayCore:
             return False
         try:
             error = float(values['error_rad'])
+            mode = int(values.get('mode', NO_STATE))
         except ValueError:
             return False
         setattr(v, f'{axis}_error_rad', error)
         setattr(v, f'{axis}_shaped', values.get('reference_shaped') == 'True')
-        setattr(v, f'{axis}_diag_s', now_s)
+        setattr(v, f'{axis}_diag_mode', mode)
         return True
 
     def released(self, ns: str) -> None:

@@ -8,6 +8,8 @@ reads ``<ns>/antenna_status`` and ``<ns>/source_status`` (both latched) and call
   subarray; the answer has each antenna's acceptance and reason, an antenna that does not
   answer within ``answer_timeout_s`` counted as refusing (the others are not held up);
 * ``array/<subarray>/source`` (vla_interfaces/Source): the same, by topic;
+* ``array/set_stow`` (vla_interfaces/SetSubarrayStow): stow, or release, every antenna of a
+  subarray through its supervisor's ``set_stow``, with each antenna's answer;
 * ``array/status`` (vla_interfaces/ArrayStatus, latched): every antenna's mode,
   interlocks, stow, source, state, on-source flag, tracking error (its servos' 1 Hz
   ``/diagnostics``), time to set and last answer; on each command, each event and every
@@ -39,7 +41,7 @@ from rclpy.node import Node
 from std_msgs.msg import Header, String
 from vla_interfaces.msg import (AntennaStatus, ArrayAntenna, ArrayStatus, AxisStatus, Source,
                                 SourceStatus)
-from vla_interfaces.srv import SetMode, SetSource, SetStow, SetSubarraySource
+from vla_interfaces.srv import SetMode, SetSource, SetStow, SetSubarraySource, SetSubarrayStow
 
 from vla_common.heartbeat import HEARTBEAT_PERIOD_S, HEARTBEAT_QOS, HEARTBEAT_TOPIC
 from vla_common.spin import run_node
@@ -97,6 +99,7 @@ class ArrayControllerNode(Node):
         self.pub_status = self.create_publisher(ArrayStatus, 'array/status', qos.LATCHED)
         self.pub_events = self.create_publisher(String, 'array/events', qos.COMMAND)
         self.create_service(SetSubarraySource, 'array/set_source', self._on_set_source)
+        self.create_service(SetSubarrayStow, 'array/set_stow', self._on_set_stow)
         for name in self.core.subarrays:
             self.create_subscription(Source, f'array/{name}/source',
                                      lambda m, name=name: self._on_source_topic(name, m),
@@ -130,11 +133,11 @@ class ArrayControllerNode(Node):
                 self.reengage(ready)
 
     def _on_diagnostics(self, m: DiagnosticArray) -> None:
-        taken, now = False, self._now_s()
+        taken = False
         for st in m.status:
             if st.name.endswith(' servo'):
-                taken |= self.core.servo_diagnostic(
-                    st.hardware_id, {kv.key: kv.value for kv in st.values}, now)
+                taken |= self.core.servo_diagnostic(st.hardware_id,
+                                                    {kv.key: kv.value for kv in st.values})
         if taken:
             self._events()        # a slew that ended may bring a subarray on source
 
@@ -155,36 +158,68 @@ class ArrayControllerNode(Node):
         self.pub_events.publish(String(data=text))
 
     # ---- commands ---------------------------------------------------------------------
-    def command(self, subarray: str, source: Source):
-        """Send ``source`` to every antenna of ``subarray``; return the CommandResult.
-
-        Raises ValueError for an unknown subarray (nothing is sent)."""
-        members = self.core.members(subarray)
+    def _call_all(self, members, clients, request, service: str):
+        """Call every antenna's ``clients[ns]`` with ``request`` at once, waiting at most
+        ``answer_timeout_s`` in all; return ``{ns: (success, message)}`` (no service or no
+        answer in time: refused, saying so)."""
         deadline = time.monotonic() + self._timeout_s
         futures = {}
         for ns in members:
-            client = self._set_source_clients[ns]
+            client = clients[ns]
             while not client.service_is_ready() and time.monotonic() < deadline:
                 self._client_exec.spin_once(timeout_sec=0.02)
             if client.service_is_ready():
-                futures[ns] = client.call_async(SetSource.Request(source=source))
+                futures[ns] = client.call_async(request)
         while any(not f.done() for f in futures.values()) and time.monotonic() < deadline:
             self._client_exec.spin_once(timeout_sec=0.02)
         answers = {}
         for ns in members:
             f = futures.get(ns)
             if f is None:
-                answers[ns] = (False, f'no {ns}/set_source service within '
+                answers[ns] = (False, f'no {ns}/{service} service within '
                                       f'{self._timeout_s:.1f} s')
             elif not f.done() or f.result() is None:
-                answers[ns] = (False, f'no answer from {ns}/set_source within '
+                answers[ns] = (False, f'no answer from {ns}/{service} within '
                                       f'{self._timeout_s:.1f} s')
             else:
                 answers[ns] = (bool(f.result().success), f.result().message)
+        return answers
+
+    def command(self, subarray: str, source: Source):
+        """Send ``source`` to every antenna of ``subarray``; return the CommandResult.
+
+        Raises ValueError for an unknown subarray (nothing is sent)."""
+        members = self.core.members(subarray)
+        answers = self._call_all(members, self._set_source_clients,
+                                 SetSource.Request(source=source), 'set_source')
         result = self.core.command_result(subarray, source.name, answers)
         self._event(result.summary(source.name))
         self._publish_status()
         return result
+
+    def stow(self, subarray: str, stow: bool):
+        """Stow (or release) every antenna of ``subarray`` through its supervisor's
+        ``set_stow``; return the CommandResult (ValueError: an unknown subarray)."""
+        members = self.core.members(subarray)
+        answers = self._call_all(members, self._stow_clients, SetStow.Request(stow=stow),
+                                 'set_stow')
+        result = self.core.answers(subarray, answers)
+        self._event(result.summary('stow' if stow else 'release'))
+        self._publish_status()
+        return result
+
+    def _on_set_stow(self, request, response):
+        try:
+            result = self.stow(request.subarray, bool(request.stow))
+        except ValueError as exc:
+            response.success, response.message = False, str(exc)
+            return response
+        response.success = result.success
+        response.message = result.summary('stow' if request.stow else 'release')
+        response.antennas = list(result.antennas)
+        response.accepted = list(result.accepted)
+        response.reasons = list(result.reasons)
+        return response
 
     def _call(self, client, request):
         """Call ``client`` through the private executor; the response, or None."""
