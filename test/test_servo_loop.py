@@ -230,6 +230,22 @@ def test_check_design_refuses_unstable_and_warns_on_m():
         design.check_design(AxisLoopParams.for_axis('az'), fidelities=('rigid',))
 
 
+def test_check_stable_refuses_what_check_design_refuses_from_the_poles_alone():
+    # the servo node's run-time check (poles only, no margins): the same refusal
+    fast = AxisLoopParams.for_axis('az', rate_loop_tau_s=0.005, drive_step_s=0.005)
+    with pytest.raises(ValueError, match='unstable on the rigid plant.*spectral radius'):
+        design.check_stable(fast, delay_samples=1)
+    design.check_stable(fast)                       # stable (only weak: warned elsewhere)
+    for axis in ('az', 'el'):
+        design.check_stable(AxisLoopParams.for_axis(axis))
+    with pytest.raises(ValueError, match='unstable'):
+        design.check_stable(AxisLoopParams.for_axis('az', lead_ratio=1.01))
+    # closed form: L(z) = k / (z - 1) closes to the pole z = 1 - k, stable for 0 < k < 2
+    for k, stable in ((0.5, True), (1.9, True), (2.1, False)):
+        ok, radius = design.closed_loop_stable(control.tf([k], [1.0, -1.0], 0.02))
+        assert ok is stable and radius == pytest.approx(abs(1.0 - k), rel=1e-9)
+
+
 def test_drive_saturation_freezes_the_integrator():
     # Conditional integration on the drive's current-limit indicator (spec 3.2.7.1.1):
     # an error pushing into the saturation does not integrate; one pulling out of it does.

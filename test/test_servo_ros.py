@@ -102,6 +102,19 @@ def test_supervisor_and_servo(ros_context):
         # the interlock chain to the drive: el enabled, az (pre-standby) not
         assert spin_until(ex, lambda: enables and enables[-1].el_enabled, 1.0)
         assert not enables[-1].az_enabled and not enables[-1].emergency_off
+        # a run-time change of the memo's law while the axis runs: its stability is decided
+        # between two samples (the margins follow from a worker thread), so the servo keeps
+        # answering and the axis stays in remote position (the whole check stalled this one
+        # executor about 1.5 s, and the supervisor found the servo silent)
+        res = servo.set_parameters([Parameter('crossover_rad_s', value=1.6)])[0]
+        assert res.successful and servo.params.crossover_rad_s == 1.6
+        n_drives = len(drives)
+        spin_until(ex, lambda: False, 2.0)
+        assert status[-1].el_mode == AxisStatus.MODE_REMOTE_POSITION, status[-1].message
+        assert len(drives) > n_drives + 50         # 50 Hz samples answered throughout
+        res = servo.set_parameters([Parameter('lead_ratio', value=1.01)])[0]
+        assert not res.successful and 'unstable' in res.reason
+        assert servo.params.lead_ratio == 2.5 and servo.params.crossover_rad_s == 1.6
         # no pointing stream: the servo holds position and says so
         assert spin_until(ex, lambda: servo.core.reference.at(
             servo.get_clock().now().nanoseconds * 1e-9, 0.0).stale, 1.0)

@@ -224,6 +224,17 @@ def _grid(loop, w_max: float) -> np.ndarray:
     return w
 
 
+def closed_loop_stable(loop) -> Tuple[bool, float]:
+    """Whether the unity-feedback closed loop of ``loop`` is stable, and its spectral
+    radius (discrete) or largest pole real part [1/s] (continuous)."""
+    poles = control.poles(control.feedback(loop, 1))
+    if loop.dt:
+        worst = float(np.max(np.abs(poles)))
+        return worst < 1.0, worst
+    worst = float(np.max(np.real(poles)))
+    return worst < 0.0, worst
+
+
 def loop_margins(loop, fidelity: str = '') -> LoopMargins:
     """Return gain/phase margins, crossover and closed-loop peak M of an open loop.
 
@@ -240,9 +251,7 @@ def loop_margins(loop, fidelity: str = '') -> LoopMargins:
     with warnings.catch_warnings():
         warnings.filterwarnings('ignore', message='stability_margins')
         gm, pm, _, _, wgc, _ = control.stability_margins(fr)
-    cl = control.feedback(loop, 1)
-    poles = control.poles(cl)
-    stable = bool(np.all(np.abs(poles) < 1.0)) if dt else bool(np.all(np.real(poles) < 0))
+    stable = closed_loop_stable(loop)[0]
     g = np.squeeze(fr.frdata)
     mag = np.abs(g / (1.0 + g))
     i = int(np.argmax(mag))
@@ -255,6 +264,29 @@ def margins(p: AxisLoopParams, fidelity: str = 'rigid', delay_samples: int = 0,
             **kw) -> LoopMargins:
     """Return the margins of the implemented loop on one plant fidelity."""
     return loop_margins(open_loop(p, fidelity, delay_samples, **kw), fidelity)
+
+
+def check_stable(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
+                 delay_samples: int = 0) -> None:
+    """Refuse a loop that is unstable on any fidelity, from its closed-loop poles alone.
+
+    The refusal of :func:`check_design` without its margins: about 20 ms against about
+    1.5 s (python-control's margins on the dense frequency grid), so a servo can check a
+    run-time change between two samples and leave the margins' warnings to a worker.
+
+    Raises
+    ------
+    ValueError
+        If the closed loop is unstable on any fidelity (the message gives its spectral
+        radius).
+    """
+    for fid in fidelities:
+        stable, radius = closed_loop_stable(open_loop(p, fid, delay_samples))
+        if not stable:
+            raise ValueError(
+                f'{p.axis} loop (wc={p.crossover_rad_s} rad/s, tau_r={p.rate_loop_tau_s} s) '
+                f'is unstable on the {fid} plant (closed-loop spectral radius '
+                f'{radius:.4f}): refused')
 
 
 def check_design(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,

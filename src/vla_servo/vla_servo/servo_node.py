@@ -11,6 +11,7 @@ antenna_status; until one arrives the axis stays powered off with the brakes set
 
 from dataclasses import fields, replace
 import math
+import threading
 import warnings
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -199,21 +200,49 @@ class ServoNode(Node):
         d.update(overrides or {})
         return AxisLoopParams.from_dict(d)
 
-    def _check(self, p: AxisLoopParams, memo: bool = True) -> None:
+    def _check(self, p: AxisLoopParams, memo: bool = True, at_start: bool = True) -> None:
+        """Refuse ``p`` (ValueError) if its loop is unstable; log the design's notes.
+
+        ``memo`` false: the memo loop's design is unchanged, only the LQG's is checked
+        (about 10 ms). At start the memo's whole check runs here (its margins on the dense
+        frequency grid take about 1.5 s). At run time only its stability is decided here,
+        from the closed-loop poles (about 20 ms): 1.5 s without a sample answered would trip
+        the supervisor's servo-silent interlock. Its margins are then computed by a worker
+        thread, which logs their warnings.
+        """
         # python-control and scipy take seconds to import: here, inside the node's start-up
-        # (where a SIGINT ends the node cleanly), not at module import. ``memo`` false: the
-        # memo loop's design is unchanged (its check takes about 1 s, a sample stall the
-        # supervisor would see; the LQG's takes about 10 ms).
-        from vla_servo.design import check_design
+        # (where a SIGINT ends the node cleanly), not at module import.
+        from vla_servo.design import check_design, check_stable
         margins = {}
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter('always')
-            if memo:
+            if memo and at_start:
                 margins = check_design(p)     # raises ValueError if unstable: node refuses
+            elif memo:
+                check_stable(p)
             if p.controller == 'lqg':
                 # the memo's loop commands during the hand-over: both are checked
                 from vla_servo.lqg import check_design as check_lqg
                 check_lqg(p)
+        self._log_design_notes(caught, margins)
+        if memo and not at_start:
+            threading.Thread(target=self._margins_worker, args=(p, check_design),
+                             name='design margins', daemon=True).start()
+
+    def _margins_worker(self, p: AxisLoopParams, check_design) -> None:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter('always')
+            try:
+                margins = check_design(p)
+            except ValueError as exc:     # check_stable passed: should not happen
+                margins = {}
+                warnings.warn(str(exc))
+        try:
+            self._log_design_notes(caught, margins)
+        except Exception:   # noqa: BLE001 - the node may be gone by now
+            pass
+
+    def _log_design_notes(self, caught, margins) -> None:
         # the design's notes once, in one line; the margins belong in the design report
         if caught:
             self.get_logger().warning(
@@ -231,7 +260,7 @@ class ServoNode(Node):
                                           for k, v in changes.items()})
             if changes:
                 self._check(new, memo=any(k != 'controller' and not k.startswith('lqg_')
-                                          for k in changes))
+                                          for k in changes), at_start=False)
         except (ValueError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         if changes:
