@@ -103,6 +103,49 @@ def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
     assert not core.subarray_on_source('B', 1.3)
 
 
+def test_reports_count_from_their_stamps_so_a_stalled_controllers_backlog_is_not_fresh():
+    # A controller frozen for a minute takes its backlog oldest first: reports sampled on
+    # source before the freeze, while the antennas have since stowed (seen live: on source
+    # read 0.3 s after a thaw). By their stamps they are a minute old: not on source.
+    core = _core()
+    ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
+    for ns in ('/ea01', '/ea02'):
+        _tracking(core, ns, 0.0)
+        core.servo_diagnostic(ns[1:] + '/az_drive', ok, 0.0)
+        core.servo_diagnostic(ns[1:] + '/el_drive', ok, 0.0)
+    assert core.events(0.5) == ['subarray A: every antenna on source (/ea01, /ea02)']
+    thaw = 70.0
+    assert core.events(thaw) == ['subarray A: off source (/ea01, /ea02)']     # silent
+    for ns in ('/ea01', '/ea02'):            # the backlog: sampled just after the freeze
+        assert core.antenna_status(ns, thaw + 0.1, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION,
+                                   0, 0, '', sampled_s=1.0)
+        assert core.servo_diagnostic(ns[1:] + '/az_drive', ok, 1.0)
+        assert core.servo_diagnostic(ns[1:] + '/el_drive', ok, 1.0)
+        assert not core.antennas[ns].responding(thaw + 0.1, 3.0)
+    assert not core.subarray_on_source('A', thaw + 0.1) and core.events(thaw + 0.1) == []
+    # the newest report (stowed, pre-standby) is taken; one sampled before it is dropped
+    assert core.antenna_status('/ea01', thaw + 0.2, 2, 2, 32, 32, 'stowed', (2, 2, '', True),
+                               sampled_s=thaw - 0.5)
+    assert not core.antenna_status('/ea01', thaw + 0.3, MODE_REMOTE_POSITION,
+                                   MODE_REMOTE_POSITION, 0, 0, '', sampled_s=30.0)
+    v = core.antennas['/ea01']
+    assert (v.az_mode, v.el_mode, v.stow_state) == (2, 2, 2) and v.responding(thaw + 0.3, 3.0)
+    assert not core.servo_diagnostic('ea01/el_drive', ok, 0.5)     # older than the last
+    # fresh reports bring it back; a servo diagnostics older than stale_after_s does not
+    # settle the axis, however its text reads
+    for ns in ('/ea01', '/ea02'):
+        _tracking(core, ns, thaw + 40.0)
+    assert not core.subarray_on_source('A', thaw + 40.0)
+    for ns in ('/ea01', '/ea02'):
+        core.servo_diagnostic(ns[1:] + '/az_drive', ok, thaw + 39.5)
+        core.servo_diagnostic(ns[1:] + '/el_drive', ok, thaw + 39.5)
+    assert core.subarray_on_source('A', thaw + 40.0)
+    # a stamp after the receipt (another host's clock a little ahead) counts as the receipt
+    assert core.antenna_status('/ea02', thaw + 41.0, MODE_REMOTE_POSITION,
+                               MODE_REMOTE_POSITION, 0, 0, '', sampled_s=thaw + 41.2)
+    assert core.antennas['/ea02'].heard_s == thaw + 41.0
+
+
 @pytest.mark.parametrize('change, off', [
     (lambda c: c.antenna_status('/ea02', 1.0, 3, 6, 0, 0, 'az to standby'), '/ea02'),
     (lambda c: c.source_status('/ea01', 1.0, '3C286', 1, True, 'slewing', 3600.0), '/ea01'),

@@ -150,9 +150,11 @@ def test_wind_and_a_lost_heartbeat_stow_the_antennas_and_they_resume(ros_context
         assert STOW['heartbeat_stow_s'] - 1.5 <= t_lost - t_cut <= STOW['heartbeat_stow_s'] + 2
         t_thaw = time.monotonic()
         assert spin_until(ex, lambda: on_source_events() == 3, 60.0), events
-        # (no bound on this time: once in CI the thawed controller read on source 0.3 s
-        # after its thaw, before the slew back; the cause is not found yet)
         print(f'heartbeat back: on source {time.monotonic() - t_thaw:.1f} s later')
+        # not before the slew back: the thawed controller takes its backlog oldest first,
+        # and judges each report by its stamp (once it read on source 0.3 s after the thaw
+        # from reports sampled before its freeze)
+        assert time.monotonic() - t_thaw >= 0.8 * slew, events
 
         # an operator's stow of the whole subarray, and its release, through the array
         r = call(stow_all, SetSubarrayStow.Request(subarray='S', stow=True))

@@ -72,7 +72,8 @@ class AntennaView:
 
     ns: str
     subarray: str
-    heard_s: float = -math.inf            # receipt time of its last antenna_status [s]
+    # [s] when its last antenna_status was sampled (its stamp; never after its receipt)
+    heard_s: float = -math.inf
     source: str = ''
     source_state: int = NO_STATE
     az_mode: int = 0
@@ -96,9 +97,11 @@ class AntennaView:
     el_shaped: bool = False
     az_diag_mode: Optional[int] = None
     el_diag_mode: Optional[int] = None
+    az_diag_s: float = math.nan           # [s] when that diagnostics was sampled (NaN: unknown)
+    el_diag_s: float = math.nan
 
     def responding(self, now_s: float, stale_after_s: float) -> bool:
-        """An antenna_status within ``stale_after_s`` of ``now_s``."""
+        """An antenna_status sampled within ``stale_after_s`` of ``now_s``."""
         return now_s - self.heard_s <= stale_after_s
 
     def on_source(self, now_s: float, stale_after_s: float) -> bool:
@@ -109,16 +112,20 @@ class AntennaView:
                 and self.source_state in ON_SOURCE_STATES
                 and self.az_mode == MODE_REMOTE_POSITION
                 and self.el_mode == MODE_REMOTE_POSITION
-                and self._settled('az') and self._settled('el'))
+                and self._settled('az', now_s, stale_after_s)
+                and self._settled('el', now_s, stale_after_s))
 
-    def _settled(self, axis: str) -> bool:
-        """The axis' servo in remote position and not shaping, by its last diagnostics (an
-        antenna without servo diagnostics is judged by its modes alone). A diagnostics
-        sampled before the servo took remote position does not count: the shaper engages
-        at the servo's first sample in the mode, so a slew then under way says so."""
+    def _settled(self, axis: str, now_s: float, stale_after_s: float) -> bool:
+        """The axis' servo in remote position and not shaping, by its last diagnostics, if
+        that was sampled within ``stale_after_s`` (an antenna without servo diagnostics is
+        judged by its modes alone). A diagnostics sampled before the servo took remote
+        position does not count: the shaper engages at the servo's first sample in the
+        mode, so a slew then under way says so."""
         mode = getattr(self, f'{axis}_diag_mode')
+        sampled = getattr(self, f'{axis}_diag_s')
         return mode is None or (mode == MODE_REMOTE_POSITION
-                                and not getattr(self, f'{axis}_shaped'))
+                                and not getattr(self, f'{axis}_shaped')
+                                and not now_s - sampled > stale_after_s)
 
     def time_to_set_s(self, now_s: float) -> float:
         """[s] until its source sets (inf: never; NaN: no source)."""
@@ -150,7 +157,15 @@ class CommandResult:
 
 @dataclass
 class ArrayCore:
-    """Subarrays, the view of every antenna, and the subarrays' on-source events."""
+    """Subarrays, the view of every antenna, and the subarrays' on-source events.
+
+    An antenna's report counts from when it was sampled (its stamp), not when it arrived:
+    a controller that stalls (frozen, overloaded) takes its backlog oldest first, and a
+    report that sat in a socket buffer for a minute would otherwise read as fresh (seen: a
+    thawed controller read its subarray on source from reports sampled before its freeze,
+    while the antennas were stowed). The hosts share one clock (NTP or PTP, as the site's
+    time); a stamp after the receipt counts as the receipt.
+    """
 
     subarrays: Dict[str, Tuple[str, ...]]
     stale_after_s: float = 3.0
@@ -181,17 +196,24 @@ class ArrayCore:
 
     def antenna_status(self, ns: str, now_s: float, az_mode: int, el_mode: int,
                        az_interlocks: int, el_interlocks: int, message: str,
-                       stow: Tuple[int, int, str, bool] = (STOW_NONE, 0, '', False)) -> None:
-        """An antenna_status of ``ns`` received at ``now_s`` [s]; ``stow``: its stow
-        state, causes, reason and whether a release would be taken."""
+                       stow: Tuple[int, int, str, bool] = (STOW_NONE, 0, '', False),
+                       sampled_s: float = math.nan) -> bool:
+        """An antenna_status of ``ns`` sampled at ``sampled_s`` [s] (its stamp; NaN: at its
+        receipt) and received at ``now_s`` [s]; ``stow``: its stow state, causes, reason
+        and whether a release would be taken. One sampled before the last taken is
+        dropped: return whether it was taken."""
         v = self.antennas[ns]
-        v.heard_s = now_s
+        sampled = now_s if not math.isfinite(sampled_s) else min(sampled_s, now_s)
+        if sampled < v.heard_s:
+            return False
+        v.heard_s = sampled
         v.stow_state, v.stow_causes, v.stow_reason, v.stow_release_allowed = (
             int(stow[0]), int(stow[1]), str(stow[2]), bool(stow[3]))
         v.az_mode, v.el_mode = int(az_mode), int(el_mode)
         v.az_interlocks, v.el_interlocks = int(az_interlocks), int(el_interlocks)
         if message:
             v.message = message
+        return True
 
     def source_status(self, ns: str, now_s: float, name: str, state: int, accepted: bool,
                       reason: str, time_to_set_s: float) -> None:
@@ -247,11 +269,13 @@ class ArrayCore:
                 out.append(ns)
         return out
 
-    def servo_diagnostic(self, hardware_id: str, values: Dict[str, str]) -> bool:
+    def servo_diagnostic(self, hardware_id: str, values: Dict[str, str],
+                         sampled_s: float = math.nan) -> bool:
         """A servo's /diagnostics status (``hardware_id`` ``ea01/az_drive``, its key-value
-        pairs): take its ``error_rad``, ``reference_shaped`` and ``mode`` for that antenna
-        and axis; return True if taken (another antenna's, the
-        supervisor's or a malformed one: False, nothing changes)."""
+        pairs, sampled at ``sampled_s`` [s]: its stamp, NaN unknown): take its
+        ``error_rad``, ``reference_shaped`` and ``mode`` for that antenna and axis; return
+        True if taken (another antenna's, the supervisor's, a malformed one or one sampled
+        before the last taken: False, nothing changes)."""
         antenna, _, part = hardware_id.rpartition('/')
         axis = part[:-len('_drive')] if part.endswith('_drive') else ''
         v = self.antennas.get('/' + antenna)
@@ -262,6 +286,9 @@ class ArrayCore:
             mode = int(values.get('mode', NO_STATE))
         except ValueError:
             return False
+        if sampled_s < getattr(v, f'{axis}_diag_s'):
+            return False
+        setattr(v, f'{axis}_diag_s', float(sampled_s))
         setattr(v, f'{axis}_error_rad', error)
         setattr(v, f'{axis}_shaped', values.get('reference_shaped') == 'True')
         setattr(v, f'{axis}_diag_mode', mode)

@@ -45,8 +45,16 @@ from vla_interfaces.srv import SetMode, SetSource, SetStow, SetSubarraySource, S
 
 from vla_common.heartbeat import HEARTBEAT_PERIOD_S, HEARTBEAT_QOS, HEARTBEAT_TOPIC
 from vla_common.spin import run_node
+from vla_common.stamps import stamp_s
 from vla_ephemeris import qos
 from vla_ephemeris.array import ArrayCore, parse_subarrays
+
+
+def _sampled_s(header) -> float:
+    """[s] when a report was sampled: its stamp (NaN for an unset, zero stamp: then its
+    receipt counts)."""
+    t = stamp_s(header.stamp)
+    return t if t > 0.0 else math.nan
 
 
 class ArrayControllerNode(Node):
@@ -121,10 +129,11 @@ class ArrayControllerNode(Node):
         self.pub_heartbeat.publish(h)
 
     def _on_antenna(self, ns: str, m: AntennaStatus) -> None:
-        self.core.antenna_status(ns, self._now_s(), m.az_mode, m.el_mode, m.az_interlocks,
-                                 m.el_interlocks, m.message,
-                                 (m.stow_state, m.stow_causes, m.stow_reason,
-                                  m.stow_release_allowed))
+        if not self.core.antenna_status(ns, self._now_s(), m.az_mode, m.el_mode,
+                                        m.az_interlocks, m.el_interlocks, m.message,
+                                        (m.stow_state, m.stow_causes, m.stow_reason,
+                                         m.stow_release_allowed), _sampled_s(m.header)):
+            return
         self._events()
         if self.get_parameter('resume_after_stow').value:
             for ready in self.core.to_resume(self._now_s()):
@@ -134,10 +143,11 @@ class ArrayControllerNode(Node):
 
     def _on_diagnostics(self, m: DiagnosticArray) -> None:
         taken = False
+        sampled = _sampled_s(m.header)
         for st in m.status:
             if st.name.endswith(' servo'):
-                taken |= self.core.servo_diagnostic(st.hardware_id,
-                                                    {kv.key: kv.value for kv in st.values})
+                taken |= self.core.servo_diagnostic(
+                    st.hardware_id, {kv.key: kv.value for kv in st.values}, sampled)
         if taken:
             self._events()        # a slew that ended may bring a subarray on source
 

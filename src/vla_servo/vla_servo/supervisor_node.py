@@ -27,6 +27,7 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
 from vla_common.spin import run_node
+from vla_common.stamps import stamp_s
 from vla_interfaces.msg import Anemometer, AntennaStatus, AxisSensors, DriveEnable
 from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride, SetStow
 
@@ -89,10 +90,6 @@ ENABLE_PERIOD_TICKS = 2      # drive_enable every 2nd 20 Hz tick: 10 Hz, 3 per p
 _SERVO_TIMEOUT = ('no drive command taken by the drive for this long [s] (the sample stamp '
                   'minus AxisSensors.drive_command_stamp): the axis may not operate',
                   0.05, 60.0)
-
-
-def _stamp_s(stamp) -> float:
-    return stamp.sec + 1e-9 * stamp.nanosec
 
 
 class SupervisorNode(Node):
@@ -170,7 +167,7 @@ class SupervisorNode(Node):
     def _on_sensors(self, axis: str, m: AxisSensors) -> None:
         t = self._now()
         self._sensed[axis] = (m.header.stamp, m.encoder_angle_rad, m.tach_rate_rad_s)
-        self.core.sample(axis, t, _stamp_s(m.header.stamp), _stamp_s(m.drive_command_stamp),
+        self.core.sample(axis, t, stamp_s(m.header.stamp), stamp_s(m.drive_command_stamp),
                          m.tach_rate_rad_s, m.motor_current_a, m.motor_overload,
                          m.limit_upper, m.limit_lower, m.stow_pin_engaged,
                          m.encoder_angle_rad, m.drive_power_on, m.brake_set,
@@ -295,7 +292,7 @@ class SupervisorNode(Node):
         s.message = mc.message
         az, el = self._sensed['az'], self._sensed['el']
         if az is not None and el is not None:
-            s.position_stamp = az[0] if _stamp_s(az[0]) <= _stamp_s(el[0]) else el[0]
+            s.position_stamp = az[0] if stamp_s(az[0]) <= stamp_s(el[0]) else el[0]
             s.az_position_rad, s.az_rate_rad_s = az[1], az[2]
             s.el_position_rad, s.el_rate_rad_s = el[1], el[2]
         else:
