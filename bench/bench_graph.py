@@ -9,7 +9,8 @@ for ``--measure-s`` seconds:
 - CPU-s per wall-s of all graph processes (utime + stime from /proc, children included);
 - (``--record``: the recorder too, recording every topic of every antenna;)
 - per antenna: az/sensors rate and the p99 inter-arrival at this monitor, the
-  pointing_command rate, and every drop out of remote position (antenna_status);
+  pointing_command rate, and every drop out of remote position from the command to the
+  end of the measurement (an axis leaving it: one per transition, antenna_status);
 
 and print one table and the largest K that holds (rates within 5 % of nominal, p99 at
 most twice the sensor period, no drop). The baseline in the same run is one antenna, one
@@ -102,6 +103,7 @@ class Monitor:
         self.drops = {ns: [] for ns in namespaces}
         self.sim_time_s = None
         self.counting = False
+        self.watching = False
         self.source_pub, self.mode_client = {}, {}
         for ns in namespaces:
             n = self.node
@@ -127,9 +129,14 @@ class Monitor:
             self.pointing[ns] += 1
 
     def _on_antenna(self, ns, m):
+        # a drop: an axis leaving remote position once it was commanded there, until the
+        # measurement ends (one per transition, with the supervisor's reason)
         remote = 6
-        if self.counting and (m.az_mode != remote or m.el_mode != remote):
-            self.drops[ns].append(f'az {m.az_mode} el {m.el_mode}: {m.message}')
+        prev = self.antenna[ns]
+        if self.watching and prev is not None:
+            for axis in ('az', 'el'):
+                if getattr(prev, f'{axis}_mode') == remote != getattr(m, f'{axis}_mode'):
+                    self.drops[ns].append(f'{ns} {axis}: {m.message}')
         self.antenna[ns] = m
 
     def _on_clock(self, m):
@@ -172,6 +179,7 @@ class Monitor:
                    if not f.result().success}
         if refused:
             return f'set_mode refused: {refused}'
+        self.watching = True
         tracking = SourceStatus.STATE_TRACKING
         if not self.spin_until(lambda: all(s is not None and s.state == tracking
                                            for s in self.source.values()), timeout_s):
@@ -237,6 +245,7 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
         cpu1, wall1, sim1 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
         each1 = {n: cpu_seconds({n: p}) for n, p in graph.processes.items()}
         mon.counting = False
+        mon.watching = False
         wall = wall1 - wall0
         row['cpu_per_wall'] = (cpu1 - cpu0) / wall
         # per node (summed over antennas): where the CPU goes

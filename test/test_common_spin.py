@@ -114,3 +114,25 @@ def test_a_console_entry_runs_its_target_through_the_guard(tmp_path, monkeypatch
     monkeypatch.syspath_prepend(str(tmp_path))
     entry = console('fast_node:main')
     assert entry.target == 'fast_node:main' and entry() == 5
+
+
+def test_a_node_process_runs_its_numerical_libraries_on_one_thread(tmp_path):
+    # finding: OpenBLAS' pool (a thread per core) spun while its workers were descheduled,
+    # and the GREE's matrix exponentials starved the plant in its process
+    import os
+    import subprocess
+    import sys
+    from vla_common.entry import NATIVE_THREAD_VARIABLES
+    (tmp_path / 'env_node.py').write_text(
+        'import os\n\ndef main():\n    print(",".join(os.environ.get(n, "-") for n in '
+        f'{NATIVE_THREAD_VARIABLES!r}))\n    return 0\n')
+    code = ('import sys; sys.path.insert(0, sys.argv[1]); from vla_common.entry import run; '
+            "sys.exit(run('env_node:main'))")
+    env = {k: v for k, v in os.environ.items() if k not in NATIVE_THREAD_VARIABLES}
+    out = subprocess.run([sys.executable, '-c', code, str(tmp_path)], env=env,
+                         capture_output=True, text=True, check=True).stdout.split()
+    assert out == ['1,1,1']
+    env['OPENBLAS_NUM_THREADS'] = '2'          # the user's choice is kept
+    out = subprocess.run([sys.executable, '-c', code, str(tmp_path)], env=env,
+                         capture_output=True, text=True, check=True).stdout.split()
+    assert out == ['2,1,1']

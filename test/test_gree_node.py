@@ -26,15 +26,18 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
     pub = peer.create_publisher(PlantTruth, 'plant/truth', TRUTH)
     peer.create_subscription(GreeReading, 'gree/reading', got.append, READING)
     el = 0.7
-    state = {'t': 100.0}
+    state = {'t': 100.0, 'k': 0}
     sent = []
 
     def send():
+        # 10 ms samples stamped with the plant's floating-point jitter (0.24 us near 1.8e9 s)
         state['t'] += 0.01
+        state['k'] += 1
         msg = PlantTruth()
         sec = int(state['t'])
         msg.header.stamp.sec = sec
-        msg.header.stamp.nanosec = int(round((state['t'] - sec) * 1e9))
+        msg.header.stamp.nanosec = int(round((state['t'] - sec) * 1e9)) + (
+            (-240, 0, 240)[state['k'] % 3] if state['k'] > 1 else 0)
         msg.el_boresight_rad = el
         sent.append((msg.header.stamp.sec, msg.header.stamp.nanosec))
         pub.publish(msg)
@@ -48,6 +51,8 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
         # one reading per truth sample, stamped with it (no reading timer of its own)
         assert {(r.header.stamp.sec, r.header.stamp.nanosec) for r in ok} <= set(sent)
         assert len({(r.header.stamp.sec, r.header.stamp.nanosec) for r in ok}) == len(ok)
+        # the jitter costs no plan: one step length (the stamps taken to the microsecond)
+        assert node.emulator._plan_for.cache_info().currsize == 1
         # a NaN sample is refused without crashing the executor
         bad = PlantTruth()
         bad.el_boresight_rad = math.nan
@@ -79,3 +84,11 @@ def test_every_word_parameter_lists_its_choices(ros_context):
             assert all(c in d.description for c in choices), d.description
     finally:
         node.destroy_node()
+
+
+def test_stamps_are_taken_to_the_microsecond_for_the_step_lengths():
+    from vla_gree.gree_node import STAMP_GRID_NS, on_grid_ns
+    assert STAMP_GRID_NS == 1000
+    t = 1_797_838_766_123_456_000
+    assert [on_grid_ns(t + d) for d in (-499, -240, 0, 240, 499)] == [t] * 5
+    assert on_grid_ns(t + 500) == t + 1000 and on_grid_ns(t - 501) == t - 1000

@@ -13,11 +13,34 @@ runs, still kills it: measured 1 in 40 stops during start.)
 
 The ``ros2 run`` executables (setup.py console_scripts) go through the same guard: each
 package's ``console`` module names them with :func:`console`.
+
+Before the import it also limits the numerical libraries' thread pools to one thread
+(:data:`NATIVE_THREAD_VARIABLES`, unless the environment sets them): see
+:func:`one_native_thread`.
 """
 
 import importlib
+import os
 import signal
 from typing import Callable
+
+# The thread-pool sizes of OpenBLAS (numpy's and scipy's BLAS), OpenMP and MKL.
+NATIVE_THREAD_VARIABLES = ('OPENBLAS_NUM_THREADS', 'OMP_NUM_THREADS', 'MKL_NUM_THREADS')
+
+
+def one_native_thread(environ=os.environ) -> None:
+    """Set each of NATIVE_THREAD_VARIABLES to 1 where ``environ`` does not set it.
+
+    A node's matrices are small, and OpenBLAS' pool (a thread per core) busy-waits for its
+    workers: with a graph's processes on every core a worker is often descheduled, and the
+    caller spins. Measured here: a 12 x 12 expm took 2.3x the CPU quiet and 5.8x beside
+    three busy processes; in four antennas' containers on two cores the GREE's matrix
+    exponentials took 10 ms each and starved the plant and servos in its process past
+    the supervisor's 0.1 s sensor deadline. Read by the libraries when they load, so it
+    must run before numpy is imported.
+    """
+    for name in NATIVE_THREAD_VARIABLES:
+        environ.setdefault(name, '1')
 
 
 def run(target: str) -> int:
@@ -28,6 +51,7 @@ def run(target: str) -> int:
     surfaces as ImportError "initialization failed": that is a stop too when a signal came.
     """
     module, _, function = target.partition(':')
+    one_native_thread()
     signals = []
 
     def stop(signum, frame):

@@ -39,6 +39,17 @@ def _unit(name: str) -> str:
 
 
 FAULT_PERIOD_S = 0.1    # [s] stale-truth check: FAULT readings at 10 Hz while stale
+# [ns] the truth stamps are taken to this grid for the emulator's step lengths. The plant
+# stamps the samples of its 1 ms step grid from floating-point seconds (0.24 us apart
+# near 1.8e9 s), and every new step length costs the emulator a plan (matrix
+# exponentials): with the jitter nearly every sample missed its cache under load (seen:
+# 10 ms a sample while four antennas shared two cores).
+STAMP_GRID_NS = 1000
+
+
+def on_grid_ns(t_ns: int) -> int:
+    """``t_ns`` [ns] to the nearest multiple of STAMP_GRID_NS."""
+    return (t_ns + STAMP_GRID_NS // 2) // STAMP_GRID_NS * STAMP_GRID_NS
 
 
 class GreeNode(Node):
@@ -93,7 +104,7 @@ class GreeNode(Node):
 
     def _on_truth(self, msg: PlantTruth):
         """Step the emulator to the new truth sample (bad samples refused, logged)."""
-        t_ns = Time.from_msg(msg.header.stamp).nanoseconds
+        t_ns = on_grid_ns(Time.from_msg(msg.header.stamp).nanoseconds)
         t = t_ns * 1e-9
         el, rate, acc = msg.el_boresight_rad, msg.el_rate_rad_s, msg.el_accel_rad_s2
         if not all(math.isfinite(v) for v in (el, rate, acc)):
@@ -117,7 +128,7 @@ class GreeNode(Node):
             self.emulator.reset(el, rate, acc, time_s=t)
         self._last_stamp_ns = t_ns
         self._last_truth_wall = self.get_clock().now()
-        self._publish(self._last_truth_wall)
+        self._publish(self._last_truth_wall, msg.header.stamp)
 
     def _on_timer(self):
         """Publish a FAULT reading while the truth is stale (or never came)."""
@@ -129,13 +140,15 @@ class GreeNode(Node):
         return (self._last_truth_wall is None or self.emulator.reading is None
                 or (now - self._last_truth_wall).nanoseconds * 1e-9 > self.stale_timeout_s)
 
-    def _publish(self, now):
-        """Publish the latest reading, FAULT when the truth is stale."""
+    def _publish(self, now, stamp=None):
+        """Publish the latest reading (stamped ``stamp``: its truth sample's; by default the
+        emulator's time), FAULT when the truth is stale."""
         out = GreeReading()
         r = self.emulator.reading
         stale = self._stale(now)
         if r is not None:
-            out.header.stamp = Time(nanoseconds=int(round(r.time_s * 1e9))).to_msg()
+            out.header.stamp = (stamp if stamp is not None
+                                else Time(nanoseconds=int(round(r.time_s * 1e9))).to_msg())
             out.elevation_rad = r.elevation_rad
             out.shaft_angle_rad = r.shaft_angle_rad
             out.null_error_rad = r.null_error_rad
