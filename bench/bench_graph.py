@@ -10,13 +10,16 @@ for ``--measure-s`` seconds:
 - (``--record``: the recorder too, recording every topic of every antenna;)
 - per antenna: az/sensors rate and the p99 inter-arrival at this monitor, the
   pointing_command rate, and every drop out of remote position from the command to the
-  end of the measurement (an axis leaving it: one per transition, antenna_status);
+  end of the measurement (an axis leaving it: one per transition, antenna_status), and
+  every trip of a plant's drive watchdog in that time (brakes set: the servo's commands
+  late; counted from the graph's logs);
 
 and print one table and the largest K that holds (rates within 5 % of nominal, p99 at
-most twice the sensor period, no drop). The baseline in the same run is one antenna, one
-process per node, with rclpy's SingleThreadedExecutor (``VLA_EXECUTOR=single``) over
-FastDDS' shared memory: the CPU column's ratio is against it. ``--dds udp,shm`` runs the
-cases on both DDS transports (vla_bringup.graph.dds_environment; default udp).
+most twice the sensor period, no drop, no watchdog trip). The baseline in the same run is
+one antenna, one process per node, with rclpy's SingleThreadedExecutor
+(``VLA_EXECUTOR=single``) over FastDDS' shared memory: the CPU column's ratio is against
+it. ``--dds udp,shm`` runs the cases on both DDS transports
+(vla_bringup.graph.dds_environment; default udp).
 ``--sim-k`` also runs K antennas in lockstep simulated time free-running (no pacing) and
 reports simulated s per wall s and drops.
 
@@ -233,6 +236,7 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
         if not mon.spin_until(lambda: mon.all_in(3) or graph.dead(), 60.0 + 20.0 * k):
             row['why'] = f'not all in standby (dead: {graph.dead()})'
             return row
+        t_command = time.time()
         why = mon.command(ha, dec, 60.0 + 10.0 * k)
         if why:
             row['why'] = why
@@ -246,6 +250,7 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
         each1 = {n: cpu_seconds({n: p}) for n, p in graph.processes.items()}
         mon.counting = False
         mon.watching = False
+        row['brakes'] = watchdog_trips(log_dir, t_command, time.time())
         wall = wall1 - wall0
         row['cpu_per_wall'] = (cpu1 - cpu0) / wall
         # per node (summed over antennas): where the CPU goes
@@ -275,15 +280,33 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
         row['exit_codes'] = sorted(set(codes.values()))
 
 
+def watchdog_trips(log_dir, t0_s, t1_s):
+    """The plant drive watchdog's trips (brakes set: an axis' drive commands late) logged
+    by the graph's processes between the wall times ``t0_s`` and ``t1_s`` [s]."""
+    from vla_plant.drive_guard import COMMANDS_LOST_TEXT
+    n = 0
+    for path in Path(log_dir).glob('*.log'):
+        for line in path.read_text(errors='replace').splitlines():
+            if COMMANDS_LOST_TEXT in line:
+                try:
+                    stamp = float(line.split('] [', 2)[1].split(']')[0])
+                except (IndexError, ValueError):
+                    continue
+                n += t0_s <= stamp <= t1_s
+    return n
+
+
 def holds(row, sim=False):
-    """True when the case held: rates, p99 and no drop (sim: only no drop)."""
+    """True when the case held: rates, p99, no drop and no drive-watchdog trip (sim: no
+    drop)."""
     if row.get('why') or 'cpu_per_wall' not in row or row.get('dead'):
         return False
     if sim:
         return row['drops'] == 0
     rate_ok = (row['sensor_hz_min'] >= 0.95 * SENSOR_HZ
                and row['pointing_hz_min'] >= 0.95 * POINTING_HZ)
-    return bool(rate_ok and row['p99_ms_max'] <= 2.0e3 / SENSOR_HZ and row['drops'] == 0)
+    return bool(rate_ok and row['p99_ms_max'] <= 2.0e3 / SENSOR_HZ and row['drops'] == 0
+                and row.get('brakes', 0) == 0)
 
 
 def fmt(row, baseline_cpu):
@@ -296,7 +319,7 @@ def fmt(row, baseline_cpu):
             f"{row['executor']:<7}{row['dds']:<4}"
             f"{row['cpu_per_wall']:>8.3f}{row['cpu_per_wall'] / row['k']:>9.3f}{ratio:>8.2f}"
             f"{row['sensor_hz_min']:>9.1f}{row['p99_ms_max']:>8.1f}"
-            f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}")
+            f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}{row.get('brakes', 0):>7}")
     if row.get('sim'):
         text += f"   sim/wall {row['sim_per_wall']:.2f}"
     text += '   holds' if holds(row, row.get('sim')) else '   FAILS'
@@ -331,7 +354,7 @@ def main(argv=None):
     os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
     rows = []
     header = (f"{'layout':<12}{'K':>3} {'exec':<7}{'dds':<4}{'CPU/s':>8}{'per ant':>9}{'ratio':>8}"
-              f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}")
+              f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}{'brakes':>7}")
     baseline = math.nan
     if not args.no_baseline:
         row = run_case('per-node', 1, args.measure_s, executor='single', record=args.record,

@@ -240,6 +240,14 @@ def test_check_stable_refuses_what_check_design_refuses_from_the_poles_alone():
         design.check_stable(AxisLoopParams.for_axis(axis))
     with pytest.raises(ValueError, match='unstable'):
         design.check_stable(AxisLoopParams.for_axis('az', lead_ratio=1.01))
+    # the notes a worker thread logs: check_design's warnings, without warning
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        margins, notes = design.design_notes(fast, fidelities=('geared',))
+    assert any('geared plant' in n for n in notes) and 'geared_one_train' in margins
+    with pytest.warns(UserWarning) as warned:
+        design.check_design(fast, fidelities=('geared',))
+    assert [str(w.message) for w in warned] == notes
     # closed form: L(z) = k / (z - 1) closes to the pole z = 1 - k, stable for 0 < k < 2
     for k, stable in ((0.5, True), (1.9, True), (2.1, False)):
         ok, radius = design.closed_loop_stable(control.tf([k], [1.0, -1.0], 0.02))

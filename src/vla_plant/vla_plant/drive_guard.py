@@ -13,6 +13,8 @@ from typing import List, Optional
 AXES = ('az', 'el')
 WATCHDOG_TIMEOUT_S = 0.1     # [s] default drive-command age that makes an axis fail-safe
 ENABLE_TIMEOUT_S = 0.3       # [s] default enable age: a silent supervisor (3 x its 10 Hz)
+# the words of the drive watchdog's trip (the log line tools such as bench_graph count)
+COMMANDS_LOST_TEXT = 'drive commands older than'
 
 
 class DriveGuard:
@@ -71,7 +73,7 @@ class DriveGuard:
             plant.set_drive_inhibit(axis, not enabled)
             lost = now_s - self._command_t[axis] > self.watchdog_timeout_s
             if lost and not plant.command_lost(axis):
-                events.append(f'{axis} drive commands older than '
+                events.append(f'{axis} {COMMANDS_LOST_TEXT} '
                               f'{self.watchdog_timeout_s:.3f} s: brakes set')
             plant.set_command_lost(axis, lost)
         return events

@@ -289,6 +289,35 @@ def check_stable(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
                 f'{radius:.4f}): refused')
 
 
+def design_notes(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
+                 delay_samples: int = 0, min_phase_margin_deg: float = 30.0,
+                 max_peak_m: float = M_SPEC) -> Tuple[Dict[str, LoopMargins], List[str]]:
+    """The loop's margins on each fidelity and its notes (a weak margin, the geared plant
+    with one train unloaded unstable), raising nothing and warning nothing: what
+    :func:`check_design` checks, for a caller that must not touch the process' warnings
+    state (a worker thread: ``warnings.catch_warnings`` is not thread-safe)."""
+    out, notes = {}, []
+    for fid in fidelities:
+        m = margins(p, fid, delay_samples)
+        out[fid] = m
+        if m.stable and (m.phase_margin_deg < min_phase_margin_deg or m.peak_m > max_peak_m):
+            notes.append(
+                f'{p.axis} loop on the {fid} plant: PM {m.phase_margin_deg:.1f} deg '
+                f'(want >= {min_phase_margin_deg}), M {m.peak_m:.2f} (spec <= {max_peak_m})')
+    if 'geared' in fidelities:
+        # Backlash: when the load exceeds the torque bias one gear train unloads and the
+        # drive stiffness halves. A note only: the bias (spec 3.2.7.1) is what prevents it.
+        one = replace(p, gear_stiffness_n_m_rad=p.gear_stiffness_n_m_rad / 2.0)
+        m = margins(one, 'geared', delay_samples)
+        out['geared_one_train'] = m
+        if not m.stable:
+            load = 2.0 * p.gear_ratio * p.torque_constant_n_m_a * p.torque_bias_a
+            notes.append(
+                f'{p.axis} loop is unstable on the geared plant with one gear train unloaded '
+                f'(K_g/2): keep the net load torque below 2 n K_T bias = {load:.3g} N m')
+    return out, notes
+
+
 def check_design(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
                  delay_samples: int = 0, min_phase_margin_deg: float = 30.0,
                  max_peak_m: float = M_SPEC) -> Dict[str, LoopMargins]:
@@ -302,35 +331,20 @@ def check_design(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
     Warns
     -----
     UserWarning
-        If the phase margin is below ``min_phase_margin_deg`` or M exceeds ``max_peak_m``
-        (spec 3.2.4.2.1: M <= 1.4).
+        Each of :func:`design_notes`' notes: a phase margin below ``min_phase_margin_deg``
+        or M above ``max_peak_m`` (spec 3.2.4.2.1: M <= 1.4), the geared plant with one
+        gear train unloaded unstable.
     """
-    out = {}
-    for fid in fidelities:
-        m = margins(p, fid, delay_samples)
-        out[fid] = m
-        if not m.stable:
+    out, notes = design_notes(p, fidelities, delay_samples, min_phase_margin_deg,
+                              max_peak_m)
+    for fid, m in out.items():
+        if fid in fidelities and not m.stable:
             raise ValueError(
                 f'{p.axis} loop (wc={p.crossover_rad_s} rad/s, tau_r={p.rate_loop_tau_s} s) '
                 f'is unstable on the {fid} plant (PM {m.phase_margin_deg:.1f} deg, '
                 f'GM {m.gain_margin_db:.1f} dB): refused')
-        if m.phase_margin_deg < min_phase_margin_deg or m.peak_m > max_peak_m:
-            warnings.warn(
-                f'{p.axis} loop on the {fid} plant: PM {m.phase_margin_deg:.1f} deg '
-                f'(want >= {min_phase_margin_deg}), M {m.peak_m:.2f} (spec <= {max_peak_m})',
-                UserWarning, stacklevel=2)
-    if 'geared' in fidelities:
-        # Backlash: when the load exceeds the torque bias one gear train unloads and the
-        # drive stiffness halves. Warn only: the bias (spec 3.2.7.1) is what prevents it.
-        one = replace(p, gear_stiffness_n_m_rad=p.gear_stiffness_n_m_rad / 2.0)
-        m = margins(one, 'geared', delay_samples)
-        out['geared_one_train'] = m
-        if not m.stable:
-            load = 2.0 * p.gear_ratio * p.torque_constant_n_m_a * p.torque_bias_a
-            warnings.warn(
-                f'{p.axis} loop is unstable on the geared plant with one gear train unloaded '
-                f'(K_g/2): keep the net load torque below 2 n K_T bias = {load:.3g} N m',
-                UserWarning, stacklevel=2)
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=2)
     return out
 
 

@@ -212,7 +212,7 @@ class ServoNode(Node):
         """
         # python-control and scipy take seconds to import: here, inside the node's start-up
         # (where a SIGINT ends the node cleanly), not at module import.
-        from vla_servo.design import check_design, check_stable
+        from vla_servo.design import check_design, check_stable, design_notes
         margins = {}
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter('always')
@@ -224,29 +224,24 @@ class ServoNode(Node):
                 # the memo's loop commands during the hand-over: both are checked
                 from vla_servo.lqg import check_design as check_lqg
                 check_lqg(p)
-        self._log_design_notes(caught, margins)
+        self._log_design_notes([str(w.message) for w in caught], margins)
         if memo and not at_start:
-            threading.Thread(target=self._margins_worker, args=(p, check_design),
+            threading.Thread(target=self._margins_worker, args=(p, design_notes),
                              name='design margins', daemon=True).start()
 
-    def _margins_worker(self, p: AxisLoopParams, check_design) -> None:
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter('always')
-            try:
-                margins = check_design(p)
-            except ValueError as exc:     # check_stable passed: should not happen
-                margins = {}
-                warnings.warn(str(exc))
+    def _margins_worker(self, p: AxisLoopParams, design_notes) -> None:
+        # design_notes, not check_design: warnings.catch_warnings is not thread-safe
+        margins, notes = design_notes(p)
         try:
-            self._log_design_notes(caught, margins)
+            self._log_design_notes(notes, margins)
         except Exception:   # noqa: BLE001 - the node may be gone by now
             pass
 
-    def _log_design_notes(self, caught, margins) -> None:
+    def _log_design_notes(self, notes, margins) -> None:
         # the design's notes once, in one line; the margins belong in the design report
-        if caught:
+        if notes:
             self.get_logger().warning(
-                f'{len(caught)} design note(s): ' + ' | '.join(str(w.message) for w in caught)
+                f'{len(notes)} design note(s): ' + ' | '.join(notes)
                 + ' (margins: python -m vla_servo.design)')
         for fid, m in margins.items():
             self.get_logger().debug(
