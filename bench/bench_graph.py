@@ -13,6 +13,8 @@ for ``--measure-s`` seconds:
   end of the measurement (an axis leaving it: one per transition, antenna_status), and
   every trip of a plant's drive watchdog in that time (brakes set: the servo's commands
   late; counted from the graph's logs);
+- the hypervisor's CPU steal in that time, and how often it took a vCPU away for 50 ms or
+  more (``StealWatch``: whatever ran there stood still);
 
 and print one table and the largest K that holds (rates within 5 % of nominal, p99 at
 most twice the sensor period, no drop, no watchdog trip). The baseline in the same run is
@@ -73,6 +75,51 @@ def _ticks_of_tree(root_pids):
         total += ticks.get(pid, 0)
         todo.extend(c for c, p in parent.items() if p == pid)
     return total
+
+
+class StealWatch:
+    """The hypervisor's CPU steal while it runs (a thread reading /proc/stat every 20 ms).
+
+    ``steal_per_wall``: CPU-s per wall-s the VM's vCPUs were taken away; ``stops``: how
+    often one vCPU was taken for at least ``stop_s`` at once (whatever ran on it stood
+    still that long: measured here, 100 ms at a time); ``longest_s``.
+    """
+
+    def __init__(self, stop_s=0.05, period_s=0.02):
+        import threading
+        self.stop_s, self.period_s = stop_s, period_s
+        self.hz = os.sysconf('SC_CLK_TCK')
+        self.total = self.stops = self.longest = 0
+        self._done = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    @staticmethod
+    def _read():
+        with open('/proc/stat') as f:
+            return [int(line.split()[8]) for line in f if line.startswith('cpu')
+                    and line[3].isdigit()]
+
+    def _run(self):
+        prev = self._read()
+        while not self._done.wait(self.period_s):
+            cur = self._read()
+            for a, b in zip(prev, cur):
+                d = b - a
+                self.total += d
+                self.longest = max(self.longest, d)
+                self.stops += d >= self.stop_s * self.hz
+            prev = cur
+
+    def __enter__(self):
+        self._t0 = time.monotonic()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._done.set()
+        self._thread.join()
+        self.steal_per_wall = self.total / self.hz / (time.monotonic() - self._t0)
+        self.longest_s = self.longest / self.hz
 
 
 def cpu_seconds(processes):
@@ -245,12 +292,14 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
         mon.counting = True
         each0 = {n: cpu_seconds({n: p}) for n, p in graph.processes.items()}
         cpu0, wall0, sim0 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
-        mon.spin_for(measure_s)
+        with StealWatch() as steal:
+            mon.spin_for(measure_s)
         cpu1, wall1, sim1 = cpu_seconds(graph.processes), time.monotonic(), mon.sim_time_s
         each1 = {n: cpu_seconds({n: p}) for n, p in graph.processes.items()}
         mon.counting = False
         mon.watching = False
         row['brakes'] = watchdog_trips(log_dir, t_command, time.time())
+        row['steal'] = (steal.steal_per_wall, steal.stops, steal.longest_s)
         wall = wall1 - wall0
         row['cpu_per_wall'] = (cpu1 - cpu0) / wall
         # per node (summed over antennas): where the CPU goes
@@ -319,7 +368,8 @@ def fmt(row, baseline_cpu):
             f"{row['executor']:<7}{row['dds']:<4}"
             f"{row['cpu_per_wall']:>8.3f}{row['cpu_per_wall'] / row['k']:>9.3f}{ratio:>8.2f}"
             f"{row['sensor_hz_min']:>9.1f}{row['p99_ms_max']:>8.1f}"
-            f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}{row.get('brakes', 0):>7}")
+            f"{row['pointing_hz_min']:>8.1f}{row['drops']:>6}{row.get('brakes', 0):>7}"
+            f"{row['steal'][0]:>7.3f}{row['steal'][1]:>6}")
     if row.get('sim'):
         text += f"   sim/wall {row['sim_per_wall']:.2f}"
     text += '   holds' if holds(row, row.get('sim')) else '   FAILS'
@@ -354,7 +404,8 @@ def main(argv=None):
     os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
     rows = []
     header = (f"{'layout':<12}{'K':>3} {'exec':<7}{'dds':<4}{'CPU/s':>8}{'per ant':>9}{'ratio':>8}"
-              f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}{'brakes':>7}")
+              f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}{'brakes':>7}"
+              f"{'steal':>7}{'stops':>6}")
     baseline = math.nan
     if not args.no_baseline:
         row = run_case('per-node', 1, args.measure_s, executor='single', record=args.record,
@@ -386,7 +437,9 @@ def main(argv=None):
     for (layout, dds), k in best.items():
         print(f'largest K that holds, {layout}, {dds}: {k}')
     print(f'(baseline: per-node, K=1, SingleThreadedExecutor, {baseline:.3f} CPU-s/s; ratio = '
-          'CPU / baseline; sensor rate and p99 inter-arrival of az/sensors at the monitor)')
+          'CPU / baseline; sensor rate and p99 inter-arrival of az/sensors at the monitor; '
+          'steal: CPU-s/s the hypervisor took from the vCPUs, stops: times it took one for '
+          '50 ms or more)')
     return 0
 
 

@@ -46,3 +46,54 @@ def test_the_command_watchdog_sets_the_brakes():
     events = g.apply(p, 0.11)
     assert p.command_lost('az') and any('older than 0.100 s' in e for e in events)
     assert g.apply(p, 0.12) == []                   # each trip said once
+
+
+def _exchange(g, t_s):
+    """One exchange in lockstep: the sample at ``t_s`` goes out, both servos answer it."""
+    g.published(round(t_s * 1e9))
+    for axis in ('az', 'el'):
+        g.command(axis, t_s + 0.002, round(t_s * 1e9))
+
+
+def test_a_silent_servo_trips_the_watchdog_its_timeout_after_its_last_command():
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    g.enable(0.0, False, True, True)
+    for k in range(5):
+        _exchange(g, 0.02 * k)               # last command at 0.082 s
+    for k in range(5, 10):                   # samples go out, nothing answers
+        g.published(round(0.02 * k * 1e9))
+        g.apply(p, 0.02 * k + 0.001)
+        g.enable(0.02 * k, False, True, True)
+    assert not p.command_lost('az')          # at 0.181 s: 0.099 s since the command
+    events = g.apply(p, 0.183)
+    assert p.command_lost('az') and p.command_lost('el') and len(events) == 2
+
+
+def test_a_drive_that_stood_still_blames_no_servo_for_it():
+    # the plant's own process stopped 0.15 s (every sample before it answered): on resume
+    # no sample is unanswered, so no trip; the next sample unanswered a cycle later trips
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    g.enable(0.0, False, True, True)
+    for k in range(5):
+        _exchange(g, 0.02 * k)
+    g.enable(0.23, False, True, True)
+    assert g.apply(p, 0.23) == [] and not p.command_lost('az')
+    g.published(round(0.23 * 1e9))           # the resume sample: its answer is due
+    assert g.apply(p, 0.231) == [] and not p.command_lost('az')
+    g.published(round(0.25 * 1e9))           # a later one out, the resume sample unanswered
+    g.apply(p, 0.25)
+    assert p.command_lost('az')
+    g.command('az', 0.252, round(0.25 * 1e9))   # answered again: released
+    g.apply(p, 0.253)
+    assert not p.command_lost('az') and p.command_lost('el')
+
+
+def test_an_answer_to_an_old_sample_does_not_count_for_a_newer_one():
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    g.enable(0.0, False, True, True)
+    _exchange(g, 0.0)
+    g.published(round(0.02 * 1e9))
+    g.published(round(0.04 * 1e9))
+    g.command('az', 0.15, 0)                 # late answer to the sample at 0
+    g.apply(p, 0.26)                         # 0.11 s after it, samples 0.02 on unanswered
+    assert p.command_lost('az')

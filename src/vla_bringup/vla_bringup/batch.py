@@ -293,6 +293,7 @@ class _Run:
                 point_el(t_cmd, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
                 if bag is not None:
                     bag.pointing(config.start_unix_s + t_cmd, config.source.name, cmd)
+            guard.published(round(t_s * 1e9))    # the sample both servos answer
             drive_az, rec_az, r_az = axis(readings[0], step_az, t_s)
             drive_el, rec_el, r_el = axis(readings[1], step_el, t_s)
             guard.command('az', t_s)

@@ -135,6 +135,7 @@ class AntennaCores:
                 self.sup.tick(t)
             return
         readings = self.readings
+        self.guard.published(round(t * 1e9))   # this exchange's sample goes out
         self.stepped = []
         sensed = {a: self._delivered('sensors') for a in md.AXES}
         wind = None

@@ -1,10 +1,19 @@
 """The drive's own watchdogs: its commands and the supervisor's enable, judged by their age.
 
 Pure core (no rclpy): the plant node and the safety fuzz run it. An axis whose drive
-commands are older than ``watchdog_timeout_s`` is fail-safe (``AntennaPlant
-.set_command_lost``); an axis the supervisor's interlock chain does not enable, or whose
-enable is older than ``enable_timeout_s``, has its drive power removed and the brakes set
-(``AntennaPlant.set_drive_inhibit``), whatever its commands say.
+commands are older than ``watchdog_timeout_s`` while a sensor sample it was given has gone
+unanswered is fail-safe (``AntennaPlant.set_command_lost``); an axis the supervisor's
+interlock chain does not enable, or whose enable is older than ``enable_timeout_s``, has its
+drive power removed and the brakes set (``AntennaPlant.set_drive_inhibit``), whatever its
+commands say.
+
+The command watchdog counts in the drive's exchange cycles, as a fieldbus drive's does: the
+servo answers each sensor sample with a command stamped with that sample
+(DriveCommand.header.stamp), and it is late only once a later sample is out as well. A
+silent servo trips it ``watchdog_timeout_s`` after its last command, as a plain age would;
+a drive that itself stood still (the emulating process stopped: measured here, the
+hypervisor takes a vCPU away for 100 ms at a time) gave its servo nothing to answer, and
+blames it for nothing when it resumes.
 """
 
 import math
@@ -34,11 +43,29 @@ class DriveGuard:
         self.watchdog_timeout_s = watchdog_timeout_s
         self.enable_timeout_s = enable_timeout_s
         self._command_t = {a: -math.inf for a in AXES}
+        self._answered = {a: None for a in AXES}   # stamp of the newest sample answered
+        self._out = (None, None)                   # stamps of the two newest samples out
         self._enable: Optional[tuple] = None    # (t [s], wall [s] or None, eoff, az, el)
 
-    def command(self, axis: str, t_s: float) -> None:
-        """A drive command for ``axis`` arrived at ``t_s`` [s] (plant time)."""
+    def published(self, stamp_ns: int) -> None:
+        """A sensor sample of both axes went out, stamped ``stamp_ns`` [ns] (the stamp its
+        answer carries back)."""
+        self._out = (self._out[1], int(stamp_ns))
+
+    def command(self, axis: str, t_s: float, answers_ns: Optional[int] = None) -> None:
+        """A drive command for ``axis`` arrived at ``t_s`` [s] (plant time), answering the
+        sample stamped ``answers_ns`` [ns] (None: the newest sample out, for callers that
+        step in lockstep)."""
         self._command_t[axis] = t_s
+        a = self._out[1] if answers_ns is None else int(answers_ns)
+        if a is not None and (self._answered[axis] is None or a > self._answered[axis]):
+            self._answered[axis] = a
+
+    def _unanswered(self, axis: str) -> bool:
+        """Whether a sample older than the newest one out has no answer (or no sample
+        has ever been answered)."""
+        before, answered = self._out[0], self._answered[axis]
+        return answered is None or (before is not None and answered < before)
 
     def enable(self, t_s: float, emergency_off: bool, az_enabled: bool, el_enabled: bool,
                wall_s: Optional[float] = None) -> None:
@@ -71,7 +98,8 @@ class DriveGuard:
                 events.append(f'{axis}: no drive_enable from the supervisor for more than '
                               f'{self.enable_timeout_s:.2f} s: drive power off, brakes set')
             plant.set_drive_inhibit(axis, not enabled)
-            lost = now_s - self._command_t[axis] > self.watchdog_timeout_s
+            lost = (now_s - self._command_t[axis] > self.watchdog_timeout_s
+                    and self._unanswered(axis))
             if lost and not plant.command_lost(axis):
                 events.append(f'{axis} {COMMANDS_LOST_TEXT} '
                               f'{self.watchdog_timeout_s:.3f} s: brakes set')

@@ -37,6 +37,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from vla_common.spin import run_node
+from vla_common.stamps import stamp_ns, stamp_s
 from vla_interfaces.msg import Anemometer, AxisSensors, DriveCommand, DriveEnable, \
     PlantTruth
 
@@ -328,8 +329,8 @@ class PlantNode(Node):
                                       throttle_duration_sec=1.0)
             return
         self._plant.set_drive(axis, drive)
-        self._guard.command(axis, self._now_s())
-        self._last_stamp[axis] = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        self._guard.command(axis, self._now_s(), stamp_ns(msg.header.stamp))
+        self._last_stamp[axis] = stamp_s(msg.header.stamp)
         self._servo_mode[axis] = int(msg.servo_mode)
         if self._follower:
             self._check_ready()
@@ -451,6 +452,7 @@ class PlantNode(Node):
                                   * sum(r.motor_current_a))
             self._pub_sensors[axis].publish(sensors_to_msg(
                 r, axis, stamp, self._last_stamp[axis], self._servo_mode[axis]))
+        self._guard.published(stamp_ns(stamp))
         self._ticks += 1
         if t >= self._anemometer_next:
             self._anemometer_next = t + self._anemometer_period
