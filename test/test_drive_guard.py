@@ -97,3 +97,22 @@ def test_an_answer_to_an_old_sample_does_not_count_for_a_newer_one():
     g.command('az', 0.15, 0)                 # late answer to the sample at 0
     g.apply(p, 0.26)                         # 0.11 s after it, samples 0.02 on unanswered
     assert p.command_lost('az')
+
+
+def test_an_answer_to_a_sample_never_published_does_not_disarm_the_watchdog():
+    # a command stamped on another clock (wall time against sim time: 1.79e9 against 1.7e9
+    # s) answers no sample: silence after it trips the watchdog as before
+    g, p, t0 = DriveGuard(0.1, 0.3), _plant(), 1.7e9
+
+    def ns(t):
+        return round((t0 + t) * 1e9)
+    for k in range(5):
+        g.enable(t0 + 0.02 * k, False, True, True)
+        g.published(ns(0.02 * k))
+        g.command('az', t0 + 0.02 * k + 0.002, ns(0.02 * k))
+    g.command('az', t0 + 0.085, round(1.79e9 * 1e9))
+    for k in range(5, 30):
+        g.published(ns(0.02 * k))
+        g.enable(t0 + 0.02 * k, False, True, True)
+        g.apply(p, t0 + 0.02 * k + 0.001)
+    assert p.command_lost('az')

@@ -11,8 +11,9 @@ from sensor_msgs.msg import JointState
 from vla_interfaces.msg import AxisSensors, DriveCommand, DriveEnable, PlantTruth
 
 from conftest import spin_until
+from vla_common.stamps import stamp_s
 from vla_plant.params import PlantParams
-from vla_plant.plant_node import LIVE_CATCH_UP_S, PlantNode
+from vla_plant.plant_node import LIVE_CATCH_UP_S, LIVE_SKIP_S, PlantNode, live_catch_up
 from vla_plant.qos import COMMAND_QOS, SENSOR_QOS, TELEMETRY_QOS
 from vla_plant.sim_clock_node import SimClockNode
 
@@ -104,20 +105,36 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         assert not res[0].successful and 'melted' in res[0].reason
         assert plant.set_parameters([Parameter('faults', value='')])[0].successful
         assert spin_until(ex, lambda: got['az'][-1].motor_current_a[0] != limit, 5.0)
-        # a stalled process (nothing spins for 0.6 s): the plant skips the time beyond its
-        # catch-up, so its stamps jump, and says so on /rosout
-        n = len(got['az'])
-        stall_s = 0.6
-        time.sleep(stall_s)
-        assert spin_until(ex, lambda: any('plant loop stalled' in m.msg for m in logs), 5.0)
-        assert spin_until(ex, lambda: len(got['az']) > n, 5.0)
-        stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got['az'][n - 1:]]
-        # the skipped time, less one 50 Hz sample period of slack
-        assert max(b - a for a, b in zip(stamps, stamps[1:])) >= stall_s - LIVE_CATCH_UP_S - 0.05
+        # a stalled process (nothing spins for 0.4 s): the plant simulates the stalled time,
+        # LIVE_CATCH_UP_S a tick, so no stamp gap is longer than that; one of 1.5 s is
+        # skipped (the stamps jump), and says so on /rosout
+        for stall_s, skipped in ((0.4, False), (LIVE_SKIP_S + 0.5, True)):
+            n = len(got['az'])
+            time.sleep(stall_s)
+            assert spin_until(ex, lambda: len(got['az']) > n + 40, 5.0)
+            stamps = [stamp_s(m.header.stamp) for m in got['az'][n - 1:]]
+            gap = max(b - a for a, b in zip(stamps, stamps[1:]))
+            if skipped:   # the skipped time, less one 50 Hz sample period of slack
+                assert gap >= stall_s - LIVE_CATCH_UP_S - 0.05
+                assert spin_until(ex, lambda: any('time skipped' in m.msg for m in logs), 5.0)
+            else:
+                assert gap <= LIVE_CATCH_UP_S + 0.005
+                assert spin_until(ex, lambda: any('over the next ticks' in m.msg
+                                                  for m in logs), 5.0)
     finally:
         ex.shutdown()
         plant.destroy_node()
         probe.destroy_node()
+
+
+def test_a_live_stall_is_simulated_up_to_the_skip_limit_one_catch_up_a_tick():
+    h = 0.001
+    assert live_catch_up(0.02, h) == (20, 0.0)               # on time: one period
+    assert live_catch_up(0.35, h) == (100, 0.0)              # behind: the most a tick
+    n, skip = live_catch_up(LIVE_SKIP_S + 0.3, h)            # too long: skipped but a tick
+    assert n == 100 and abs(skip - (LIVE_SKIP_S + 0.3 - LIVE_CATCH_UP_S)) < 1e-12
+    n, skip = live_catch_up(0.35, h, first_tick=True)        # the start-up is skipped
+    assert n == 100 and abs(skip - 0.25) < 1e-12
 
 
 def test_emergency_off_and_a_silent_supervisor_beat_a_rogue_drive_publisher(ros_context):

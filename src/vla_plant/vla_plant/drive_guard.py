@@ -55,10 +55,13 @@ class DriveGuard:
     def command(self, axis: str, t_s: float, answers_ns: Optional[int] = None) -> None:
         """A drive command for ``axis`` arrived at ``t_s`` [s] (plant time), answering the
         sample stamped ``answers_ns`` [ns] (None: the newest sample out, for callers that
-        step in lockstep)."""
+        step in lockstep). A stamp later than every sample out answers none."""
         self._command_t[axis] = t_s
-        a = self._out[1] if answers_ns is None else int(answers_ns)
-        if a is not None and (self._answered[axis] is None or a > self._answered[axis]):
+        newest = self._out[1]
+        a = newest if answers_ns is None else int(answers_ns)
+        if a is None or newest is None or a > newest:
+            return         # it answers no sample out (another clock, a rogue): no credit
+        if self._answered[axis] is None or a > self._answered[axis]:
             self._answered[axis] = a
 
     def _unanswered(self, axis: str) -> bool:

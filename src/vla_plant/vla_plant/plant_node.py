@@ -53,7 +53,25 @@ AXES = ('az', 'el')
 RUNTIME_PLANT_PARAMS = ('az.failed_motor', 'el.failed_motor', 'wind.mean_speed_m_s',
                         'wind.gust_speed_m_s')
 CLOCK_SOURCES = ('self', 'sim_clock')
-LIVE_CATCH_UP_S = 0.1      # [s] live time: the most simulated time one tick catches up
+LIVE_CATCH_UP_S = 0.1      # [s] live time: the most simulated time one tick steps
+LIVE_SKIP_S = 1.0          # [s] live time: a stall longer than this is skipped
+
+
+def live_catch_up(behind_s: float, step_s: float, first_tick: bool = False):
+    """(internal steps to take now, seconds to skip) for a live tick ``behind_s`` [s]
+    behind the wall clock (internal step ``step_s`` [s]).
+
+    A stall up to LIVE_SKIP_S is simulated, LIVE_CATCH_UP_S a tick, so the world keeps the
+    stamps' time: what integrates over the stamps (the supervisor's encoder check against
+    the tachometer) never sees the stamps move while the world stood still. A longer stall,
+    or the start-up before the first tick, is skipped but for one tick's worth (its stamps
+    jump; the gap restarts those checks).
+    """
+    skip = 0.0
+    if behind_s > (LIVE_CATCH_UP_S if first_tick else LIVE_SKIP_S):
+        skip = behind_s - LIVE_CATCH_UP_S
+        behind_s = LIVE_CATCH_UP_S
+    return int(min(behind_s, LIVE_CATCH_UP_S) / step_s + 1e-9), skip
 
 
 def to_time_msg(t_s: float) -> TimeMsg:
@@ -362,17 +380,18 @@ class PlantNode(Node):
         # plant follows wall time, with a bounded catch-up after a stall
         h = self._params.step_s
         behind = now - self._live_t0 - self._plant.time_s
-        if behind > LIVE_CATCH_UP_S:
-            skipped = behind - LIVE_CATCH_UP_S
-            if self._ticks:        # not the first tick: the start-up before the spin
-                # a stalled process (seen: FastDDS blocking publish() ~1 s when a peer is
-                # killed): the simulated world stood still, the stamps jump
-                self.get_logger().warning(
-                    f'plant loop stalled {behind:.2f} s: {skipped:.2f} s of simulated '
-                    'time skipped', throttle_duration_sec=5.0)
-            self._live_t0 += skipped
-            behind = LIVE_CATCH_UP_S
-        n = int(behind / h + 1e-9)
+        n, skipped = live_catch_up(behind, h, first_tick=not self._ticks)
+        # a stalled process (seen: the hypervisor taking the vCPU for 100 ms; FastDDS
+        # blocking publish() ~1 s when a peer is killed)
+        if self._ticks and skipped:
+            self.get_logger().warning(
+                f'plant loop stalled {behind:.2f} s: {skipped:.2f} s of simulated time '
+                'skipped', throttle_duration_sec=5.0)
+        elif self._ticks and behind > LIVE_CATCH_UP_S:
+            self.get_logger().warning(
+                f'plant loop stalled {behind:.2f} s: simulated over the next ticks',
+                throttle_duration_sec=5.0)
+        self._live_t0 += skipped
         self._watchdog(now)
         if n > 0:
             self._plant.step(n * h)
