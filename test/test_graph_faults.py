@@ -8,9 +8,9 @@ The bound is on how far the axis goes after the kill: what the drive's reaction 
 (0.5 s) at the commanded rate allows. The delay on the plant's stamps is printed, not
 judged: FastDDS here sometimes blocks every publisher of the graph for about 1 s when a
 participant dies by SIGKILL (measured in the plant's ``publish()``: 1.0 s, once 2.0 s, over
-shared memory and over UDPv4 alike), the plant's loop then skips the stalled time (its
-bounded catch-up) and the first braked sample is stamped about 0.92 s after the kill,
-although the axis, frozen with the simulated world, did not move in the skipped time."""
+shared memory and over UDPv4 alike); the plant's loop then simulates up to 1 s of stalled time
+afterwards, 0.1 s a tick (plant_node.live_catch_up), its watchdog braking within two ticks
+of the resume."""
 
 import math
 import os
