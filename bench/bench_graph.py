@@ -82,14 +82,14 @@ class StealWatch:
 
     ``steal_per_wall``: CPU-s per wall-s the VM's vCPUs were taken away; ``stops``: how
     often one vCPU was taken for at least ``stop_s`` at once (whatever ran on it stood
-    still that long: measured here, 100 ms at a time); ``longest_s``.
+    still that long: measured here, 100 ms at a time).
     """
 
     def __init__(self, stop_s=0.05, period_s=0.02):
         import threading
         self.stop_s, self.period_s = stop_s, period_s
         self.hz = os.sysconf('SC_CLK_TCK')
-        self.total = self.stops = self.longest = 0
+        self.total = self.stops = 0
         self._done = threading.Event()
         self._thread = threading.Thread(target=self._run, daemon=True)
 
@@ -106,7 +106,6 @@ class StealWatch:
             for a, b in zip(prev, cur):
                 d = b - a
                 self.total += d
-                self.longest = max(self.longest, d)
                 self.stops += d >= self.stop_s * self.hz
             prev = cur
 
@@ -119,7 +118,6 @@ class StealWatch:
         self._done.set()
         self._thread.join()
         self.steal_per_wall = self.total / self.hz / (time.monotonic() - self._t0)
-        self.longest_s = self.longest / self.hz
 
 
 def cpu_seconds(processes):
@@ -299,7 +297,7 @@ def run_case(layout, k, measure_s, sim=False, executor='events', log_root=None, 
         mon.counting = False
         mon.watching = False
         row['brakes'] = watchdog_trips(log_dir, t_command, time.time())
-        row['steal'] = (steal.steal_per_wall, steal.stops, steal.longest_s)
+        row['steal'] = (steal.steal_per_wall, steal.stops)
         wall = wall1 - wall0
         row['cpu_per_wall'] = (cpu1 - cpu0) / wall
         # per node (summed over antennas): where the CPU goes
