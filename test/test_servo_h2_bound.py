@@ -9,9 +9,10 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_continuous_lyapunov
 
+from vla_common.memo import FT_LB, GUST_BREAK_RAD_S, GUST_RMS_TORQUE_N_M
 from vla_common.units import RAD_TO_ARCSEC
-from vla_servo.axis_loop import FT_LB, AxisLoopParams
-from vla_servo.design import WORST_GUST_BETA_N_M, WORST_GUST_BREAK_RAD_S, wind_response
+from vla_servo.axis_loop import AxisLoopParams
+from vla_servo.design import wind_response
 from vla_servo.h2_bound import (SensorNoise, augmented_plant, bound_at_torque, bound_curve,
                                 bound_point, torque_for, with_motor_side_ratio)
 
@@ -22,12 +23,12 @@ def explicit_closed_loop(p, rho, sensors=SensorNoise()):
     equation for the joint covariance of the state and its estimate."""
     a, b, g, c, cb = augmented_plant(p)
     i_ref = p.motors * p.rated_current_a
-    s = np.diag([RAD_TO_ARCSEC] * 4 + [1.0 / WORST_GUST_BETA_N_M])
+    s = np.diag([RAD_TO_ARCSEC] * 4 + [1.0 / GUST_RMS_TORQUE_N_M])
     si = np.linalg.inv(s)
     a_s, b_s = s @ a @ si, s @ b * i_ref
     g_s = g                     # the gust in units of beta: unit variance, intensity 2 wg
     c_s, cb_s = RAD_TO_ARCSEC * c @ si, RAD_TO_ARCSEC * cb @ si
-    qn = 2.0 * WORST_GUST_BREAK_RAD_S          # memo Eq. 2.18 in units of beta
+    qn = 2.0 * GUST_BREAK_RAD_S          # memo Eq. 2.18 in units of beta
     v = np.diag(sensors.densities()) * RAD_TO_ARCSEC ** 2
     k, _, _ = control.lqr(a_s, b_s, cb_s.T @ cb_s, [[rho]])
     lg, _, _ = control.lqe(a_s, g_s, c_s, [[qn]], v)

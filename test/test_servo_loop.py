@@ -16,7 +16,8 @@ import pytest
 from scipy.linalg import expm, solve_continuous_lyapunov
 
 from vla_servo import design
-from vla_servo.axis_loop import (AxisLoop, AxisLoopParams, compensation_constants,
+from vla_common.memo import compensation_constants
+from vla_servo.axis_loop import (AxisLoop, AxisLoopParams,
                                  MODE_LOCAL_POSITION, MODE_LOCAL_RATE, MODE_REMOTE_POSITION,
                                  MODE_STANDBY)
 from vla_servo.reference import CommandReference, PositionBlender

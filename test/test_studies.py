@@ -121,7 +121,9 @@ def _cramer_tf(p):
 @pytest.mark.parametrize('model,changes', [
     ('flexible', {}), ('flexible', {'wc_rad_s': 1.0, 'tau_m_s': 0.02}),
     ('gear', {}), ('gear', {'k_tach': 1.0, 'zeta': 0.05}),
-], ids=['flexible-nominal', 'flexible-wc1', 'gear-nominal', 'gear-tach'])
+    ('flexible', {'tau_m_inertia': 'motor'}), ('gear', {'tau_m_inertia': 'motor'}),
+], ids=['flexible-nominal', 'flexible-wc1', 'gear-nominal', 'gear-tach', 'flexible-eq-1.42',
+        'gear-eq-1.42'])
 def test_physical_models_equal_cramer_derivation(model, changes):
     p = NOMINAL.replace(model=model, **changes)
     num, den = _cramer_tf(p)
@@ -129,6 +131,27 @@ def test_physical_models_equal_cramer_derivation(model, changes):
     h_ref = num(1j * w) / den(1j * w)
     h_ss = np.asarray(wa.closed_loop_ss(p)(1j * w)).ravel()
     np.testing.assert_allclose(h_ss, h_ref, rtol=1e-6)
+
+
+def test_the_two_readings_of_tau_m():
+    # Eq. 1.22 tau_m = J R_a / (K_v K_T n^2), Eq. 1.42 tau_m = J_m R_a / (K_T K_v): the same
+    # motor (K_T K_v / R_a) under the two readings
+    n2 = NOMINAL.gear_ratio ** 2
+    j = NOMINAL.j_a_kg_m2 + n2 * NOMINAL.j_m_kg_m2
+    eq122 = NOMINAL.replace(tau_m_inertia='total')
+    eq142 = NOMINAL.replace(tau_m_inertia='motor')
+    assert eq122.backemf_damping == pytest.approx(j / (n2 * NOMINAL.tau_m_s))
+    assert eq142.backemf_damping == pytest.approx(NOMINAL.j_m_kg_m2 / NOMINAL.tau_m_s)
+    # one motor written both ways gives one error (without the compensator's motor zero,
+    # which sits at 1/tau_m and so moves with the reading)
+    tau_motor = NOMINAL.tau_m_s * NOMINAL.j_m_kg_m2 * n2 / j
+    for model in wa.MODELS:
+        a = eq122.replace(model=model, motor_zero=False)
+        b = eq142.replace(model=model, motor_zero=False, tau_m_s=tau_motor)
+        assert wa.wind_variance_lyapunov(b) == pytest.approx(wa.wind_variance_lyapunov(a),
+                                                             rel=1e-9)
+    with pytest.raises(ValueError, match='tau_m_inertia'):
+        NOMINAL.replace(tau_m_inertia='rotor')
 
 
 def test_stiff_structure_reduces_to_rigid():
@@ -222,6 +245,11 @@ def test_the_readme_wind_numbers():
     ratio = (_three_sigma_arcsec_by_frequency(NOMINAL.replace(model='flexible', wc_rad_s=1.5))
              / _three_sigma_arcsec_by_frequency(NOMINAL.replace(wc_rad_s=1.5, **stiff)))
     assert round(ratio, 1) == 14.8
+    # tau_m read as Eq. 1.42 (J_m alone): 4.42 rigid, 61.7 flexible, 108 gear
+    eq142 = NOMINAL.replace(tau_m_inertia='motor')
+    assert round(_three_sigma_arcsec_by_frequency(eq142.replace(**stiff)), 2) == 4.42
+    assert round(_three_sigma_arcsec_by_frequency(eq142.replace(model='flexible')), 1) == 61.7
+    assert round(_three_sigma_arcsec_by_frequency(eq142.replace(model='gear'))) == 108
     # and the code's own figures agree with the derivation
     assert wa.wind_three_sigma_arcsec(NOMINAL) == pytest.approx(got['rigid'], rel=3e-3)
     assert wa.wind_three_sigma_arcsec(NOMINAL.replace(model='flexible')) == pytest.approx(
@@ -259,6 +287,8 @@ def test_every_verdict_follows_its_numbers():
     assert nominal['Spec 3.2.8'].startswith('within the budget: rigid')
     assert nominal['Fig. 4.3'].startswith('disagrees: 2.1x')
     assert nominal['Fig. 4.5'].startswith('disagrees: the tach lowers the error by 25 %')
+    # Eq. 1.42's tau_m: J_m alone damps the rigid axis 1.25x less (4.42 against 3.54)
+    assert nominal['tau_m, defined twice'] == 'the reading changes the error by up to 25 %'
     _, j_factor = studies.implied_motor_inertia(NOMINAL)
     light = verdicts(NOMINAL.replace(j_m_kg_m2=j_factor))
     assert light['Fig. 4.3'].startswith('agrees')

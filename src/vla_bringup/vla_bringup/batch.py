@@ -447,7 +447,7 @@ def main(argv=None) -> int:
     """Run one batch from the command line; 0 when the source was acquired."""
     from vla_ephemeris.source import FRAME_HADEC
     from vla_plant.params import WindParams
-    from vla_servo.axis_loop import FT_LB
+    from vla_common.memo import FT_LB
     args = parse_args(argv)
     source = SourceSpec(name='batch', frame=FRAME_HADEC, ha_rad=args.ha_h * math.pi / 12.0,
                         dec_rad=math.radians(args.dec_deg), epoch_unix_s=args.start_unix_s)

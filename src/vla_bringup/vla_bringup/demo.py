@@ -143,7 +143,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
 def _laws_text(controller: str) -> str:
     """Both position laws' wind error (analytic: flexible plant, worst-case gusts)."""
     from vla_common.units import RAD_TO_ARCSEC
-    from vla_servo.axis_loop import FT_LB, AxisLoopParams
+    from vla_common.memo import FT_LB
+    from vla_servo.axis_loop import AxisLoopParams
     from vla_servo.design import wind_response
     from vla_servo.lqg import design, figures
     lines = [f'Position law of this run: {controller}. Worst-case gusts on the flexible plant '

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from vla_bringup import wind_analysis as wa
+from vla_common.memo import FT_LB
 
-FT_LB = wa.FT_LB_TO_N_M
 WC_GRID = tuple(np.round(np.linspace(0.5, 3.0, 26), 3))
 BUDGET_ARCSEC = 5.1            # spec 3.2.8: wind gusts, 3-sigma
 FIG_4_3_FACTOR = 7.0           # memo Fig. 4.3: the spring raises the error "by 600 %"
@@ -210,6 +210,16 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
             BUDGET_ARCSEC, j_budget, FIG_4_3_FACTOR, j_factor, base.j_m_kg_m2),
         f'the two claims imply motors {spread:.1f}x apart' if spread > 1.2
         else 'the two claims agree on J_m (within 20 %)'))
+    eq142 = {m: wa.wind_three_sigma_arcsec(base.replace(model=m, tau_m_inertia='motor'))
+             for m in wa.MODELS}
+    change = max(abs(eq142[m] / nominal[m] - 1.0) for m in wa.MODELS)
+    out.append((
+        'tau_m, defined twice: with J (Eq. 1.22) and with J_m alone (Eq. 1.42), '
+        f'{base.tau_m_s:g} s',
+        'rigid {:.2f}/{:.2f}, flexible {:.1f}/{:.1f}, gear {:.1f}/{:.1f} arcsec '
+        '(Eq. 1.22/1.42)'.format(*(v for m in wa.MODELS for v in (nominal[m], eq142[m]))),
+        f'the reading changes the error by up to {100 * change:.0f} %' if change > 0.05
+        else 'either reading gives the same error (within 5 %)'))
     kg_ref = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=1e13))
     kg07 = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=0.7e8 * FT_LB))
     kg1e9 = nominal['gear']

@@ -24,12 +24,14 @@ Ka = 2.5/tau1^2; the compensator G1 carries a zero at 1/tau_m cancelling the mot
 
 Modelling decisions (stated once, used everywhere):
 
-* tau_m is the memo's Eq. 1.22 motor time constant of the whole axis,
-  tau_m = J R_a/(K_v K_T n^2) with J = J_a + n^2 J_m. The back-emf damping at the motor
-  shaft is then b = K_T K_v/R_a = J/(n^2 tau_m), and the compensator zero sits at
-  1/tau_m in every model, so the flexible and gear models reduce exactly to Eq. 1.24 as
-  K_s, K_g -> infinity. (Eq. 1.42 defines tau_m with J_m alone; with the nominal
-  inertias the two differ by the factor J/(n^2 J_m) = 1.25.)
+* tau_m is, by default (``tau_m_inertia='total'``), the memo's Eq. 1.22 motor time
+  constant of the whole axis, tau_m = J R_a/(K_v K_T n^2) with J = J_a + n^2 J_m. The
+  back-emf damping at the motor shaft is then b = K_T K_v/R_a = J/(n^2 tau_m), and the
+  compensator zero sits at 1/tau_m in every model, so the flexible and gear models reduce
+  exactly to Eq. 1.24 as K_s, K_g -> infinity. The memo defines tau_m a second time, for
+  the spring models, with the motors alone (Eq. 1.42, tau_m = J_m R_a/(K_T K_v):
+  ``tau_m_inertia='motor'``, b = J_m/tau_m); with the nominal inertias the two differ by
+  the factor J/(n^2 J_m) = 1.25, and the studies report both.
 * The tachometer gain ``k_tach`` is dimensionless: the tachometer voltage is
   k_tach n K_v times the gear-output rate, so k_tach = 1 doubles the back-emf damping
   (the memo does not print its tachometer gain or Fig. 1.7).
@@ -45,12 +47,12 @@ import control
 import numpy as np
 from scipy import linalg
 
+from vla_common import memo
 from vla_common.units import RAD_TO_ARCSEC
 
-FT_LB_TO_N_M = 1.3558179483          # 1 ft-lb = 1.3558179483 N m
-SLUG_FT2_TO_KG_M2 = 1.3558179483     # 1 slug ft^2 = 1.3558179483 kg m^2
-
 MODELS = ('rigid', 'flexible', 'gear')
+TAU_M_INERTIAS = ('total', 'motor')   # memo Eq. 1.22, Eq. 1.42
+MECHANICS = dict(zip(MODELS, memo.FIDELITIES))   # the memo module's names of the models
 
 
 @dataclass(frozen=True)
@@ -64,18 +66,22 @@ class WindModelParams:
     """
 
     model: str = 'rigid'                 # one of MODELS (memo Fig. 1.2 / 1.5 / 1.7)
-    wc_rad_s: float = 1.7                # [rad/s] crossover frequency (memo Eq. 1.28-1.32)
+    wc_rad_s: float = memo.MEMO_CROSSOVER_RAD_S    # [rad/s] crossover (memo Eq. 1.28-1.32)
     tau_m_s: float = 0.005               # [s] motor time constant (memo Eq. 1.22)
-    j_a_kg_m2: float = 1.8e6 * SLUG_FT2_TO_KG_M2   # [kg m^2] antenna inertia (Eq. 1.43)
-    j_m_kg_m2: float = 2 * 0.005         # [kg m^2] both motors' rotor+pinion (brief)
-    gear_ratio: float = 31500.0          # [-] n (memo Eq. 1.43)
-    k_s_n_m_rad: float = 2.84e8 * FT_LB_TO_N_M     # [N m/rad] antenna spring (Eq. 1.43)
-    zeta: float = 0.02                   # [-] structural damping, f = 2 zeta sqrt(K_s J_a)
-    #                                      (memo Eq. 1.44)
-    k_g_n_m_rad: float = 1e9 * FT_LB_TO_N_M        # [N m/rad] gear train (Eq. 1.45-1.48)
+    j_a_kg_m2: float = memo.AXIS_INERTIA_KG_M2['az']   # [kg m^2] antenna inertia (Eq. 1.43)
+    j_m_kg_m2: float = memo.MOTORS_PER_AXIS * memo.MOTOR_INERTIA_KG_M2  # [kg m^2] both
+    #                                      motors' rotor+pinion (brief)
+    gear_ratio: float = memo.GEAR_RATIO  # [-] n (memo Eq. 1.43)
+    k_s_n_m_rad: float = memo.STRUCTURE_STIFFNESS_N_M_RAD['az']   # [N m/rad] antenna
+    #                                      spring (Eq. 1.43)
+    zeta: float = memo.STRUCTURE_DAMPING_RATIO   # [-] structural damping, f = 2 zeta
+    #                                      sqrt(K_s J_a) (memo Eq. 1.44)
+    k_g_n_m_rad: float = memo.GEAR_STIFFNESS_N_M_RAD   # [N m/rad] gear train (Eq. 1.45-1.48)
     k_tach: float = 0.0                  # [-] tachometer gain, see module docstring
-    wg_rad_s: float = 0.36               # [rad/s] gust break frequency (spec 3.2.8)
-    beta_n_m: float = 26400.0 * FT_LB_TO_N_M       # [N m] rms gust torque (spec 3.2.8)
+    wg_rad_s: float = memo.GUST_BREAK_RAD_S      # [rad/s] gust break frequency (spec 3.2.8)
+    beta_n_m: float = memo.GUST_RMS_TORQUE_N_M   # [N m] rms gust torque (spec 3.2.8)
+    tau_m_inertia: str = 'total'         # the inertia in tau_m: 'total' J (Eq. 1.22) or
+    #                                      'motor' J_m alone (Eq. 1.42); module docstring
     motor_zero: bool = True              # compensator zero at 1/tau_m (memo Fig. 1.2 G1);
     #                                      False: C(s) = Ka (tau1 s+1)/(s (tau2 s+1)), the
     #                                      vla_servo rate-loop design (tau_m = tau_r)
@@ -90,6 +96,9 @@ class WindModelParams:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f'{name}={value!r}: must be finite and > 0')
+        if self.tau_m_inertia not in TAU_M_INERTIAS:
+            raise ValueError(f'tau_m_inertia={self.tau_m_inertia!r}: must be one of '
+                             f'{TAU_M_INERTIAS}')
         if not isinstance(self.motor_zero, bool):
             raise ValueError(f'motor_zero={self.motor_zero!r}: must be a bool')
         if not (math.isfinite(self.k_tach) and self.k_tach >= 0.0):
@@ -107,11 +116,14 @@ class WindModelParams:
     @property
     def f_n_m_s_rad(self) -> float:
         """Structural damper f = 2 zeta sqrt(K_s J_a) [N m s/rad] (memo Eq. 1.44)."""
-        return 2.0 * self.zeta * math.sqrt(self.k_s_n_m_rad * self.j_a_kg_m2)
+        return memo.structure_damper_n_m_s_rad(self.k_s_n_m_rad, self.j_a_kg_m2, self.zeta)
 
     @property
     def backemf_damping(self) -> float:
-        """Motor-shaft damping b = K_T K_v/R_a = J/(n^2 tau_m) [N m s/rad] (Eq. 1.22)."""
+        """Motor-shaft damping b = K_T K_v/R_a [N m s/rad]: J/(n^2 tau_m) (Eq. 1.22) or
+        J_m/tau_m (Eq. 1.42), as ``tau_m_inertia`` says."""
+        if self.tau_m_inertia == 'motor':
+            return self.j_m_kg_m2 / self.tau_m_s
         return self.j_total_kg_m2 / (self.gear_ratio ** 2 * self.tau_m_s)
 
 
@@ -123,12 +135,7 @@ def compensator(wc_rad_s: float) -> tuple[float, float, float]:
     wc_rad_s : float
         Crossover frequency [rad/s].
     """
-    if not (math.isfinite(wc_rad_s) and wc_rad_s > 0.0):
-        raise ValueError(f'wc_rad_s={wc_rad_s!r}: must be finite and > 0')
-    tau1 = 2.5 / wc_rad_s
-    tau2 = 1.0 / (tau1 * wc_rad_s ** 2)
-    ka = 2.5 / tau1 ** 2
-    return tau1, tau2, ka
+    return memo.compensation_constants(wc_rad_s)
 
 
 def rigid_tf(p: WindModelParams) -> control.TransferFunction:
@@ -167,47 +174,17 @@ def _plant_ss(p: WindModelParams) -> control.StateSpace:
     -b theta1' of Eq. 1.18/1.35 is inside the plant.
     """
     n = p.gear_ratio
-    b = p.backemf_damping
-    if p.model == 'rigid':
-        # Eq. 1.17-1.19 with theta1 = n theta: J theta'' = T_w + n (v - b n theta').
-        j = p.j_total_kg_m2
-        a = np.array([[0.0, 1.0], [0.0, -n * n * b / j]])
-        bm = np.array([[0.0, 0.0], [1.0 / j, n / j]])
-        c = np.array([[1.0, 0.0], [0.0, 1.0]])
-        return control.ss(a, bm, c, np.zeros((2, 2)))
-    jm, ja, ks, f = p.j_m_kg_m2, p.j_a_kg_m2, p.k_s_n_m_rad, p.f_n_m_s_rad
-    if p.model == 'flexible':
-        # x = [theta1, theta1', theta, theta'].
-        # Eq. 1.37: J_m theta1'' = v - b theta1' - (K_s (theta1/n - theta)
-        #                                        + f (theta1'/n - theta'))/n
-        # Eq. 1.38: J_a theta'' = T_w + K_s (theta1/n - theta) + f (theta1'/n - theta')
-        a = np.array([
-            [0.0, 1.0, 0.0, 0.0],
-            [-ks / (n * n * jm), -(b + f / (n * n)) / jm, ks / (n * jm), f / (n * jm)],
-            [0.0, 0.0, 0.0, 1.0],
-            [ks / (n * ja), f / (n * ja), -ks / ja, -f / ja],
-        ])
-        bm = np.array([[0.0, 0.0], [0.0, 1.0 / jm], [0.0, 0.0], [1.0 / ja, 0.0]])
-        # no tachometer in this model (memo Fig. 1.5): its row is the antenna rate
-        c = np.array([[0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-        return control.ss(a, bm, c, np.zeros((2, 2)))
-    kg = p.k_g_n_m_rad
-    # x = [theta1, theta1', theta2, theta, theta'].
-    # Eq. 1.48 (massless gear output): K_g (theta1/n - theta2) = K_s (theta2 - theta)
-    #   + f (theta2' - theta')  ->  theta2' = theta' + (K_g (theta1/n - theta2)
-    #   - K_s (theta2 - theta))/f
-    # Eq. 1.46: J_m theta1'' = v - b theta1' - K_g (theta1/n - theta2)/n
-    # Eq. 1.47: J_a theta'' = T_w + K_g (theta1/n - theta2)  (the node passes the torque on)
-    th2dot = np.array([kg / (n * f), 0.0, -(kg + ks) / f, ks / f, 1.0])
-    a = np.array([
-        [0.0, 1.0, 0.0, 0.0, 0.0],
-        [-kg / (n * n * jm), -b / jm, kg / (n * jm), 0.0, 0.0],
-        th2dot,
-        [0.0, 0.0, 0.0, 0.0, 1.0],
-        [kg / (n * ja), 0.0, -kg / ja, 0.0, 0.0],
-    ])
-    bm = np.array([[0.0, 0.0], [0.0, 1.0 / jm], [0.0, 0.0], [0.0, 0.0], [1.0 / ja, 0.0]])
-    c = np.vstack([[0.0, 0.0, 0.0, 1.0, 0.0], th2dot])
+    m = memo.axis_mechanics(MECHANICS[p.model], p.j_a_kg_m2, n * n * p.j_m_kg_m2,
+                            p.k_s_n_m_rad, p.f_n_m_s_rad, p.k_g_n_m_rad)
+    # the back-emf damping of Eq. 1.18/1.35 on the drive body: n^2 b at the axis
+    a = m.a.copy()
+    a[:, m.i_drive_rate] -= n * n * p.backemf_damping * m.b[:, 0]
+    # inputs [T_w, v]: the motors' torque v reaches the axis as n v
+    bm = np.column_stack([m.b[:, 1], n * m.b[:, 0]])
+    # the gear-output rate; the flexible model has no tachometer (memo Fig. 1.5): its row
+    # is the antenna rate
+    rate = m.unit_row(m.i_boresight_rate) if p.model == 'flexible' else m.shaft_rate_row
+    c = np.vstack([m.unit_row(m.i_boresight), rate])
     return control.ss(a, bm, c, np.zeros((2, 2)))
 
 
@@ -247,12 +224,7 @@ def augmented_ou(sys: control.StateSpace, wg_rad_s: float, beta_n_m: float):
     E[T_w(t) T_w(t+tau)] = beta^2 exp(-wg |tau|) (memo Eq. 2.14, 2.18).
     """
     n = sys.nstates
-    a = np.zeros((n + 1, n + 1))
-    a[:n, :n] = sys.A
-    a[:n, n] = sys.B[:, 0]
-    a[n, n] = -wg_rad_s
-    g = np.zeros((n + 1, 1))
-    g[n, 0] = math.sqrt(2.0 * wg_rad_s) * beta_n_m
+    a, g = memo.with_gust(sys.A, sys.B[:, 0], wg_rad_s, beta_n_m)
     c = np.zeros((1, n + 1))
     c[0, :n] = sys.C[0, :]
     return a, g, c
@@ -269,12 +241,11 @@ def wind_variance_lyapunov(p: WindModelParams) -> float:
     p : WindModelParams
         Model and wind parameters.
     """
-    sys = closed_loop_ss(p)
-    if not np.all(np.real(np.linalg.eigvals(sys.A)) < 0.0):
-        return float('nan')
     # solve with beta = 1 (the system is linear) to keep the numbers well scaled
-    a, g, c = augmented_ou(sys, p.wg_rad_s, 1.0)
-    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    a, g, c = augmented_ou(closed_loop_ss(p), p.wg_rad_s, 1.0)
+    cov = memo.stationary_covariance(a, g)
+    if cov is None:
+        return float('nan')
     return float((c @ cov @ c.T)[0, 0]) * p.beta_n_m ** 2
 
 
@@ -395,7 +366,7 @@ def _scaled_model(p: WindModelParams):
     """
     sys = closed_loop_ss(p)
     a, g, c = augmented_ou(sys, p.wg_rad_s, p.beta_n_m)
-    cov = linalg.solve_continuous_lyapunov(a, -g @ g.T)
+    cov = memo.stationary_covariance(a, g)
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     sd = np.where(sd > 0.0, sd, 1.0)
     a_s = a * sd[None, :] / sd[:, None]

@@ -1,22 +1,14 @@
 """Linear axis models of the three fidelities and their exact zero-order-hold discretisation.
 
-All angles and torques are referred to the axis (gear output). Inputs u = [T_d, T_w]:
-T_d the torque on the drive body (motors through the gears, friction, brakes), T_w the
-wind torque on the antenna. The "drive body" is what the brakes, friction and hard stops
-act on: the whole axis in the rigid model, the motor rotors (n theta_m = theta_1) in the
-others.
-
-- rigid (memo Eq. 1.16-1.20): x = [theta, omega]; J theta'' = T_d + T_w,
-  J = J_a + 2 n^2 J_m (Eq. 1.17). Shaft = boresight = theta.
-- flexible (memo Fig. 1.4-1.5, Eq. 1.35-1.38 with seed-reading's dots): x = [theta_m,
-  omega_m, theta, omega]; J_M theta_m'' = T_d - T_c, J_a theta'' = T_w + T_c,
-  T_c = K_s (theta_m - theta) + f (omega_m - omega), J_M = 2 n^2 J_m. Encoder and tach
-  on the gear output (theta_m), boresight theta.
-- geared (memo Eq. 1.45-1.48): x = [theta_m, omega_m, theta_2, theta, omega];
-  J_M theta_m'' = T_d - K_g (theta_m - theta_2); massless gear-output node (Eq. 1.48)
-  K_g (theta_m - theta_2) = K_s (theta_2 - theta) + f (theta_2' - omega);
-  J_a theta'' = T_w + K_g (theta_m - theta_2) (Eq. 1.47). Encoder and tachometer on the
-  gear output theta_2 (memo: "tachometer ... at the output of the gear train").
+The mechanics are the memo's, from their one home ``vla_common.memo`` (rigid Eq. 1.16-1.20,
+flexible Eq. 1.35-1.38, geared Eq. 1.45-1.48), referred to the axis (gear output), inputs
+u = [T_d, T_w]: T_d the torque on the drive body (motors through the gears, friction,
+brakes), T_w the wind torque on the antenna. The "drive body" is what the brakes, friction
+and hard stops act on: the whole axis in the rigid model, the motor rotors
+(n theta_m = theta_1) in the others. The encoder and the tachometer sit on the gear output:
+theta in the rigid model (shaft = boresight), theta_m in the flexible one (rigid gears),
+the massless node theta_2 in the geared one (memo: "tachometer ... at the output of the
+gear train").
 """
 
 from dataclasses import dataclass
@@ -24,7 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from vla_plant.params import AxisParams
+from vla_common.memo import axis_mechanics
+
+from vla_plant.params import FIDELITIES, AxisParams
 
 
 @dataclass
@@ -102,41 +96,23 @@ def zoh(A: np.ndarray, B: np.ndarray, h_s: float):
 
 
 def build_model(p: AxisParams, fidelity: str) -> LinearAxisModel:
-    """Build the linear model of one axis (see the module docstring for the equations)."""
-    Ja = p.inertia_kg_m2
-    Ks = p.structure_stiffness_n_m_rad
-    f = p.damping_n_m_s_rad
-    if fidelity == 'rigid':
-        J = p.rigid_inertia_kg_m2
-        A = np.array([[0.0, 1.0], [0.0, 0.0]])
-        B = np.array([[0.0, 0.0], [1.0 / J, 1.0 / J]])
-        e0 = np.array([1.0, 0.0])
-        e1 = np.array([0.0, 1.0])
-        return LinearAxisModel(A, B, 0, 1, 0, 1, np.zeros(2), 1.0, e0, e1)
-    Jm = p.motor_side_inertia_kg_m2
-    if Jm <= 0.0:
+    """Build the linear model of one axis: the memo's mechanics (``vla_common.memo``,
+    module docstring) with the plant's drive body, encoder and tachometer."""
+    if fidelity not in FIDELITIES:
+        raise ValueError(f'fidelity {fidelity!r} not one of rigid, flexible, geared')
+    if fidelity != 'rigid' and p.motor_side_inertia_kg_m2 <= 0.0:
         raise ValueError('motor_inertia_kg_m2 must be > 0 for the flexible and geared models')
-    if fidelity == 'flexible':
-        A = np.array([[0.0, 1.0, 0.0, 0.0],
-                      [-Ks / Jm, -f / Jm, Ks / Jm, f / Jm],
-                      [0.0, 0.0, 0.0, 1.0],
-                      [Ks / Ja, f / Ja, -Ks / Ja, -f / Ja]])
-        B = np.array([[0.0, 0.0], [1.0 / Jm, 0.0], [0.0, 0.0], [0.0, 1.0 / Ja]])
-        c = np.array([-Ks, -f, Ks, f])
-        return LinearAxisModel(A, B, 0, 1, 2, 3, c, 0.0, np.eye(4)[0], np.eye(4)[1])
-    if fidelity == 'geared':
-        if f <= 0.0:
-            raise ValueError('structure_damping_ratio must be > 0 for the geared model '
-                             '(the gear-output node of Eq. 1.48 is first order through f)')
-        Kg = p.gear_stiffness_n_m_rad
-        # theta_2' = omega + (K_g (theta_m - theta_2) - K_s (theta_2 - theta)) / f
-        r2 = np.array([Kg / f, 0.0, -(Kg + Ks) / f, Ks / f, 1.0])
-        A = np.array([[0.0, 1.0, 0.0, 0.0, 0.0],
-                      [-Kg / Jm, 0.0, Kg / Jm, 0.0, 0.0],
-                      r2,
-                      [0.0, 0.0, 0.0, 0.0, 1.0],
-                      [Kg / Ja, 0.0, -Kg / Ja, 0.0, 0.0]])
-        B = np.array([[0.0, 0.0], [1.0 / Jm, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 1.0 / Ja]])
-        c = np.array([-Kg, 0.0, Kg, 0.0, 0.0])
-        return LinearAxisModel(A, B, 0, 1, 3, 4, c, 0.0, np.eye(5)[2], r2.copy())
-    raise ValueError(f'fidelity {fidelity!r} not one of rigid, flexible, geared')
+    if fidelity == 'geared' and p.damping_n_m_s_rad <= 0.0:
+        raise ValueError('structure_damping_ratio must be > 0 for the geared model '
+                         '(the gear-output node of Eq. 1.48 is first order through f)')
+    m = axis_mechanics(fidelity, p.inertia_kg_m2, p.motor_side_inertia_kg_m2,
+                       p.structure_stiffness_n_m_rad, p.damping_n_m_s_rad,
+                       p.gear_stiffness_n_m_rad)
+    # the structure's torque on the drive body, J_M q'' = T_d + c_drive . x: its row of A
+    # times J_M (= 1 / B[., T_d])
+    c_drive = np.zeros(m.n)
+    if fidelity != 'rigid':
+        c_drive = m.a[m.i_drive_rate] / m.b[m.i_drive_rate, 0]
+    return LinearAxisModel(m.a, m.b, m.i_drive, m.i_drive_rate, m.i_boresight,
+                           m.i_boresight_rate, c_drive, 1.0 if fidelity == 'rigid' else 0.0,
+                           m.unit_row(m.i_shaft), m.shaft_rate_row)

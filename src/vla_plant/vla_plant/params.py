@@ -13,9 +13,10 @@ from dataclasses import dataclass, field, fields, replace
 import math
 from typing import Dict, Tuple
 
+from vla_common import memo
+from vla_common.memo import FT_LB     # N m per ft-lb (and kg m^2 per slug ft^2)
 from vla_common.units import MPH_M_S
 
-FT_LB = 1.3558179483          # N m per ft-lb (and kg m^2 per slug ft^2)
 MPH = MPH_M_S                 # m/s per mph (vla_common.units)
 FT = 0.3048                   # m per ft
 # memo Eq. 2.8 (Rohr): C_w = 200 lb s^2/ft; torque [ft-lb] = C_w V^2 with V in ft/s,
@@ -24,7 +25,7 @@ C_W_SI = 200.0 * FT_LB / FT ** 2
 
 WORST_CASE_MEAN_SPEED_M_S = 15.0 * MPH    # CHOSEN: the anemometer's V0 of worst_case
 
-FIDELITIES = ('rigid', 'flexible', 'geared')
+FIDELITIES = memo.FIDELITIES
 WIND_PRESETS = ('calm', 'worst_case', 'gusty_20_30_mph', 'custom')
 
 
@@ -56,21 +57,25 @@ class AxisParams:
     """
 
     # --- structure (memo Eq. 1.43-1.44; elevation values chosen, the memo gives none)
-    inertia_kg_m2: float = _f(1.8e6 * FT_LB, 'kg m^2', 'memo Eq. 1.43: J_a = 1.8e6 slug ft^2', 1.0)
-    structure_stiffness_n_m_rad: float = _f(
-        2.84e8 * FT_LB, 'N m/rad', 'memo Eq. 1.43: K_s = 2.84e8 ft-lb/rad', 1.0)
-    structure_damping_ratio: float = _f(0.02, '1', 'memo Eq. 1.44: zeta = 0.02', 0.0, 1.0)
+    inertia_kg_m2: float = _f(memo.AXIS_INERTIA_KG_M2['az'], 'kg m^2',
+                              'memo Eq. 1.43: J_a = 1.8e6 slug ft^2', 1.0)
+    structure_stiffness_n_m_rad: float = _f(memo.STRUCTURE_STIFFNESS_N_M_RAD['az'], 'N m/rad',
+                                            'memo Eq. 1.43: K_s = 2.84e8 ft-lb/rad', 1.0)
+    structure_damping_ratio: float = _f(memo.STRUCTURE_DAMPING_RATIO, '1',
+                                        'memo Eq. 1.44: zeta = 0.02', 0.0, 1.0)
     # --- gear train (memo Eq. 1.43, 1.45-1.48; spec 3.2.7.1.2)
-    gear_ratio: float = _f(31500.0, '1', 'memo Eq. 1.43 (spec 3.2.7.1.2: 31,000)', 1.0, 1e6)
+    gear_ratio: float = _f(memo.GEAR_RATIO, '1', 'memo Eq. 1.43 (spec 3.2.7.1.2: 31,000)',
+                           1.0, 1e6)
     gear_stiffness_n_m_rad: float = _f(
-        1e9 * FT_LB, 'N m/rad', 'memo Eq. 1.45: K_g = 1e9 ft-lb/rad', 1.0)
+        memo.GEAR_STIFFNESS_N_M_RAD, 'N m/rad', 'memo Eq. 1.45: K_g = 1e9 ft-lb/rad', 1.0)
     backlash_rad: float = _f(
         4.8e-5, 'rad', 'chosen: total gap of each pinion train at the axis (~1 encoder count)',
         0.0, 0.01)
     # --- motors (spec 3.2.7.1.1, brief's chosen motor)
     motor_torque_constant_n_m_a: float = _f(0.5, 'N m/A', 'memo Eq. 1.16: K_T', 1e-6)
     motor_back_emf_v_s_rad: float = _f(0.5, 'V s/rad', 'memo Eq. 1.18: K_v (info only)', 0.0)
-    motor_inertia_kg_m2: float = _f(0.005, 'kg m^2', 'memo Eq. 1.37: J_m per motor', 0.0)
+    motor_inertia_kg_m2: float = _f(memo.MOTOR_INERTIA_KG_M2, 'kg m^2',
+                                    'memo Eq. 1.37: J_m per motor', 0.0)
     rated_current_a: float = _f(12.18, 'A', 'spec 3.2.7.1.2: 2 K_T I n = 283,000 ft-lb', 1e-3)
     current_limit_a: float = _f(24.36, 'A', 'spec 3.2.7.1.1: 200% rated', 0.0)
     # --- analog rate loop of the drive (spec 3.2.4.1: tachometers, power amplifiers,
@@ -154,13 +159,13 @@ class AxisParams:
     @property
     def damping_n_m_s_rad(self) -> float:
         """Structure damping f = 2 zeta sqrt(K_s J_a) [N m s/rad] (memo Eq. 1.44)."""
-        return 2.0 * self.structure_damping_ratio * math.sqrt(
-            self.structure_stiffness_n_m_rad * self.inertia_kg_m2)
+        return memo.structure_damper_n_m_s_rad(
+            self.structure_stiffness_n_m_rad, self.inertia_kg_m2, self.structure_damping_ratio)
 
     @property
     def motor_side_inertia_kg_m2(self) -> float:
         """Both rotors referred to the axis, 2 n^2 J_m [kg m^2] (memo Eq. 1.37)."""
-        return 2.0 * self.gear_ratio ** 2 * self.motor_inertia_kg_m2
+        return memo.MOTORS_PER_AXIS * self.gear_ratio ** 2 * self.motor_inertia_kg_m2
 
     @property
     def rigid_inertia_kg_m2(self) -> float:
@@ -205,8 +210,8 @@ def elevation_defaults() -> AxisParams:
     J_a = 1.2e6 slug ft^2, K_s = 3.6e8 ft-lb/rad, zeta = 0.02 (brief), travel +5..+125 deg
     (spec 3.2.1.6), stow pin at the zenith (spec 3.2.7.5).
     """
-    return AxisParams(inertia_kg_m2=1.2e6 * FT_LB,
-                      structure_stiffness_n_m_rad=3.6e8 * FT_LB,
+    return AxisParams(inertia_kg_m2=memo.AXIS_INERTIA_KG_M2['el'],
+                      structure_stiffness_n_m_rad=memo.STRUCTURE_STIFFNESS_N_M_RAD['el'],
                       lower_limit_rad=math.radians(5.0),
                       upper_limit_rad=math.radians(125.0),
                       stow_angle_rad=math.pi / 2.0)
@@ -267,8 +272,10 @@ class WindParams:
         'unit': '', 'src': 'one of calm, worst_case, gusty_20_30_mph, custom (custom: the '
         'numbers below)'})
     mean_torque_n_m: float = _f(0.0, 'N m', 'memo Eq. 2.11: C_w (V0^2 + <V1^2>)', -1e7, 1e7)
-    gust_rms_torque_n_m: float = _f(26400.0 * FT_LB, 'N m', 'memo Eq. 2.17: beta', 0.0)
-    break_rad_s: float = _f(0.36, 'rad/s', 'memo Eq. 2.18: wg (spec 3.2.8)', 1e-6, 1e3)
+    gust_rms_torque_n_m: float = _f(memo.GUST_RMS_TORQUE_N_M, 'N m', 'memo Eq. 2.17: beta',
+                                    0.0)
+    break_rad_s: float = _f(memo.GUST_BREAK_RAD_S, 'rad/s', 'memo Eq. 2.18: wg (spec 3.2.8)',
+                            1e-6, 1e3)
     mean_speed_m_s: float = _f(0.0, 'm/s', "the anemometer's mean speed V0 (presets fill it; "
                                'set at run time, the wind torques follow it, Eq. 2.11-2.17)',
                                0.0, 100.0)
@@ -287,14 +294,14 @@ class WindParams:
             return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=0.0,
                            mean_speed_m_s=0.0, gust_speed_m_s=0.0)
         if self.preset == 'worst_case':
-            beta, v0 = 26400.0 * FT_LB, WORST_CASE_MEAN_SPEED_M_S
+            beta, v0 = memo.GUST_RMS_TORQUE_N_M, WORST_CASE_MEAN_SPEED_M_S
             return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=beta,
-                           break_rad_s=0.36, mean_speed_m_s=v0,
+                           break_rad_s=memo.GUST_BREAK_RAD_S, mean_speed_m_s=v0,
                            gust_speed_m_s=v0 + 3.0 * beta / (2.0 * C_W_SI * v0))
         if self.preset == 'gusty_20_30_mph':
             mean, beta = wind_from_speeds(20.0 * MPH, 30.0 * MPH)
             return replace(self, mean_torque_n_m=mean, gust_rms_torque_n_m=beta,
-                           break_rad_s=0.36, mean_speed_m_s=20.0 * MPH,
+                           break_rad_s=memo.GUST_BREAK_RAD_S, mean_speed_m_s=20.0 * MPH,
                            gust_speed_m_s=30.0 * MPH)
         return self
 

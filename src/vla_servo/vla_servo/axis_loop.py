@@ -37,6 +37,9 @@ from dataclasses import dataclass, fields
 import math
 from typing import Mapping, Optional, Tuple
 
+from vla_common import memo
+from vla_common.memo import compensation_constants
+
 # Mode numbers: the single definition is AxisStatus.MODE_* in vla_interfaces; repeated here
 # as plain ints so the core needs no ROS import (test_servo_modes checks they agree).
 MODE_EMERGENCY_OFF = 0
@@ -51,45 +54,17 @@ OPERATING_MODES = (MODE_LOCAL_RATE, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION, M
 POSITION_MODES = (MODE_LOCAL_POSITION, MODE_REMOTE_POSITION, MODE_STOW)
 ALL_MODES = tuple(range(8))
 
-FT_LB = 1.3558179483          # N m per ft-lb, and kg m^2 per slug ft^2
 DEG = math.pi / 180.0
 DISCRETISATIONS = ('tustin_prewarp', 'tustin')
 CONTROLLERS = ('memo', 'lqg')     # the position law: memo Eq. 1.15 lead-lag, or vla_servo.lqg
 
 
-def compensation_constants(crossover_rad_s: float,
-                           lead_ratio: float = 2.5) -> Tuple[float, float, float]:
-    """Return (tau1_s, tau2_s, ka_per_s2) of the memo's compensation for a crossover.
-
-    memo Eq. 1.30 tau1 = 2.5/wc, Eq. 1.32 tau2 = 1/(tau1 wc^2), Eq. 1.31 Ka = 2.5/tau1^2
-    (read as in seed-reading.md; Eq. 1.28 wc = 1/sqrt(tau1 tau2) holds by construction).
-    ``lead_ratio`` r generalises the memo's 2.5 (tau1 wc = r, tau2 wc = 1/r, Ka = wc^2/r);
-    |G(j wc)| = 1 for every r, and the phase margin of Eq. 1.15 is atan(r) - atan(1/r).
-
-    Parameters
-    ----------
-    crossover_rad_s : float
-        Open-loop crossover frequency wc [rad/s], > 0.
-    lead_ratio : float
-        r = tau1 wc [-], > 1 (memo: 2.5).
-    """
-    if not (math.isfinite(crossover_rad_s) and crossover_rad_s > 0.0):
-        raise ValueError(f'crossover_rad_s={crossover_rad_s!r} must be finite and > 0')
-    if not (math.isfinite(lead_ratio) and lead_ratio > 1.0):
-        raise ValueError(f'lead_ratio={lead_ratio!r} must be finite and > 1')
-    tau1 = lead_ratio / crossover_rad_s
-    tau2 = 1.0 / (tau1 * crossover_rad_s ** 2)
-    ka = lead_ratio / tau1 ** 2
-    return tau1, tau2, ka
-
-
 _AXIS_DEFAULTS = {
-    # memo Eq. 1.43: J_a = 1.8e6 slug ft^2, K_s = 2.84e8 ft-lb/rad (Rohr, azimuth)
-    'az': dict(axis_inertia_kg_m2=1.8e6 * FT_LB, structure_stiffness_n_m_rad=2.84e8 * FT_LB,
-               lower_limit_rad=-270.0 * DEG, upper_limit_rad=270.0 * DEG),
-    # elevation structure CHOSEN in the brief (the memo gives none): 1.2e6 slug ft^2, 3.6e8
-    'el': dict(axis_inertia_kg_m2=1.2e6 * FT_LB, structure_stiffness_n_m_rad=3.6e8 * FT_LB,
-               lower_limit_rad=5.0 * DEG, upper_limit_rad=125.0 * DEG),
+    # memo Eq. 1.43 (azimuth) and the brief's elevation structure (vla_common.memo)
+    axis: dict(axis_inertia_kg_m2=memo.AXIS_INERTIA_KG_M2[axis],
+               structure_stiffness_n_m_rad=memo.STRUCTURE_STIFFNESS_N_M_RAD[axis],
+               lower_limit_rad=lower * DEG, upper_limit_rad=upper * DEG)
+    for axis, lower, upper in (('az', -270.0, 270.0), ('el', 5.0, 125.0))
 }
 
 
@@ -110,8 +85,9 @@ class AxisLoopParams:
     """
 
     axis: str = 'az'                              # 'az' | 'el'
-    crossover_rad_s: float = 1.7                  # [rad/s] wc, memo Eq. 1.28-1.32, Fig. 1.3
-    lead_ratio: float = 2.5                       # [-] tau1 wc, memo Eq. 1.30-1.31 ("2.5")
+    crossover_rad_s: float = memo.MEMO_CROSSOVER_RAD_S  # [rad/s] wc, memo Eq. 1.28-1.32,
+    #                                               Fig. 1.3
+    lead_ratio: float = memo.MEMO_LEAD_RATIO      # [-] tau1 wc, memo Eq. 1.30-1.31 ("2.5")
     discretisation: str = 'tustin_prewarp'        # C(s) -> C(z) method (module docstring)
     rate_loop_tau_s: float = 0.0075               # [s] the drive's closed rate-loop time
     #   constant tau_r (vla_plant AxisParams.rate_loop_tau_s; chosen in design.report: the
@@ -122,14 +98,15 @@ class AxisLoopParams:
     #                                               drive's rate loop (plant step_s)
     position_period_s: float = 0.02               # [s] position-loop sample (50 Hz, spec
     #                                               3.2.4.2; the encoder sample rate)
-    gear_ratio: float = 31500.0                   # n, memo Eq. 1.43 (spec 3.2.7.1.2: 31,000)
+    gear_ratio: float = memo.GEAR_RATIO           # n, memo Eq. 1.43 (spec 3.2.7.1.2: 31,000)
     torque_constant_n_m_a: float = 0.5            # [N m/A] K_T per motor (brief)
-    motor_inertia_kg_m2: float = 0.005            # [kg m^2] J_m per motor incl. pinion (brief)
-    motors: int = 2                               # per axis, spec 3.2.4.1
-    axis_inertia_kg_m2: float = 1.8e6 * FT_LB     # [kg m^2] J_a, memo Eq. 1.43 (az)
-    structure_stiffness_n_m_rad: float = 2.84e8 * FT_LB  # [N m/rad] K_s, memo Eq. 1.43 (az)
-    structure_damping_ratio: float = 0.02         # zeta, memo Eq. 1.44
-    gear_stiffness_n_m_rad: float = 1.0e9 * FT_LB  # [N m/rad] K_g, memo Eq. 1.45-1.48
+    motor_inertia_kg_m2: float = memo.MOTOR_INERTIA_KG_M2  # [kg m^2] J_m per motor incl.
+    #                                               pinion (brief)
+    motors: int = memo.MOTORS_PER_AXIS            # per axis, spec 3.2.4.1
+    axis_inertia_kg_m2: float = memo.AXIS_INERTIA_KG_M2['az']   # [kg m^2] J_a, Eq. 1.43
+    structure_stiffness_n_m_rad: float = memo.STRUCTURE_STIFFNESS_N_M_RAD['az']  # K_s
+    structure_damping_ratio: float = memo.STRUCTURE_DAMPING_RATIO  # zeta, memo Eq. 1.44
+    gear_stiffness_n_m_rad: float = memo.GEAR_STIFFNESS_N_M_RAD  # [N m/rad] K_g, Eq. 1.45
     rated_current_a: float = 12.18                # [A] per motor: 2 K_T I n = 283,000 ft-lb
     current_limit_a: float = 24.36                # [A] per motor, 200 % rated, spec 3.2.7.1.1
     torque_bias_a: float = 3.654                  # [A] anti-backlash bias, 30 % rated:

@@ -1,17 +1,11 @@
 """The controller's own plant models and the margin check of the implemented loop.
 
-Pure core (python-control, numpy, scipy; no rclpy). Three plant fidelities, all referred to
-the axis (motor angle q_m = theta_1 / n, motor inertia n^2 J_m per motor), inputs
-[total motor current i1 + i2 (A), wind torque T_w (N m)], outputs [tachometer rate (rad/s),
-encoder angle (rad)]:
-
-* ``rigid``    memo Eq. 1.16-1.20: J theta'' = n K_T i + T_w, J = J_a + 2 n^2 J_m.
-* ``flexible`` memo Eq. 1.35-1.38 (dots restored per seed-reading.md): motor side
-  2 n^2 J_m q_m'' = n K_T i - (K_s + s f)(q_m - theta), antenna J_a theta'' = T_w +
-  (K_s + s f)(q_m - theta), f = 2 zeta sqrt(K_s J_a) (memo Eq. 1.44).
-* ``geared``   memo Eq. 1.45-1.48: a gear-train spring K_g between q_m and a massless node
-  theta_2, and the structure (K_s + s f) between theta_2 and the antenna (Eq. 1.48 is the
-  force balance of the massless node).
+Pure core (python-control, numpy, scipy; no rclpy). The plant is the memo's axis mechanics
+in three fidelities from their one home, ``vla_common.memo`` (rigid Eq. 1.16-1.20, flexible
+Eq. 1.35-1.38 with f = 2 zeta sqrt(K_s J_a) of Eq. 1.44, geared Eq. 1.45-1.48), referred to
+the axis (motor angle q_m = theta_1 / n, motor inertia n^2 J_m per motor), driven here by
+the total motor current: inputs [i1 + i2 (A) through n K_T (Eq. 1.16), wind torque T_w
+(N m)], outputs [tachometer rate (rad/s), encoder angle (rad)].
 
 Sensor locations (defaults as the plant engineer's vla_plant.models places them): the
 tachometer at the gear output (memo Eq. 1.45-1.48: "tachometer ... at the output of the gear
@@ -36,14 +30,14 @@ import warnings
 
 import control
 import numpy as np
-from scipy.linalg import solve_continuous_lyapunov
 
 from vla_common.units import RAD_TO_ARCSEC
 
-from vla_servo.axis_loop import (FT_LB, AxisLoopParams, compensation_constants,
-                                 compensator_coefficients)
+from vla_common.memo import (FIDELITIES, FT_LB, GUST_BREAK_RAD_S, GUST_RMS_TORQUE_N_M,
+                             axis_mechanics, compensation_constants, structure_damper_n_m_s_rad,
+                             with_gust, stationary_covariance)
+from vla_servo.axis_loop import AxisLoopParams, compensator_coefficients
 
-FIDELITIES = ('rigid', 'flexible', 'geared')
 M_SPEC = 1.4              # spec 3.2.4.2.1: maximum closed-loop M
 PM_TARGET_DEG = 45.0      # memo Section I: phase margin of 45 deg
 
@@ -69,39 +63,15 @@ def plant_matrices(p: AxisLoopParams, fidelity: str = 'rigid', tach: str = 'gear
         raise ValueError(f"tach={tach!r} must be 'motor'|'gear_output', encoder={encoder!r} "
                          "'antenna'|'gear_output'")
     nkt = p.gear_ratio * p.torque_constant_n_m_a               # memo Eq. 1.16
-    if fidelity == 'rigid':
-        j = p.inertia_kg_m2                                   # memo Eq. 1.17
-        a = np.array([[0.0, 1.0], [0.0, 0.0]])
-        b = np.array([[0.0, 0.0], [nkt / j, 1.0 / j]])
-        c = np.array([[0.0, 1.0], [1.0, 0.0]])
-        return a, b, c
-    jm = p.motors * p.gear_ratio ** 2 * p.motor_inertia_kg_m2  # motors at the axis
     ja = p.axis_inertia_kg_m2
     ks = p.structure_stiffness_n_m_rad
-    f = 2.0 * p.structure_damping_ratio * math.sqrt(ks * ja)   # memo Eq. 1.44
-    if fidelity == 'flexible':
-        # x = [q_m, w_m, theta, w]: memo Eq. 1.37-1.38
-        a = np.array([[0.0, 1.0, 0.0, 0.0],
-                      [-ks / jm, -f / jm, ks / jm, f / jm],
-                      [0.0, 0.0, 0.0, 1.0],
-                      [ks / ja, f / ja, -ks / ja, -f / ja]])
-        b = np.array([[0.0, 0.0], [nkt / jm, 0.0], [0.0, 0.0], [0.0, 1.0 / ja]])
-        enc = [1.0, 0, 0, 0] if encoder == 'gear_output' else [0, 0, 1.0, 0]
-        c = np.array([[0.0, 1.0, 0.0, 0.0], enc])
-        return a, b, c
-    kg = p.gear_stiffness_n_m_rad
-    # x = [q_m, w_m, theta2, theta, w]: memo Eq. 1.46-1.48, theta2 massless:
-    # Kg (q_m - th2) = Ks (th2 - th) + f (th2' - th')  ->  th2' = ... + w
-    a = np.array([[0.0, 1.0, 0.0, 0.0, 0.0],
-                  [-kg / jm, 0.0, kg / jm, 0.0, 0.0],
-                  [kg / f, 0.0, -(kg + ks) / f, ks / f, 1.0],
-                  [0.0, 0.0, 0.0, 0.0, 1.0],
-                  [kg / ja, 0.0, -kg / ja, 0.0, 0.0]])
-    b = np.array([[0.0, 0.0], [nkt / jm, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 1.0 / ja]])
-    tach_row = a[2].copy() if tach == 'gear_output' else np.array([0.0, 1, 0, 0, 0])
-    enc = [0, 0, 1.0, 0, 0] if encoder == 'gear_output' else [0, 0, 0, 1.0, 0]
-    c = np.array([tach_row, enc])
-    return a, b, c
+    m = axis_mechanics(fidelity, ja, p.motors * p.gear_ratio ** 2 * p.motor_inertia_kg_m2,
+                       ks, structure_damper_n_m_s_rad(ks, ja, p.structure_damping_ratio),
+                       p.gear_stiffness_n_m_rad)
+    b = m.b * np.array([nkt, 1.0])                             # current drives the motors
+    tach_row = m.shaft_rate_row if tach == 'gear_output' else m.unit_row(m.i_drive_rate)
+    enc_row = m.unit_row(m.i_shaft if encoder == 'gear_output' else m.i_boresight)
+    return m.a, b, np.vstack([tach_row, enc_row])
 
 
 def plant_ss(p: AxisLoopParams, fidelity: str = 'rigid', **kw) -> control.StateSpace:
@@ -348,12 +318,6 @@ def check_design(p: AxisLoopParams, fidelities: Iterable[str] = FIDELITIES,
     return out
 
 
-# The worst-case gust torque (memo Eq. 2.17-2.18, spec 3.2.8): beta 26,400 ft-lb, wg 0.36
-# rad/s (the plant's wind preset 'worst_case' in vla_plant.params).
-WORST_GUST_BETA_N_M = 26400.0 * FT_LB
-WORST_GUST_BREAK_RAD_S = 0.36
-
-
 @dataclass(frozen=True)
 class WindResponse:
     """The implemented loop's steady response to the gusts (rms values)."""
@@ -364,13 +328,13 @@ class WindResponse:
 
 
 def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
-                  wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
-                  beta_n_m: float = WORST_GUST_BETA_N_M) -> WindResponse:
+                  wg_rad_s: float = GUST_BREAK_RAD_S,
+                  beta_n_m: float = GUST_RMS_TORQUE_N_M) -> WindResponse:
     """Return the rms boresight error and drive effort from wind gusts (inf if unstable).
 
     Continuous-time model: plant of ``fidelity``, continuous proportional rate loop, C(s),
     and the gust torque as the OU process of memo Eq. 2.18 (variance beta^2, break wg),
-    covariance from the Lyapunov equation A P + P A' + q b b' = 0 with q = 2 wg beta^2.
+    covariance from the Lyapunov equation (``vla_common.memo.stationary_covariance``).
     """
     a, b, c = plant_matrices(p, fidelity)
     tau1, tau2, ka = p.compensation
@@ -380,21 +344,17 @@ def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
     ct, ce = c[:1], c[1:]
     # C(s) states: xi' = Ka e, xf' = (-xf + Ka (tau1 - tau2) e)/tau2, e = -theta_enc.
     # w_cmd = xi + xf ; i = k (w_cmd - tach).
-    big = np.zeros((n + 3, n + 3))
-    big[:n, :n] = a - k * bi @ ct
-    big[:n, n:n + 1] = k * bi
-    big[:n, n + 1:n + 2] = k * bi
-    big[:n, n + 2:n + 3] = bw
-    big[n, :n] = -ka * ce
-    big[n + 1, :n] = -ka * (tau1 - tau2) / tau2 * ce
-    big[n + 1, n + 1] = -1.0 / tau2
-    big[n + 2, n + 2] = -wg_rad_s
-    g = np.zeros((n + 3, 1))
-    g[n + 2, 0] = 1.0
-    q = 2.0 * wg_rad_s * beta_n_m ** 2
-    if np.max(np.real(np.linalg.eigvals(big))) >= 0.0:
+    loop = np.zeros((n + 2, n + 2))
+    loop[:n, :n] = a - k * bi @ ct
+    loop[:n, n:n + 1] = k * bi
+    loop[:n, n + 1:n + 2] = k * bi
+    loop[n, :n] = -ka * ce
+    loop[n + 1, :n] = -ka * (tau1 - tau2) / tau2 * ce
+    loop[n + 1, n + 1] = -1.0 / tau2
+    big, g = with_gust(loop, np.concatenate([bw[:, 0], [0.0, 0.0]]), wg_rad_s, beta_n_m)
+    cov = stationary_covariance(big, g)
+    if cov is None:
         return WindResponse(math.inf, math.inf, math.inf)
-    cov = solve_continuous_lyapunov(big, -q * g @ g.T)
     _, _, c_ant = plant_matrices(p, fidelity, encoder='antenna')
     sel = np.zeros((1, n + 3))
     sel[0, :n] = c_ant[1]
@@ -407,8 +367,8 @@ def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
 
 
 def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid',
-                   wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
-                   beta_n_m: float = WORST_GUST_BETA_N_M) -> float:
+                   wg_rad_s: float = GUST_BREAK_RAD_S,
+                   beta_n_m: float = GUST_RMS_TORQUE_N_M) -> float:
     """Return the rms boresight (antenna-side) angle error from wind gusts [rad]
     (:func:`wind_response`)."""
     return wind_response(p, fidelity, wg_rad_s, beta_n_m).boresight_rad
@@ -533,8 +493,9 @@ def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
                          + margins_text(margins(one, 'geared', 0)))
             for fid in FIDELITIES:
                 s = wind_sigma_rad(q, fid)
-                lines.append(f'    wind 3-sigma {fid:8s} (boresight, wg 0.36, beta 26400 '
-                             f'ft-lb): {3 * s * arcsec:.2f} arcsec')
+                lines.append(f'    wind 3-sigma {fid:8s} (boresight, wg {GUST_BREAK_RAD_S:g}, '
+                             f'beta {GUST_RMS_TORQUE_N_M / FT_LB:.0f} ft-lb): '
+                             f'{3 * s * arcsec:.2f} arcsec')
     return '\n'.join(lines)
 
 

@@ -27,10 +27,10 @@ import numpy as np
 from scipy.linalg import (expm, solve_continuous_are, solve_continuous_lyapunov,
                           solve_discrete_are, solve_discrete_lyapunov)
 
+from vla_common.memo import FT_LB, GUST_BREAK_RAD_S, GUST_RMS_TORQUE_N_M
 from vla_common.units import RAD_TO_ARCSEC
-from vla_servo.axis_loop import FT_LB, AxisLoopParams
-from vla_servo.design import (WORST_GUST_BETA_N_M, WORST_GUST_BREAK_RAD_S, plant_matrices,
-                              wind_response)
+from vla_servo.axis_loop import AxisLoopParams
+from vla_servo.design import plant_matrices, wind_response
 
 BUDGET_ARCSEC = 5.1        # spec 3.2.8: the wind share of the pointing budget, 3-sigma
 
@@ -64,7 +64,7 @@ class BoundPoint:
     estimation_3sigma_arcsec: float   # the boresight error of the estimate alone (floor)
 
 
-def augmented_plant(p: AxisLoopParams, wg_rad_s: float = WORST_GUST_BREAK_RAD_S):
+def augmented_plant(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S):
     """(A, B_i, G, C_meas, c_boresight) of the flexible axis with the gust state appended:
     x = [q_m, w_m, theta, w, T_w], measured [encoder q_m, tach w_m], boresight theta."""
     a, b, _ = plant_matrices(p, 'flexible')
@@ -85,8 +85,8 @@ def augmented_plant(p: AxisLoopParams, wg_rad_s: float = WORST_GUST_BREAK_RAD_S)
 
 
 def bound_point(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNoise(),
-                beta_n_m: float = WORST_GUST_BETA_N_M,
-                wg_rad_s: float = WORST_GUST_BREAK_RAD_S) -> BoundPoint:
+                beta_n_m: float = GUST_RMS_TORQUE_N_M,
+                wg_rad_s: float = GUST_BREAK_RAD_S) -> BoundPoint:
     """The optimal LQG controller's boresight 3-sigma and rms torque for the weight ``rho``
     [arcsec^2 per (i / i_ref)^2, i_ref = the rated current of all motors].
 
@@ -126,8 +126,8 @@ def _scaled(p: AxisLoopParams, beta_n_m: float, wg_rad_s: float):
 
 
 def bound_point_sampled(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNoise(),
-                        beta_n_m: float = WORST_GUST_BETA_N_M,
-                        wg_rad_s: float = WORST_GUST_BREAK_RAD_S) -> BoundPoint:
+                        beta_n_m: float = GUST_RMS_TORQUE_N_M,
+                        wg_rad_s: float = GUST_BREAK_RAD_S) -> BoundPoint:
     """The bound at the sensors' sample rate: the current held over each sample (ZOH),
     one encoder and tach reading per sample (variances q^2/12 and the tach's), the
     optimal discrete LQG with the filtered estimate (no computation delay), and the cost

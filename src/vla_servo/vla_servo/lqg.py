@@ -47,11 +47,10 @@ import warnings
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are, solve_discrete_lyapunov
 
+from vla_common.memo import FIDELITIES, FT_LB, GUST_BREAK_RAD_S, GUST_RMS_TORQUE_N_M
 from vla_common.units import RAD_TO_ARCSEC
-from vla_servo.axis_loop import FT_LB, AxisLoopParams
-from vla_servo.design import (FIDELITIES, ROBUSTNESS_CASES, WORST_GUST_BETA_N_M,
-                              WORST_GUST_BREAK_RAD_S, perturbed_plant, plant_matrices,
-                              wind_response)
+from vla_servo.axis_loop import AxisLoopParams
+from vla_servo.design import ROBUSTNESS_CASES, perturbed_plant, plant_matrices, wind_response
 from vla_servo.h2_bound import LOOP_RATE_SENSORS, bound_at_torque
 
 STATES = ('q_m', 'w_m', 'theta', 'w', 'T_gust', 'T_bias')
@@ -84,8 +83,8 @@ class LiftedAxis:
 
 
 def lifted_axis(p: AxisLoopParams, fidelity: str = 'flexible',
-                wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
-                beta_n_m: float = WORST_GUST_BETA_N_M, bias: bool = True,
+                wg_rad_s: float = GUST_BREAK_RAD_S,
+                beta_n_m: float = GUST_RMS_TORQUE_N_M, bias: bool = True,
                 tach_noise_rad_s: Optional[float] = None,
                 current_noise_a: Optional[float] = None) -> LiftedAxis:
     """The axis of ``p`` (plant ``fidelity``) with its drive's rate loop closed at the drive
@@ -177,8 +176,8 @@ class LqgDesign:
 
 
 @lru_cache(maxsize=32)
-def design(p: AxisLoopParams, wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
-           beta_n_m: float = WORST_GUST_BETA_N_M) -> LqgDesign:
+def design(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S,
+           beta_n_m: float = GUST_RMS_TORQUE_N_M) -> LqgDesign:
     """The LQG controller of ``p`` for the worst-case gusts; cached (the parameters are
     frozen).
 
@@ -252,8 +251,8 @@ class LqgFigures:
 
 def figures(d: LqgDesign, fidelity: str = 'flexible',
             plant: Optional[AxisLoopParams] = None,
-            beta_n_m: float = WORST_GUST_BETA_N_M,
-            wg_rad_s: float = WORST_GUST_BREAK_RAD_S,
+            beta_n_m: float = GUST_RMS_TORQUE_N_M,
+            wg_rad_s: float = GUST_BREAK_RAD_S,
             tach_noise_rad_s: float = SENSOR_TACH_NOISE_RAD_S,
             current_noise_a: float = SENSOR_CURRENT_NOISE_A) -> LqgFigures:
     """The steady closed loop of the controller ``d`` (its steady filter gain) on
