@@ -116,3 +116,37 @@ def test_an_answer_to_a_sample_never_published_does_not_disarm_the_watchdog():
         g.enable(t0 + 0.02 * k, False, True, True)
         g.apply(p, t0 + 0.02 * k + 0.001)
     assert p.command_lost('az')
+
+
+def test_a_servo_stuck_on_an_old_sample_trips_the_watchdog():
+    # it keeps publishing, every command answering the sample at 0.08 s: no answer to the
+    # samples after it, and its repeats do not restart the age
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    for k in range(5):
+        g.enable(0.02 * k, False, True, True)
+        _exchange(g, 0.02 * k)               # the answer to 0.08 s came at 0.082 s
+    for k in range(5, 12):
+        g.enable(0.02 * k, False, True, True)
+        g.published(round(0.02 * k * 1e9))
+        g.command('az', 0.02 * k + 0.002, round(0.08 * 1e9))
+        g.command('el', 0.02 * k + 0.002, round(0.02 * k * 1e9))
+        g.apply(p, 0.02 * k + 0.003)
+    assert p.command_lost('az') and not p.command_lost('el')
+
+
+def test_after_a_backward_clock_step_the_new_samples_need_answers():
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    for k in range(5):
+        g.enable(10.0 + 0.02 * k, False, True, True)
+        _exchange(g, 10.0 + 0.02 * k)
+    # the clock steps back 5 s: the servo answers the new samples, then goes silent
+    for k in range(5):
+        g.enable(5.1 + 0.02 * k, False, True, True)
+        _exchange(g, 5.1 + 0.02 * k)
+        g.apply(p, 5.1 + 0.02 * k + 0.003)
+    assert not p.command_lost('az')
+    for k in range(5, 12):
+        g.enable(5.1 + 0.02 * k, False, True, True)
+        g.published(round((5.1 + 0.02 * k) * 1e9))
+        g.apply(p, 5.1 + 0.02 * k + 0.003)
+    assert p.command_lost('az') and p.command_lost('el')

@@ -146,6 +146,32 @@ def test_reports_count_from_their_stamps_so_a_stalled_controllers_backlog_is_not
     assert core.antennas['/ea02'].heard_s == thaw + 41.0
 
 
+def test_after_a_backward_step_of_the_clock_the_reports_after_it_count():
+    # the host's clock steps back 100 s (both the antennas' stamps and the controller's
+    # own): the reports after the step are taken, not dropped as older than the last, and
+    # an antenna is responding only on a report from the new time line
+    core = _core()
+    ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
+    for ns in ('/ea01', '/ea02'):
+        _tracking(core, ns, 1000.0)
+        core.servo_diagnostic(ns[1:] + '/az_drive', ok, 1000.0, 1000.0)
+        core.servo_diagnostic(ns[1:] + '/el_drive', ok, 1000.0, 1000.0)
+    assert core.subarray_on_source('A', 1000.5)
+    assert not core.antennas['/ea01'].responding(900.5, 3.0)   # heard "in the future"
+    assert not core.subarray_on_source('A', 900.5)
+    # /ea01 falls to standby after the step: taken, and the subarray is off source
+    assert core.antenna_status('/ea01', 901.0, MODE_STANDBY, MODE_STANDBY, 0, 0, 'standby',
+                               sampled_s=900.9)
+    assert core.antennas['/ea01'].az_mode == MODE_STANDBY
+    _tracking(core, '/ea02', 901.0)
+    for axis in ('az', 'el'):
+        assert core.servo_diagnostic(f'ea02/{axis}_drive', ok, 900.9, 901.0)
+    assert core.antennas['/ea02'].on_source(901.1, 3.0)
+    assert not core.subarray_on_source('A', 901.1)
+    # without the controller's clock (a stamp older than the last, no step): dropped
+    assert not core.servo_diagnostic('ea02/az_drive', ok, 800.0)
+
+
 @pytest.mark.parametrize('change, off', [
     (lambda c: c.antenna_status('/ea02', 1.0, 3, 6, 0, 0, 'az to standby'), '/ea02'),
     (lambda c: c.source_status('/ea01', 1.0, '3C286', 1, True, 'slewing', 3600.0), '/ea01'),

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import interpolate, signal
 
+from vla_common.stamps import stamp_ns
 from vla_common.units import RAD_TO_ARCSEC
 
 _LOG = logging.getLogger(__name__)
@@ -178,7 +179,7 @@ def classify_topic(topic: str) -> tuple[str, str] | None:
 
 
 def _stamp_s(header_stamp, fallback_ns: int) -> float:
-    ns = header_stamp.sec * 1_000_000_000 + header_stamp.nanosec
+    ns = stamp_ns(header_stamp)
     return (ns if ns > 0 else fallback_ns) * 1e-9
 
 

@@ -66,6 +66,13 @@ def parse_subarrays(entries: Sequence[str]) -> Dict[str, Tuple[str, ...]]:
     return out
 
 
+def replaces(sampled_s: float, last_s: float, now_s: float) -> bool:
+    """Whether a report sampled at ``sampled_s`` [s] replaces the last one taken, sampled at
+    ``last_s``: it is not older, or the last one is later than ``now_s`` (this clock stepped
+    back past it, and reports before the step say nothing of the time after it)."""
+    return not sampled_s < last_s or now_s < last_s
+
+
 @dataclass
 class AntennaView:
     """What the array controller last heard from one antenna (ArrayAntenna's fields)."""
@@ -101,8 +108,9 @@ class AntennaView:
     el_diag_s: float = math.nan
 
     def responding(self, now_s: float, stale_after_s: float) -> bool:
-        """An antenna_status sampled within ``stale_after_s`` of ``now_s``."""
-        return now_s - self.heard_s <= stale_after_s
+        """An antenna_status sampled within ``stale_after_s`` before ``now_s`` (one sampled
+        after it is from before a backward step of this clock: no sign of life now)."""
+        return 0.0 <= now_s - self.heard_s <= stale_after_s
 
     def on_source(self, now_s: float, stale_after_s: float) -> bool:
         """Responding, tracking its source (or holding its fixed position), both axes in
@@ -125,7 +133,7 @@ class AntennaView:
         sampled = getattr(self, f'{axis}_diag_s')
         return mode is None or (mode == MODE_REMOTE_POSITION
                                 and not getattr(self, f'{axis}_shaped')
-                                and not now_s - sampled > stale_after_s)
+                                and not (now_s - sampled > stale_after_s or now_s < sampled))
 
     def time_to_set_s(self, now_s: float) -> float:
         """[s] until its source sets (inf: never; NaN: no source)."""
@@ -204,7 +212,7 @@ class ArrayCore:
         dropped: return whether it was taken."""
         v = self.antennas[ns]
         sampled = now_s if not math.isfinite(sampled_s) else min(sampled_s, now_s)
-        if sampled < v.heard_s:
+        if not replaces(sampled, v.heard_s, now_s):
             return False
         v.heard_s = sampled
         v.stow_state, v.stow_causes, v.stow_reason, v.stow_release_allowed = (
@@ -270,12 +278,12 @@ class ArrayCore:
         return out
 
     def servo_diagnostic(self, hardware_id: str, values: Dict[str, str],
-                         sampled_s: float = math.nan) -> bool:
+                         sampled_s: float = math.nan, now_s: float = math.inf) -> bool:
         """A servo's /diagnostics status (``hardware_id`` ``ea01/az_drive``, its key-value
-        pairs, sampled at ``sampled_s`` [s]: its stamp, NaN unknown): take its
-        ``error_rad``, ``reference_shaped`` and ``mode`` for that antenna and axis; return
-        True if taken (another antenna's, the supervisor's, a malformed one or one sampled
-        before the last taken: False, nothing changes)."""
+        pairs, sampled at ``sampled_s`` [s]: its stamp, NaN unknown; received at ``now_s``):
+        take its ``error_rad``, ``reference_shaped`` and ``mode`` for that antenna and axis;
+        return True if taken (another antenna's, the supervisor's, a malformed one or one
+        sampled before the last taken (``replaces``): False, nothing changes)."""
         antenna, _, part = hardware_id.rpartition('/')
         axis = part[:-len('_drive')] if part.endswith('_drive') else ''
         v = self.antennas.get('/' + antenna)
@@ -286,7 +294,7 @@ class ArrayCore:
             mode = int(values.get('mode', NO_STATE))
         except ValueError:
             return False
-        if sampled_s < getattr(v, f'{axis}_diag_s'):
+        if not replaces(sampled_s, getattr(v, f'{axis}_diag_s'), now_s):
             return False
         setattr(v, f'{axis}_diag_s', float(sampled_s))
         setattr(v, f'{axis}_error_rad', error)

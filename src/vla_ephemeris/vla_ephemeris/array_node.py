@@ -147,7 +147,8 @@ class ArrayControllerNode(Node):
         for st in m.status:
             if st.name.endswith(' servo'):
                 taken |= self.core.servo_diagnostic(
-                    st.hardware_id, {kv.key: kv.value for kv in st.values}, sampled)
+                    st.hardware_id, {kv.key: kv.value for kv in st.values}, sampled,
+                    self._now_s())
         if taken:
             self._events()        # a slew that ended may bring a subarray on source
 

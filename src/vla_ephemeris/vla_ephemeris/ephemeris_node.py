@@ -31,6 +31,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 from rclpy.node import Node
 from vla_common.spin import run_node
+from vla_common.stamps import stamp_s
 from vla_interfaces.msg import (AntennaStatus, PointingCommand, PointingSample, Source,
                                 SourceStatus)
 from std_srvs.srv import Trigger
@@ -124,7 +125,7 @@ def spec_from_msg(msg, t_now_s):
     return SourceSpec(name=msg.name, frame=int(msg.frame), ha_rad=msg.ha_rad,
                       ra_rad=msg.ra_rad, dec_rad=msg.dec_rad, az_rad=msg.az_rad,
                       el_rad=msg.el_rad,
-                      epoch_unix_s=t_now_s if zero else st.sec + 1e-9 * st.nanosec,
+                      epoch_unix_s=t_now_s if zero else stamp_s(st),
                       duration_s=msg.duration_s)
 
 
@@ -299,7 +300,7 @@ class EphemerisNode(Node):
                     'follow this pointing stream until it releases it')
             else:
                 self.get_logger().info('command authority back with the central computer')
-        t = msg.position_stamp.sec + 1e-9 * msg.position_stamp.nanosec
+        t = stamp_s(msg.position_stamp)
         vals = (msg.az_position_rad, msg.el_position_rad, msg.az_rate_rad_s, msg.el_rate_rad_s)
         if t > 0.0 and all(map(math.isfinite, vals)):
             self._sensed = (t,) + vals

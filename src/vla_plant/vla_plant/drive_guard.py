@@ -50,19 +50,35 @@ class DriveGuard:
     def published(self, stamp_ns: int) -> None:
         """A sensor sample of both axes went out, stamped ``stamp_ns`` [ns] (the stamp its
         answer carries back)."""
-        self._out = (self._out[1], int(stamp_ns))
+        stamp, newest = int(stamp_ns), self._out[1]
+        if newest is not None and stamp < newest:
+            # the clock stepped back: answers to the samples before the step say nothing
+            # of the ones after it (else none of these would count as unanswered)
+            self._answered = {a: None for a in AXES}
+            self._out = (None, stamp)
+            return
+        self._out = (newest, stamp)
 
     def command(self, axis: str, t_s: float, answers_ns: Optional[int] = None) -> None:
         """A drive command for ``axis`` arrived at ``t_s`` [s] (plant time), answering the
         sample stamped ``answers_ns`` [ns] (None: the newest sample out, for callers that
-        step in lockstep). A stamp later than every sample out answers none."""
-        self._command_t[axis] = t_s
+        step in lockstep).
+
+        An answer to a sample out newer than the last one answered is credited to it and
+        restarts the command age. A stamp later than every sample out (a commander on
+        another clock, or stamping the present time) restarts the age but answers no
+        sample; a repeat of a stamp already answered (a stuck servo: its sign of life does
+        not advance) does neither. Before any sample is out the arrival is all there is to
+        judge.
+        """
         newest = self._out[1]
-        a = newest if answers_ns is None else int(answers_ns)
-        if a is None or newest is None or a > newest:
-            return         # it answers no sample out (another clock, a rogue): no credit
+        a = newest if answers_ns is None or newest is None else int(answers_ns)
+        if newest is None or a > newest:
+            self._command_t[axis] = t_s
+            return
         if self._answered[axis] is None or a > self._answered[axis]:
             self._answered[axis] = a
+            self._command_t[axis] = t_s
 
     def _unanswered(self, axis: str) -> bool:
         """Whether a sample older than the newest one out has no answer (or no sample

@@ -417,7 +417,7 @@ class PlantNode(Node):
     # -- following the sim_clock node ---------------------------------------------------
     def _on_clock(self, msg: Clock) -> None:
         """Step to the new simulated time, publish the sensors, then await the servos."""
-        t = msg.clock.sec + 1e-9 * msg.clock.nanosec
+        t = stamp_s(msg.clock)
         if self._ticks == 0:
             self._t0 = t - self._plant.time_s      # the clock sets the epoch
             self._publish()

@@ -15,6 +15,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 from vla_common.spin import run_node
+from vla_common.stamps import stamp_s
 
 from vla_plant.lockstep import LockstepClock
 from vla_plant.plant_node import to_time_msg
@@ -67,7 +68,7 @@ class SimClockNode(Node):
         self._last_send = now
 
     def _on_ready(self, msg: Header) -> None:
-        self.core.answer(msg.frame_id, msg.stamp.sec + 1e-9 * msg.stamp.nanosec)
+        self.core.answer(msg.frame_id, stamp_s(msg.stamp))
         self._tick()
 
     def _on_timer(self) -> None:

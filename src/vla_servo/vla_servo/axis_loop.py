@@ -229,7 +229,7 @@ class AxisLoopParams:
 
     # Derived quantities -------------------------------------------------------------
     @property
-    def inertia_kg_m2(self) -> float:
+    def rigid_inertia_kg_m2(self) -> float:
         """Rigid inertia at the axis J = J_a + motors n^2 J_m [kg m^2] (memo Eq. 1.17)."""
         return self.axis_inertia_kg_m2 + self.motors * self.gear_ratio ** 2 * \
             self.motor_inertia_kg_m2
@@ -237,13 +237,13 @@ class AxisLoopParams:
     @property
     def rate_gain_a_per_rad_s(self) -> float:
         """Per-motor rate-loop gain K_r [A/(rad/s)] giving tau_r = J/(2 n K_T K_r)."""
-        return self.inertia_kg_m2 / (self.motors * self.gear_ratio *
-                                     self.torque_constant_n_m_a * self.rate_loop_tau_s)
+        return self.rigid_inertia_kg_m2 / (self.motors * self.gear_ratio *
+                                           self.torque_constant_n_m_a * self.rate_loop_tau_s)
 
     @property
     def amps_per_rad_s2(self) -> float:
         """Total current per unit axis acceleration J/(n K_T) [A s^2/rad] (memo Eq. 1.17)."""
-        return self.inertia_kg_m2 / (self.gear_ratio * self.torque_constant_n_m_a)
+        return self.rigid_inertia_kg_m2 / (self.gear_ratio * self.torque_constant_n_m_a)
 
     @property
     def drive_steps_per_period(self) -> int:

@@ -472,7 +472,7 @@ def report(axes: Tuple[str, ...] = ('az', 'el'), crossover_rad_s: float = 1.7,
                                     lead_ratio=lead_ratio)
         tau1, tau2, ka = p.compensation
         lines.append(f'{axis}: tau1 {tau1:.4f} s tau2 {tau2:.4f} s Ka {ka:.4f} s^-2, '
-                     f'J {p.inertia_kg_m2:.4e} kg m^2, K_r {p.rate_gain_a_per_rad_s:.4e} '
+                     f'J {p.rigid_inertia_kg_m2:.4e} kg m^2, K_r {p.rate_gain_a_per_rad_s:.4e} '
                      f'A/(rad/s) per motor')
         for tau_r in (0.005, 0.0075, 0.01, 0.02):
             q = replace(p, rate_loop_tau_s=tau_r)

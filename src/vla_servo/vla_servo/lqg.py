@@ -266,8 +266,8 @@ def figures(d: LqgDesign, fidelity: str = 'flexible',
     pn = d.params
     pt = plant or pn
     true = lifted_axis(replace(pt, rate_loop_tau_s=pn.rate_loop_tau_s * (
-        pt.inertia_kg_m2 / pn.inertia_kg_m2)), fidelity, wg_rad_s, beta_n_m, bias=False,
-        tach_noise_rad_s=tach_noise_rad_s, current_noise_a=current_noise_a)
+        pt.rigid_inertia_kg_m2 / pn.rigid_inertia_kg_m2)), fidelity, wg_rad_s, beta_n_m,
+        bias=False, tach_noise_rad_s=tach_noise_rad_s, current_noise_a=current_noise_a)
     nt = true.a.shape[0]
     sc = _scale(nt - 1, 1, beta_n_m)
     inv = np.linalg.inv(sc)

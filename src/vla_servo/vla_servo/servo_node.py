@@ -20,6 +20,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 import rclpy
 from rclpy.node import Node
 from vla_common.spin import run_node
+from vla_common.stamps import stamp_s
 from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCommand,
                                 GreeReading, LocalCommand, PointingCommand)
 
@@ -281,9 +282,9 @@ class ServoNode(Node):
 
     def _on_pointing(self, msg: PointingCommand) -> None:
         c = msg.current
-        t = c.stamp.sec + 1e-9 * c.stamp.nanosec
+        t = stamp_s(c.stamp)
         if t == 0.0:
-            t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            t = stamp_s(msg.header.stamp)
         why = self.core.pointing(t, *((c.az_rad, c.az_rate_rad_s, c.az_accel_rad_s2)
                                       if self.axis == 'az' else
                                       (c.el_rad, c.el_rate_rad_s, c.el_accel_rad_s2)))
@@ -306,12 +307,12 @@ class ServoNode(Node):
             self.get_logger().warning(why, throttle_duration_sec=1.0)
 
     def _on_gree(self, msg: GreeReading) -> None:
-        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        t = stamp_s(msg.header.stamp)
         self.core.gree(t, msg.elevation_rad, msg.status == GreeReading.STATUS_NULLED)
 
     # ---- the loop -------------------------------------------------------------------
     def _on_sensors(self, msg: AxisSensors) -> None:
-        t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        t = stamp_s(msg.header.stamp)
         r = self.core.step(t, self._now_s(), msg.encoder_angle_rad, msg.tach_rate_rad_s,
                            any(msg.limit_upper), any(msg.limit_lower), msg.current_limited,
                            msg.motor_current_a,
@@ -328,7 +329,7 @@ class ServoNode(Node):
         s = axis_status_msg(msg.header.stamp, self.axis, r, msg.tach_rate_rad_s,
                             msg.motor_current_a, self.core)
         self.pub_status.publish(s)
-        t = s.header.stamp.sec + 1e-9 * s.header.stamp.nanosec
+        t = stamp_s(s.header.stamp)
         if t - self._diag_s >= 1.0 or t < self._diag_s:
             self._diag_s = t
             self._publish_diagnostics(s)
