@@ -330,6 +330,56 @@ def test_node_records_only_the_listed_topics(ros_context, tmp_path):
     assert [d.error_rad for _, _, d in decoded] == [0.0, 1.0, 2.0, 3.0, 4.0]
 
 
+@pytest.mark.parametrize('take_period_s', [0.05, 0.0], ids=['batched', 'callback'])
+def test_live_messages_are_stamped_at_their_receipt_in_order(ros_context, tmp_path,
+                                                             take_period_s):
+    # live, the recorder takes its subscriptions in batches and stamps each message with
+    # the time DDS received it: log times between the publish and the take, in the order
+    # they were sent across topics, as with a callback each
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from vla_interfaces.msg import AxisStatus
+
+    from vla_bringup.recorder_node import RecorderNode
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    pub_node = Node('servos', namespace='ea03', context=ros_context)
+    rec = None
+    sent = []
+    try:
+        pubs = [pub_node.create_publisher(AxisStatus, f'{a}/servo_status', 10)
+                for a in ('az', 'el')]
+        rec = RecorderNode(context=ros_context, namespace='ea03', parameter_overrides=[
+            Parameter('bag_path', value=str(tmp_path / 'bag')),
+            Parameter('discovery_period_s', value=0.1),
+            Parameter('take_period_s', value=take_period_s)])
+        assert (rec._reader is None) == (take_period_s == 0.0)
+        executor.add_node(pub_node)
+        executor.add_node(rec)
+        assert spin_until(executor, lambda: all(p.get_subscription_count() for p in pubs),
+                          10.0)
+        for i in range(40):
+            sent.append(time.time_ns())
+            pubs[i % 2].publish(AxisStatus(interlocks=i))
+            executor.spin_once(timeout_sec=0.003)
+        assert spin_until(executor, lambda: rec.bag.message_count >= 40, 10.0)
+        taken_by = time.time_ns()
+    finally:
+        pub_node.destroy_node()
+        if rec is not None:
+            rec.destroy_node()
+    path = sorted((tmp_path / 'bag').glob('*.mcap'))[0]
+    with open(path, 'rb') as fh:
+        got = [(m.log_time, d.interlocks) for _, ch, m, d in make_reader(
+            fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(log_time_order=False)
+            if ch.topic.endswith('servo_status')]
+    assert [i for _, i in got] == list(range(40))           # written in the order sent
+    for (log_ns, i) in got:
+        assert sent[i] <= log_ns <= taken_by
+
+
 def test_a_sim_time_bag_is_on_the_sim_clock_from_its_first_message(ros_context, tmp_path):
     # finding: messages before the first /clock were stamped with the wall clock (2026)
     # and the rest with sim time (2023): a metadata duration of 3.09 years

@@ -15,11 +15,15 @@
     # [s] period of graph re-discovery: new topics and restarted nodes are picked up
     # within this time.
     discovery_period_s: 1.0
-    # [messages] subscription history per topic: plant sensors arrive at 200 Hz per
-    # axis, so 1000 holds 5 s of backlog before a RELIABLE reader would block the writer.
+    # [messages] subscription history per topic: the plant's sensors arrive at 50 Hz per
+    # axis, so 1000 holds 20 s of backlog before a KEEP_LAST reader drops the oldest.
     queue_depth: 1000
     # [s] after SIGINT/SIGTERM keep taking queued messages for at most this long (it
     # stops earlier once none arrived for 0.25 s), then close the bag. Well inside the
     # runner's 8 s SIGINT -> SIGTERM escalation.
     shutdown_drain_s: 2.0
     flush_period_s: 0.5              # [s] the bag goes to disk this often: the most a SIGKILL loses
+    # [s] live: the subscriptions are taken in batches this often, each message stamped
+    # with the time DDS received it (the executor's per-message dispatch is most of the
+    # recorder's CPU); 0, and always in sim time: one callback per message.
+    take_period_s: 0.05

@@ -13,11 +13,18 @@ Parameters (all read-only; see ``config/recorder.yaml``):
   flush_period_s (double)      [s] how often the bag is put on disk: a recorder killed
                                with SIGKILL loses at most this much (recover the bag with
                                ``python -m vla_bringup.recorder reindex BAG``)
+  take_period_s (double)       [s] live: the subscriptions are taken in batches this
+                               often; 0 (and always in sim time): one callback a message
 
-Timestamps: the node clock, on one clock for the whole bag. With ``use_sim_time`` the
-messages that arrive before the first /clock are held and written stamped with the first
-sim time, so a sim-time bag never mixes the wall clock in (its metadata duration is the
-run's).
+Timestamps: one clock for the whole bag. Live, each message is stamped with the time DDS
+received it (the message info's ``received_timestamp``, the system clock: the node's clock
+without sim time). The subscriptions then belong to a second node that no executor spins
+(``<name>_reader``), and a timer takes whatever they hold every ``take_period_s``: the
+executor's per-message dispatch, most of the recorder's CPU, is paid once a batch. In sim
+time there is no receipt time on the sim clock, so each message is stamped with the node's
+clock in its own callback, and the messages that arrive before the first /clock are held
+and written stamped with the first sim time, so a sim-time bag never mixes the wall clock
+in (its metadata duration is the run's).
 
 Subscriptions are created with ``raw=True`` (serialized CDR, no deserialisation) using
 the type found by discovery, and are never destroyed: when a node of the graph is
@@ -115,6 +122,11 @@ class RecorderNode(Node):
             description='[s] the bag is put on disk this often (the most a SIGKILL loses)',
             read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.05, to_value=10.0)]))
+        self.declare_parameter('take_period_s', 0.05, ParameterDescriptor(
+            description='[s] live: take the subscriptions in batches this often, each '
+            'message stamped with its DDS receipt; 0 (and in sim time): a callback each',
+            read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1.0)]))
 
         path = self.get_parameter('bag_path').value or time.strftime(
             'bags/vla_%Y%m%d_%H%M%S', time.gmtime())
@@ -132,6 +144,12 @@ class RecorderNode(Node):
         self._subs = {}
         self._refused: set[str] = set()
         self.last_receive_monotonic = time.monotonic()
+        take_period_s = self.get_parameter('take_period_s').value
+        # live and batched: the subscriptions on a node no executor spins (none of its
+        # global remappings: they would rename it to this node's name)
+        self._reader = None if self._sim_time or take_period_s <= 0.0 else Node(
+            f'{self.get_name()}_reader', namespace=self.get_namespace(), context=self.context,
+            use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
         self.get_logger().info(f'recording into {self.bag.path} ({storage}); topics: '
                                f'{self._include or "all"}')
         self.discover()
@@ -142,6 +160,8 @@ class RecorderNode(Node):
                                         self.discover, clock=steady)
         self._flush_timer = self.create_timer(self.get_parameter('flush_period_s').value,
                                               self.bag.flush, clock=steady)
+        if self._reader is not None:
+            self._take_timer = self.create_timer(take_period_s, self.take_all, clock=steady)
 
     def discover(self) -> None:
         """Subscribe to every selected topic not yet recorded (called periodically)."""
@@ -158,11 +178,36 @@ class RecorderNode(Node):
         reason = self.bag.add_topic(topic, msgtype, offered)
         if reason is not None:
             raise ValueError(reason)
-        self._subs[topic] = self.create_subscription(
-            import_message_class(msgtype), topic,
-            lambda data, t=topic: self._on_message(t, data),
-            matching_profile(infos, self._depth), raw=True)
+        qos = matching_profile(infos, self._depth)
+        if self._reader is None:
+            self._subs[topic] = self.create_subscription(
+                import_message_class(msgtype), topic,
+                lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+        else:       # taken by take_all; the callback is never called
+            self._subs[topic] = self._reader.create_subscription(
+                import_message_class(msgtype), topic, lambda _: None, qos, raw=True)
         self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def take_all(self) -> None:
+        """Live, batched: write every message the subscriptions hold, in the order DDS
+        received them, each stamped with its receipt [ns, system clock]."""
+        if self._reader is None:
+            return
+        batch = []
+        for topic, sub in self._subs.items():
+            while True:
+                with sub.handle:
+                    got = sub.handle.take_message(sub.msg_type, True)
+                if got is None:
+                    break
+                data, info = got
+                batch.append((info.get('received_timestamp') or time.time_ns(), topic, data))
+        if not batch:
+            return
+        batch.sort(key=lambda m: m[0])
+        for stamp_ns, topic, data in batch:
+            self.bag.write(topic, stamp_ns, data)
+        self.last_receive_monotonic = time.monotonic()
 
     def _on_message(self, topic: str, data: bytes) -> None:
         self.last_receive_monotonic = time.monotonic()
@@ -198,6 +243,7 @@ class RecorderNode(Node):
         while time.monotonic() - start < self.drain_s:
             before = self.bag.message_count
             executor.spin_once(timeout_sec=0.02)
+            self.take_all()
             now = time.monotonic()
             if self.bag.message_count != before:
                 quiet_since = now
@@ -209,9 +255,12 @@ class RecorderNode(Node):
         if self._held:            # the sim clock never started: the only clock is the wall
             self.get_logger().warning('no /clock came: messages stamped with the wall clock')
             self._write_held(time.time_ns())
+        self.take_all()
         self.bag.close()
         self.get_logger().info(f'bag closed: {self.bag.path}, {self.bag.message_count} '
                                f'messages on {len(self.bag.topics)} topics')
+        if self._reader is not None:
+            self._reader.destroy_node()
         return super().destroy_node()
 
 
