@@ -150,3 +150,18 @@ def test_after_a_backward_clock_step_the_new_samples_need_answers():
         g.published(round((5.1 + 0.02 * k) * 1e9))
         g.apply(p, 5.1 + 0.02 * k + 0.003)
     assert p.command_lost('az') and p.command_lost('el')
+
+
+def test_a_servo_silent_across_a_backward_clock_step_trips_its_timeout_after_the_step():
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    for k in range(5):
+        g.enable(10.0 + 0.02 * k, False, True, True)
+        _exchange(g, 10.0 + 0.02 * k)
+    for k in range(8):                       # 5 s back, the servo silent from the step on
+        t = 5.1 + 0.02 * k
+        g.enable(t, False, True, True)
+        g.published(round(t * 1e9))
+        g.apply(p, t + 0.003)
+        if k <= 4:
+            assert not p.command_lost('az')  # 0.083 s after the step: within the timeout
+    assert p.command_lost('az') and p.command_lost('el')   # 0.143 s after it

@@ -172,6 +172,17 @@ def test_after_a_backward_step_of_the_clock_the_reports_after_it_count():
     assert not core.servo_diagnostic('ea02/az_drive', ok, 800.0)
 
 
+def test_a_diagnostics_stamped_a_little_ahead_counts_as_received_now():
+    # another host's clock 5 ms ahead: the report is taken at its receipt, and settles
+    core = _core()
+    ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
+    for ns in ('/ea01', '/ea02'):
+        _tracking(core, ns, 1000.0)
+        for axis in ('az', 'el'):
+            assert core.servo_diagnostic(f'{ns[1:]}/{axis}_drive', ok, 1000.005, 1000.0)
+    assert core.subarray_on_source('A', 1000.0)
+
+
 @pytest.mark.parametrize('change, off', [
     (lambda c: c.antenna_status('/ea02', 1.0, 3, 6, 0, 0, 'az to standby'), '/ea02'),
     (lambda c: c.source_status('/ea01', 1.0, '3C286', 1, True, 'slewing', 3600.0), '/ea01'),

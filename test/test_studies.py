@@ -152,6 +152,10 @@ def test_the_two_readings_of_tau_m():
                                                              rel=1e-9)
     with pytest.raises(ValueError, match='tau_m_inertia'):
         NOMINAL.replace(tau_m_inertia='rotor')
+    # Eq. 1.24 and the I5 closed form are written with Eq. 1.22's tau_m only
+    for fn in (wa.rigid_tf, wa.rigid_wind_variance_i5):
+        with pytest.raises(ValueError, match="Eq. 1.22"):
+            fn(eq142)
 
 
 def test_stiff_structure_reduces_to_rigid():

@@ -261,6 +261,7 @@ class RecorderNode(Node):
                                f'messages on {len(self.bag.topics)} topics')
         if self._reader is not None:
             self._reader.destroy_node()
+            self._reader = None
         return super().destroy_node()
 
 

@@ -151,8 +151,10 @@ def _spring_factor(p: wa.WindModelParams, wc_rad_s: float = 1.5) -> float:
 def implied_motor_inertia(base: wa.WindModelParams) -> tuple[float, float]:
     """The J_m [kg m^2] (both motors; the memo gives none) that each of the memo's two
     claims implies: the rigid loop exactly at the 5.1 arcsec budget at wc = 1.7, and the
-    spring's factor 7 (+600 %) at wc = 1.5 (roots in J_m, brentq on log J_m)."""
+    spring's factor 7 (+600 %) at wc = 1.5 (roots in J_m, brentq on log J_m), with tau_m
+    read as Eq. 1.22 (with J_m alone, Eq. 1.42, a light motor has no back-emf damping)."""
     from scipy.optimize import brentq
+    base = base.replace(tau_m_inertia='total')
 
     def root(f):
         return math.exp(brentq(lambda x: f(base.replace(j_m_kg_m2=math.exp(x))),
@@ -210,16 +212,21 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
             BUDGET_ARCSEC, j_budget, FIG_4_3_FACTOR, j_factor, base.j_m_kg_m2),
         f'the two claims imply motors {spread:.1f}x apart' if spread > 1.2
         else 'the two claims agree on J_m (within 20 %)'))
-    eq142 = {m: wa.wind_three_sigma_arcsec(base.replace(model=m, tau_m_inertia='motor'))
-             for m in wa.MODELS}
-    change = max(abs(eq142[m] / nominal[m] - 1.0) for m in wa.MODELS)
+    readings = {r: {m: wa.wind_three_sigma_arcsec(base.replace(model=m, tau_m_inertia=r))
+                    for m in wa.MODELS} for r in wa.TAU_M_INERTIAS}
+    eq122, eq142 = readings['total'], readings['motor']
+    unstable = [m for m in wa.MODELS
+                if not (math.isfinite(eq122[m]) and math.isfinite(eq142[m]))]
+    change = max((abs(eq142[m] / eq122[m] - 1.0) for m in wa.MODELS if m not in unstable),
+                 default=0.0)
     out.append((
         'tau_m, defined twice: with J (Eq. 1.22) and with J_m alone (Eq. 1.42), '
         f'{base.tau_m_s:g} s',
         'rigid {:.2f}/{:.2f}, flexible {:.1f}/{:.1f}, gear {:.1f}/{:.1f} arcsec '
-        '(Eq. 1.22/1.42)'.format(*(v for m in wa.MODELS for v in (nominal[m], eq142[m]))),
-        f'the reading changes the error by up to {100 * change:.0f} %' if change > 0.05
-        else 'either reading gives the same error (within 5 %)'))
+        '(Eq. 1.22/1.42)'.format(*(v for m in wa.MODELS for v in (eq122[m], eq142[m]))),
+        (f'unstable with one reading: {", ".join(unstable)}; ' if unstable else '')
+        + (f'the reading changes the error by up to {100 * change:.0f} %' if change > 0.05
+           else 'either reading gives the same error (within 5 %)')))
     kg_ref = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=1e13))
     kg07 = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=0.7e8 * FT_LB))
     kg1e9 = nominal['gear']

@@ -138,14 +138,23 @@ def compensator(wc_rad_s: float) -> tuple[float, float, float]:
     return memo.compensation_constants(wc_rad_s)
 
 
+def _require_eq_1_22(p: WindModelParams) -> None:
+    """Eq. 1.24 and its I5 integral are written with Eq. 1.22's tau_m (the whole axis's J)."""
+    if p.tau_m_inertia != 'total':
+        raise ValueError(f'tau_m_inertia={p.tau_m_inertia!r}: Eq. 1.24 and its I5 closed '
+                         "form are written with Eq. 1.22's tau_m ('total')")
+
+
 def rigid_tf(p: WindModelParams) -> control.TransferFunction:
     """theta/T_w of the rigid model, memo Eq. 1.24 as printed [rad/(N m)].
 
     Parameters
     ----------
     p : WindModelParams
-        Model parameters; J = J_a + n^2 J_m [kg m^2], tau_m [s], wc [rad/s].
+        Model parameters; J = J_a + n^2 J_m [kg m^2], tau_m [s] (Eq. 1.22's, with J),
+        wc [rad/s].
     """
+    _require_eq_1_22(p)
     tau1, tau2, ka = compensator(p.wc_rad_s)
     tm = p.tau_m_s
     j = p.j_total_kg_m2
@@ -310,6 +319,7 @@ def rigid_wind_variance_i5(p: WindModelParams) -> float:
     if p.model != 'rigid' or not p.motor_zero:
         raise ValueError(f'model={p.model!r}, motor_zero={p.motor_zero}: the I5 closed form '
                          'is for the rigid model of Eq. 1.24')
+    _require_eq_1_22(p)
     _, tau2, _ = compensator(p.wc_rad_s)
     c, d = rigid_i5_coefficients(p)
     return 2.0 * p.beta_n_m ** 2 * p.wg_rad_s * i5_closed_form(c, d) / (

@@ -294,6 +294,8 @@ class ArrayCore:
             mode = int(values.get('mode', NO_STATE))
         except ValueError:
             return False
+        if math.isfinite(sampled_s):      # a clock a little ahead: counts as the receipt
+            sampled_s = min(sampled_s, now_s)
         if not replaces(sampled_s, getattr(v, f'{axis}_diag_s'), now_s):
             return False
         setattr(v, f'{axis}_diag_s', float(sampled_s))

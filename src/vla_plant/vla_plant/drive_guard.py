@@ -112,6 +112,8 @@ class DriveGuard:
         fresh = self.enable_fresh(now_s, wall_s)
         e = self._enable
         for i, axis in enumerate(AXES):
+            # a command later than now: the clock stepped back; its age starts now
+            self._command_t[axis] = min(self._command_t[axis], now_s)
             enabled = fresh and not e[2] and e[3 + i]
             if not fresh and e is not None and not plant.drive_inhibited(axis):
                 events.append(f'{axis}: no drive_enable from the supervisor for more than '
