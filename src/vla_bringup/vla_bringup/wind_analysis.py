@@ -67,7 +67,8 @@ class WindModelParams:
 
     model: str = 'rigid'                 # one of MODELS (memo Fig. 1.2 / 1.5 / 1.7)
     wc_rad_s: float = memo.MEMO_CROSSOVER_RAD_S    # [rad/s] crossover (memo Eq. 1.28-1.32)
-    tau_m_s: float = 0.005               # [s] motor time constant (memo Eq. 1.22)
+    tau_m_s: float = 0.005               # [s] motor time constant (memo Eq. 1.22, or
+    #                                      Eq. 1.42: tau_m_inertia)
     j_a_kg_m2: float = memo.AXIS_INERTIA_KG_M2['az']   # [kg m^2] antenna inertia (Eq. 1.43)
     j_m_kg_m2: float = memo.MOTORS_PER_AXIS * memo.MOTOR_INERTIA_KG_M2  # [kg m^2] both
     #                                      motors' rotor+pinion (brief)
@@ -377,6 +378,9 @@ def _scaled_model(p: WindModelParams):
     sys = closed_loop_ss(p)
     a, g, c = augmented_ou(sys, p.wg_rad_s, p.beta_n_m)
     cov = memo.stationary_covariance(a, g)
+    if cov is None:
+        raise ValueError(f'the {p.model} loop at wc = {p.wc_rad_s} rad/s is unstable: it has '
+                         'no stationary wind error to simulate')
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     sd = np.where(sd > 0.0, sd, 1.0)
     a_s = a * sd[None, :] / sd[:, None]
