@@ -151,9 +151,9 @@ def main():
               f'(3-sigma {wa.three_sigma_arcsec(r.variance_rad2):.3f}" vs analytic '
               f'{wa.three_sigma_arcsec(r.analytic_variance_rad2):.3f}", predicted rel. std '
               f'of the variance {r.rel_std:.3f})')
-    t_l, _ = timed(lambda: [wa.wind_variance_lyapunov(p.replace(wc_rad_s=w))
+    t_l, _ = timed(lambda: [wa.wind_variance_lyapunov(p.replace(crossover_rad_s=w))
                             for w in np.linspace(0.5, 3, 100)])
-    t_i, _ = timed(lambda: [wa.rigid_wind_variance_i5(p.replace(wc_rad_s=w))
+    t_i, _ = timed(lambda: [wa.rigid_wind_variance_i5(p.replace(crossover_rad_s=w))
                             for w in np.linspace(0.5, 3, 100)])
     print(f'analytic point: Lyapunov {t_l * 10:.2f} ms, memo I5 {t_i * 10:.3f} ms '
           f'(ratio {t_l / t_i:.0f})')

@@ -54,15 +54,17 @@ def test_the_node_is_spun_then_destroyed():
 
 
 @pytest.mark.parametrize('module,arg,words', [
-    ('vla_plant.plant_node', 'az.inertia_kg_m2:=-5.0',
-     ['az.inertia_kg_m2 = -5.0', 'Min: 1.0, Max: inf']),
+    ('vla_plant.plant_node', 'az.axis_inertia_kg_m2:=-5.0',
+     ['az.axis_inertia_kg_m2 = -5.0', 'Min: 1.0, Max: inf']),
     ('vla_ephemeris.ephemeris_node', 'keyhole_fraction:=5.0',
      ['keyhole_fraction = 5.0', 'Min: 0.1, Max: 1.0']),
     ('vla_ephemeris.ephemeris_node', 'pointing_model_file:=/nonexistent/m.yaml',
      ['pointing_model_file', '/nonexistent/m.yaml', 'No such file']),
-], ids=['plant-range', 'declared-range', 'model-file'])
+    ('vla_plant.plant_node', 'az.inertia_kg_m2:=2.0e6',    # a name from before the rename
+     ["'az.inertia_kg_m2' was renamed 'az.axis_inertia_kg_m2'"]),
+], ids=['plant-range', 'declared-range', 'model-file', 'renamed'])
 def test_a_bad_parameter_at_start_is_one_line_and_exit_2(module, arg, words):
-    # finding: `-p az.inertia_kg_m2:=-5.0` ended in a Python traceback
+    # finding: `-p az.axis_inertia_kg_m2:=-5.0` ended in a Python traceback
     import subprocess
     import sys
     res = subprocess.run([sys.executable, '-m', module, '--ros-args', '-p', arg],

@@ -43,7 +43,7 @@ def test_gust_is_the_generator_stream_one_draw_per_step():
     plant = AntennaPlant(p, seed=21)
     streams = _streams(21)
     gusts = [GustTorque(w.gust_rms_torque_n_m * abs(p.axis(a).wind_torque_scale),
-                        w.break_rad_s, streams[i]) for i, a in enumerate(('az', 'el'))]
+                        w.gust_break_rad_s, streams[i]) for i, a in enumerate(('az', 'el'))]
     n = 2 * NOISE_BLOCK + 300
     for k in range(n):
         plant.step(1e-3)

@@ -89,7 +89,7 @@ def test_live_topics_watchdog_and_parameters(ros_context):
         # stow pin refused away from the stow position, read-only model parameter refused
         res = plant.set_parameters([Parameter('az.stow_pin_inserted', value=True)])
         assert not res[0].successful and 'stow' in res[0].reason
-        res = plant.set_parameters([Parameter('az.inertia_kg_m2', value=1.0)])
+        res = plant.set_parameters([Parameter('az.axis_inertia_kg_m2', value=1.0)])
         assert not res[0].successful
         res = plant.set_parameters([Parameter('switch_faults', value='az.upper.0:stuck_closed')])
         assert res[0].successful

@@ -16,12 +16,12 @@ BRIEF = {
 
 def test_nominal_values_match_the_brief():
     p = PlantParams()
-    assert p.az.inertia_kg_m2 == pytest.approx(BRIEF['az_inertia'], rel=1e-4)
+    assert p.az.axis_inertia_kg_m2 == pytest.approx(BRIEF['az_inertia'], rel=1e-4)
     assert p.az.structure_stiffness_n_m_rad == pytest.approx(BRIEF['az_stiffness'], rel=1e-4)
-    assert p.az.damping_n_m_s_rad == pytest.approx(BRIEF['az_damping'], rel=2e-4)
+    assert p.az.structure_damper_n_m_s_rad == pytest.approx(BRIEF['az_damping'], rel=2e-4)
     # memo Eq. 1.44: f = 9.05e5 ft-lb s/rad
-    assert p.az.damping_n_m_s_rad / 1.3558179483 == pytest.approx(9.05e5, rel=1e-3)
-    assert p.el.inertia_kg_m2 == pytest.approx(BRIEF['el_inertia'], rel=1e-4)
+    assert p.az.structure_damper_n_m_s_rad / 1.3558179483 == pytest.approx(9.05e5, rel=1e-3)
+    assert p.el.axis_inertia_kg_m2 == pytest.approx(BRIEF['el_inertia'], rel=1e-4)
     assert p.el.structure_stiffness_n_m_rad == pytest.approx(BRIEF['el_stiffness'], rel=1e-4)
     assert p.az.gear_stiffness_n_m_rad == pytest.approx(BRIEF['gear_stiffness'], rel=1e-4)
     assert p.az.rated_axis_torque_n_m == pytest.approx(BRIEF['rated_torque'], rel=1e-4)
@@ -45,8 +45,8 @@ def test_from_dict_round_trip_and_overrides():
 
 
 BAD = [({'az.inertia': 1.0}, 'unknown'), ({'bogus': 1}, 'unknown'),
-       ({'az.inertia_kg_m2': float('nan')}, 'inertia_kg_m2'),
-       ({'az.inertia_kg_m2': -5.0}, 'inertia_kg_m2'),
+       ({'az.axis_inertia_kg_m2': float('nan')}, 'axis_inertia_kg_m2'),
+       ({'az.axis_inertia_kg_m2': -5.0}, 'axis_inertia_kg_m2'),
        ({'el.structure_damping_ratio': 2.0}, 'structure_damping_ratio'),
        ({'fidelity': 'spongy'}, 'fidelity'), ({'az.failed_motor': 2.5}, 'integer'),
        ({'az.failed_motor': 3}, 'failed_motor'), ({'step_s': 0.5}, 'step_s'),
@@ -63,7 +63,7 @@ def test_bad_values_are_refused_with_a_reason(d, word):
 
 
 def test_describe_gives_unit_source_and_range():
-    unit, src, rng = PlantParams.describe('az.inertia_kg_m2')
+    unit, src, rng = PlantParams.describe('az.axis_inertia_kg_m2')
     assert unit == 'kg m^2' and 'Eq. 1.43' in src and rng[0] > 0
     with pytest.raises(ValueError):
         PlantParams.describe('az.nope')

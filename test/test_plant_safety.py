@@ -55,7 +55,7 @@ def test_brakes_hold_against_the_rated_wind(fidelity):
     p = PlantParams.from_dict({
         'fidelity': fidelity, 'wind.preset': 'custom',
         'wind.mean_torque_n_m': C_W_SI * (20 * MPH) ** 2,
-        'wind.gust_rms_torque_n_m': 26400 * FT_LB, 'wind.break_rad_s': 0.36})
+        'wind.gust_rms_torque_n_m': 26400 * FT_LB, 'wind.gust_break_rad_s': 0.36})
     plant = AntennaPlant(p, seed=11, az0_rad=0.0)
     counts0 = plant.sensors('az').encoder_counts
     wind = np.empty(300)

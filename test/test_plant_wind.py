@@ -83,7 +83,7 @@ def test_wind_presets_numbers():
     assert calm.mean_torque_n_m == 0.0 and calm.gust_rms_torque_n_m == 0.0
     worst = WindParams(preset='worst_case').resolved()
     assert worst.gust_rms_torque_n_m == pytest.approx(26400 * 1.3558179483)
-    assert worst.break_rad_s == 0.36
+    assert worst.gust_break_rad_s == 0.36
     g = WindParams(preset='gusty_20_30_mph').resolved()
     v0 = 20 * 5280 / 3600.0                        # ft/s
     sigma = (30 - 20) * 5280 / 3600.0 / 3          # gust to 30 mph read as 3 sigma
@@ -96,8 +96,8 @@ def test_wind_presets_numbers():
 def test_wind_presets_refuse_bad_values():
     with pytest.raises(ValueError, match='preset'):
         WindParams(preset='hurricane')
-    with pytest.raises(ValueError, match='break_rad_s'):
-        WindParams(break_rad_s=float('nan'))
+    with pytest.raises(ValueError, match='gust_break_rad_s'):
+        WindParams(gust_break_rad_s=float('nan'))
     with pytest.raises(ValueError):
         wind_from_speeds(10 * MPH, 5 * MPH)
 
@@ -122,7 +122,7 @@ def test_plant_wind_is_seeded_independent_per_axis_and_has_the_preset_mean():
     np.testing.assert_array_equal(a, b)
     assert not np.array_equal(a, run(6))
     n = len(a)
-    rho = math.exp(-w.break_rad_s * 0.1)
+    rho = math.exp(-w.gust_break_rad_s * 0.1)
     g = a - w.mean_torque_n_m
     sd_mean = w.gust_rms_torque_n_m * math.sqrt((1 + rho) / (1 - rho) / n)
     assert np.all(np.abs(g.mean(axis=0)) < K_SIGMA * sd_mean)

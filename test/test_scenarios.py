@@ -69,7 +69,7 @@ def test_the_judging_catches_a_drive_without_its_watchdog(monkeypatch):
      'events: []\nexpect: [{axis: az, interlock: gremlins}]\n', 'interlock'),
     ('name: x\nduration_s: .nan\nstart_deg: {az: 0, el: 40}\ntarget_deg: {az: 0, el: 40}\n'
      'events: []\nexpect: []\n', 'finite'),
-    ('name: x\nduration_s: 5\nplant: {az.inertia_kg_m2: -5}\nstart_deg: {az: 0, el: 40}\n'
+    ('name: x\nduration_s: 5\nplant: {az.axis_inertia_kg_m2: -5}\nstart_deg: {az: 0, el: 40}\n'
      'target_deg: {az: 0, el: 40}\nevents: []\nexpect: []\n', 'inertia'),
 ])
 def test_a_bad_scenario_file_is_refused_by_name(tmp_path, text, why):

@@ -274,7 +274,7 @@ def test_the_anemometer_reads_the_wind_the_plant_blows():
     assert np.std(speeds) == pytest.approx(sigma, rel=0.08)
     c_w = 200.0 * 4.4482216152605 * 0.3048 / 0.3048 ** 2     # lb s^2/ft -> N m/(m/s)^2
     assert plant._axes[0].mean_wind_n_m == pytest.approx(c_w * (v0 ** 2 + sigma ** 2))
-    assert plant._axes[0].gust.beta_n_m == pytest.approx(2 * c_w * v0 * sigma)
+    assert plant._axes[0].gust.rms_torque_n_m == pytest.approx(2 * c_w * v0 * sigma)
     with pytest.raises(ValueError):
         plant.set_wind_speeds(9.0, 8.0)           # a gust below the mean
     assert plant.wind_speeds == (v0, vg)

@@ -32,7 +32,7 @@ def test_compensator_matches_memo_numbers():
     assert 1.0 / math.sqrt(tau1 * tau2) == pytest.approx(1.7)
 
 
-@pytest.mark.parametrize('field,value', [('wc_rad_s', float('nan')), ('tau_m_s', -1.0),
+@pytest.mark.parametrize('field,value', [('crossover_rad_s', float('nan')), ('tau_m_s', -1.0),
                                          ('model', 'soil'), ('k_tach', float('inf'))],
                          ids=['nan-wc', 'negative-tau', 'unknown-model', 'inf-tach'])
 def test_params_refuse_bad_values(field, value):
@@ -59,7 +59,7 @@ def test_i5_formula_on_random_systems(seed):
 @pytest.mark.parametrize('wc', [0.5, 1.7, 3.0], ids=['wc0.5', 'wc1.7', 'wc3'])
 @pytest.mark.parametrize('tau_m', [0.005, 0.05], ids=['tm5ms', 'tm50ms'])
 def test_rigid_i5_equals_lyapunov_and_frequency_integral(wc, tau_m):
-    p = NOMINAL.replace(wc_rad_s=wc, tau_m_s=tau_m)
+    p = NOMINAL.replace(crossover_rad_s=wc, tau_m_s=tau_m)
     lyap = wa.wind_variance_lyapunov(p)
     assert wa.rigid_wind_variance_i5(p) == pytest.approx(lyap, rel=1e-8)
     assert wa.wind_variance_frequency(p, n_points=40001) == pytest.approx(lyap, rel=1e-4)
@@ -68,7 +68,7 @@ def test_rigid_i5_equals_lyapunov_and_frequency_integral(wc, tau_m):
 def test_rigid_state_space_equals_eq_1_24():
     w = np.logspace(-3, 4, 50)
     for wc in (0.8, 1.7, 2.6):
-        p = NOMINAL.replace(wc_rad_s=wc)
+        p = NOMINAL.replace(crossover_rad_s=wc)
         h_ss = np.asarray(wa.closed_loop_ss(p)(1j * w)).ravel()
         h_tf = np.asarray(wa.rigid_tf(p)(1j * w)).ravel()
         np.testing.assert_allclose(h_ss, h_tf, rtol=1e-8)
@@ -92,11 +92,12 @@ def _cramer_tf(p):
     (- b n k_tach s theta2), C = Nc/Dc; every row is multiplied by Dc.
     """
     P = np.poly1d
-    tau1, tau2, ka = wa.compensator(p.wc_rad_s)
+    tau1, tau2, ka = wa.compensator(p.crossover_rad_s)
     nc = P(ka * np.polymul([tau1, 1.0], [p.tau_m_s, 1.0]))
     dc = P([tau2, 1.0, 0.0])
-    n, b, jm, ja = p.gear_ratio, p.backemf_damping, p.j_m_kg_m2, p.j_a_kg_m2
-    z = P([p.f_n_m_s_rad, p.k_s_n_m_rad])           # K_s + s f
+    # jm: both motors' rotors, 2 J_m (the memo's J_m of Eq. 1.37 is the drive's)
+    n, b, jm, ja = p.gear_ratio, p.backemf_damping, 2 * p.motor_inertia_kg_m2, p.axis_inertia_kg_m2
+    z = P([p.structure_damper_n_m_s_rad, p.structure_stiffness_n_m_rad])           # K_s + s f
     if p.model == 'flexible':
         # Eq. 1.37: (J_m s^2 + b s + Z/n^2) th1 + (b n Ka C - Z/n) th = 0
         # Eq. 1.38: -(Z/n) th1 + (J_a s^2 + Z) th = T_w
@@ -104,7 +105,7 @@ def _cramer_tf(p):
              [-(z / n) * dc, (P([ja, 0.0, 0.0]) + z) * dc]]
         rhs_col = 1
     else:
-        kg = p.k_g_n_m_rad
+        kg = p.gear_stiffness_n_m_rad
         # Eq. 1.46 motor, Eq. 1.48 node, Eq. 1.47 antenna
         m = [[(P([jm, b, 0.0]) + kg / n ** 2) * dc,
               (P([b * n * p.k_tach, 0.0]) - kg / n) * dc, b * n * nc],
@@ -119,8 +120,8 @@ def _cramer_tf(p):
 
 
 @pytest.mark.parametrize('model,changes', [
-    ('flexible', {}), ('flexible', {'wc_rad_s': 1.0, 'tau_m_s': 0.02}),
-    ('gear', {}), ('gear', {'k_tach': 1.0, 'zeta': 0.05}),
+    ('flexible', {}), ('flexible', {'crossover_rad_s': 1.0, 'tau_m_s': 0.02}),
+    ('gear', {}), ('gear', {'k_tach': 1.0, 'structure_damping_ratio': 0.05}),
     ('flexible', {'tau_m_inertia': 'motor'}), ('gear', {'tau_m_inertia': 'motor'}),
 ], ids=['flexible-nominal', 'flexible-wc1', 'gear-nominal', 'gear-tach', 'flexible-eq-1.42',
         'gear-eq-1.42'])
@@ -137,14 +138,15 @@ def test_the_two_readings_of_tau_m():
     # Eq. 1.22 tau_m = J R_a / (K_v K_T n^2), Eq. 1.42 tau_m = J_m R_a / (K_T K_v): the same
     # motor (K_T K_v / R_a) under the two readings
     n2 = NOMINAL.gear_ratio ** 2
-    j = NOMINAL.j_a_kg_m2 + n2 * NOMINAL.j_m_kg_m2
+    jm = 2 * NOMINAL.motor_inertia_kg_m2          # both motors
+    j = NOMINAL.axis_inertia_kg_m2 + n2 * jm
     eq122 = NOMINAL.replace(tau_m_inertia='total')
     eq142 = NOMINAL.replace(tau_m_inertia='motor')
     assert eq122.backemf_damping == pytest.approx(j / (n2 * NOMINAL.tau_m_s))
-    assert eq142.backemf_damping == pytest.approx(NOMINAL.j_m_kg_m2 / NOMINAL.tau_m_s)
+    assert eq142.backemf_damping == pytest.approx(jm / NOMINAL.tau_m_s)
     # one motor written both ways gives one error (without the compensator's motor zero,
     # which sits at 1/tau_m and so moves with the reading)
-    tau_motor = NOMINAL.tau_m_s * NOMINAL.j_m_kg_m2 * n2 / j
+    tau_motor = NOMINAL.tau_m_s * jm * n2 / j
     for model in wa.MODELS:
         a = eq122.replace(model=model, motor_zero=False)
         b = eq142.replace(model=model, motor_zero=False, tau_m_s=tau_motor)
@@ -160,9 +162,10 @@ def test_the_two_readings_of_tau_m():
 
 def test_stiff_structure_reduces_to_rigid():
     rigid = wa.wind_variance_lyapunov(NOMINAL)
-    flex = wa.wind_variance_lyapunov(NOMINAL.replace(model='flexible', k_s_n_m_rad=1e13))
-    gear = wa.wind_variance_lyapunov(NOMINAL.replace(model='gear', k_s_n_m_rad=1e13,
-                                                     k_g_n_m_rad=1e14))
+    stiff = {'structure_stiffness_n_m_rad': 1e13}
+    flex = wa.wind_variance_lyapunov(NOMINAL.replace(model='flexible', **stiff))
+    gear = wa.wind_variance_lyapunov(NOMINAL.replace(model='gear', gear_stiffness_n_m_rad=1e14,
+                                                     **stiff))
     assert flex == pytest.approx(rigid, rel=2e-3)
     assert gear == pytest.approx(rigid, rel=2e-3)
 
@@ -170,8 +173,8 @@ def test_stiff_structure_reduces_to_rigid():
 def test_stiffness_asymptotes():
     """Eq. 1.24: low w -> J Ka/(tau_m w); high w -> J w^2 (hand derivation)."""
     p = NOMINAL
-    _, _, ka = wa.compensator(p.wc_rad_s)
-    j = p.j_total_kg_m2
+    _, _, ka = wa.compensator(p.crossover_rad_s)
+    j = p.axis_inertia_kg_m2 + 2 * p.gear_ratio ** 2 * p.motor_inertia_kg_m2
     lo, hi = wa.servo_stiffness(p, np.array([1e-5, 1e5]))
     assert lo == pytest.approx(j * ka / (p.tau_m_s * 1e-5), rel=1e-3)
     assert hi == pytest.approx(j * 1e10, rel=1e-2)
@@ -179,7 +182,7 @@ def test_stiffness_asymptotes():
 
 @pytest.mark.parametrize('wc', [1.0, 1.7, 3.0], ids=['wc1', 'wc1.7', 'wc3'])
 def test_monte_carlo_agrees_within_derived_tolerance(wc):
-    p = NOMINAL.replace(wc_rad_s=wc)
+    p = NOMINAL.replace(crossover_rad_s=wc)
     r = wa.monte_carlo(p, duration_s=300.0, n_runs=16, dt_s=0.02, seed=11)
     # 4 predicted standard deviations of the pooled variance estimate
     assert abs(r.variance_rad2 / r.analytic_variance_rad2 - 1.0) < 4.0 * r.rel_std
@@ -215,7 +218,7 @@ def test_monte_carlo_through_plant_and_servo_cores():
     length (the cores' digital 200 Hz / 50 Hz loops are approximated by the continuous
     design; the Monte Carlo spread at this length dominates that difference).
     """
-    r = studies.cores_monte_carlo(wc_rad_s=1.7, duration_s=220.0, settle_s=20.0, seed=4)
+    r = studies.cores_monte_carlo(crossover_rad_s=1.7, duration_s=220.0, settle_s=20.0, seed=4)
     assert r is not None, 'vla_plant / vla_servo cores are not importable'
     assert abs(r['var_ratio'] - 1.0) < 4.0 * r['rel_std']
     assert r['rel_std'] < 0.2
@@ -227,7 +230,8 @@ def _three_sigma_arcsec_by_frequency(p):
     num, den = _cramer_tf(p)
     w = np.concatenate([np.linspace(1e-6, 5.0, 200001), np.logspace(np.log10(5.0001), 4, 100001)])
     h2 = np.abs(num(1j * w) / den(1j * w)) ** 2
-    s_t = 2.0 * p.wg_rad_s * p.beta_n_m ** 2 / (w ** 2 + p.wg_rad_s ** 2)
+    wg = p.gust_break_rad_s
+    s_t = 2.0 * wg * p.gust_rms_torque_n_m ** 2 / (w ** 2 + wg ** 2)
     variance = 2.0 * np.trapezoid(h2 * s_t, w) / (2.0 * math.pi)
     return 3.0 * math.sqrt(variance) * 180.0 / math.pi * 3600.0
 
@@ -236,9 +240,9 @@ def test_the_readme_wind_numbers():
     # README "Where the models disagree": 3.54 arcsec rigid with J = J_a + n^2 J_m, 17.9
     # with J_a alone, 63.6 with the antenna spring, 116 with the gear train, a factor 14.8
     # flexible/rigid at wc = 1.5. The rigid cases as a spring too stiff to matter (1e13).
-    stiff = {'model': 'flexible', 'k_s_n_m_rad': 1e13}
+    stiff = {'model': 'flexible', 'structure_stiffness_n_m_rad': 1e13}
     got = {'rigid': _three_sigma_arcsec_by_frequency(NOMINAL.replace(**stiff)),
-           'rigid_ja': _three_sigma_arcsec_by_frequency(NOMINAL.replace(j_m_kg_m2=1e-12,
+           'rigid_ja': _three_sigma_arcsec_by_frequency(NOMINAL.replace(motor_inertia_kg_m2=1e-12,
                                                                         **stiff)),
            'flexible': _three_sigma_arcsec_by_frequency(NOMINAL.replace(model='flexible')),
            'gear': _three_sigma_arcsec_by_frequency(NOMINAL.replace(model='gear'))}
@@ -246,8 +250,9 @@ def test_the_readme_wind_numbers():
     assert round(got['rigid_ja'], 1) == 17.9
     assert round(got['flexible'], 1) == 63.6
     assert round(got['gear']) == 116
-    ratio = (_three_sigma_arcsec_by_frequency(NOMINAL.replace(model='flexible', wc_rad_s=1.5))
-             / _three_sigma_arcsec_by_frequency(NOMINAL.replace(wc_rad_s=1.5, **stiff)))
+    at15 = NOMINAL.replace(crossover_rad_s=1.5)
+    ratio = (_three_sigma_arcsec_by_frequency(at15.replace(model='flexible'))
+             / _three_sigma_arcsec_by_frequency(NOMINAL.replace(crossover_rad_s=1.5, **stiff)))
     assert round(ratio, 1) == 14.8
     # tau_m read as Eq. 1.42 (J_m alone): 4.42 rigid, 61.7 flexible, 108 gear
     eq142 = NOMINAL.replace(tau_m_inertia='motor')
@@ -262,24 +267,26 @@ def test_the_readme_wind_numbers():
 
 def test_the_motor_inertia_the_memos_claims_imply():
     # issue 14: every wind figure hangs on J_m, which the memo never gives; its 5.1 arcsec
-    # budget and its "+600 %" each imply one (README: about 6.2e-3 and 3.9e-3 kg m^2)
+    # budget and its "+600 %" each imply one (README: about 3.1e-3 and 1.9e-3 kg m^2 a motor)
     j_budget, j_factor = studies.implied_motor_inertia(NOMINAL)
-    stiff = {'model': 'flexible', 'k_s_n_m_rad': 1e13}    # rigid, by the derivation
-    at_budget = NOMINAL.replace(j_m_kg_m2=j_budget, **stiff)
+    # rigid, by the derivation
+    stiff = {'model': 'flexible', 'structure_stiffness_n_m_rad': 1e13}
+    at_budget = NOMINAL.replace(motor_inertia_kg_m2=j_budget, **stiff)
     assert _three_sigma_arcsec_by_frequency(at_budget) == pytest.approx(5.1, rel=5e-3)
-    p = NOMINAL.replace(j_m_kg_m2=j_factor, wc_rad_s=1.5)
+    p = NOMINAL.replace(motor_inertia_kg_m2=j_factor, crossover_rad_s=1.5)
     ratio = (_three_sigma_arcsec_by_frequency(p.replace(model='flexible'))
              / _three_sigma_arcsec_by_frequency(p.replace(**stiff)))
     assert ratio == pytest.approx(7.0, rel=5e-3)
-    assert (round(j_budget, 4), round(j_factor, 4)) == (0.0062, 0.0039)
+    assert (round(j_budget, 5), round(j_factor, 5)) == (0.00309, 0.00193)   # per motor
     # the README's table ends: the rigid error falls with J_m, the flexible one rises
     got = {(j, m): _three_sigma_arcsec_by_frequency(NOMINAL.replace(
-        j_m_kg_m2=j, **(stiff if m == 'rigid' else {'model': m})))
-        for j in (2e-3, 2e-2) for m in ('rigid', 'flexible')}
+        motor_inertia_kg_m2=j, **(stiff if m == 'rigid' else {'model': m})))
+        for j in (1e-3, 1e-2) for m in ('rigid', 'flexible')}
     assert [round(got[k], 1) for k in sorted(got)] == [55.6, 9.9, 67.2, 2.0]
-    rows = {r['j_m_kg_m2']: r for r in studies.motor_inertia_rows(NOMINAL, (2e-3, 2e-2))}
-    assert rows[2e-3]['flexible'] == pytest.approx(got[(2e-3, 'flexible')], rel=1e-4)
-    assert rows[2e-2]['rigid'] == pytest.approx(got[(2e-2, 'rigid')], rel=3e-3)
+    rows = {r['motor_inertia_kg_m2']: r
+            for r in studies.motor_inertia_rows(NOMINAL, (1e-3, 1e-2))}
+    assert rows[1e-3]['flexible'] == pytest.approx(got[(1e-3, 'flexible')], rel=1e-4)
+    assert rows[1e-2]['rigid'] == pytest.approx(got[(1e-2, 'rigid')], rel=3e-3)
 
 
 def test_every_verdict_follows_its_numbers():
@@ -294,6 +301,6 @@ def test_every_verdict_follows_its_numbers():
     # Eq. 1.42's tau_m: J_m alone damps the rigid axis 1.25x less (4.42 against 3.54)
     assert nominal['tau_m, defined twice'] == 'the reading changes the error by up to 25 %'
     _, j_factor = studies.implied_motor_inertia(NOMINAL)
-    light = verdicts(NOMINAL.replace(j_m_kg_m2=j_factor))
+    light = verdicts(NOMINAL.replace(motor_inertia_kg_m2=j_factor))
     assert light['Fig. 4.3'].startswith('agrees')
     assert light['Spec 3.2.8'] == 'no model is within the budget'

@@ -26,13 +26,13 @@
     switch_faults: ''             # e.g. 'az.upper.0:stuck_open,el.lower.1:stuck_closed'
     az:
       stow_pin_inserted: false    # spec 3.2.7.5 (insertion refused unless within stow_tolerance)
-      inertia_kg_m2: 2440472.30694            # memo Eq. 1.43: J_a = 1.8e6 slug ft^2 x 1.35582
+      axis_inertia_kg_m2: 2440472.30694            # memo Eq. 1.43: J_a = 1.8e6 slug ft^2 x 1.35582
       structure_stiffness_n_m_rad: 385052297.3172  # memo Eq. 1.43: K_s = 2.84e8 ft-lb/rad x 1.35582
       structure_damping_ratio: 0.02           # memo Eq. 1.44: zeta -> f = 2 zeta sqrt(K_s J_a) = 9.04e5 ft-lb s/rad
       gear_ratio: 31500.0                     # memo Eq. 1.43 (spec 3.2.7.1.2 says 31,000:1)
       gear_stiffness_n_m_rad: 1355817948.3    # memo Eq. 1.45: K_g = 1e9 ft-lb/rad x 1.35582
       backlash_rad: 4.8e-05                   # chosen: gap of each pinion train at the axis (~1 count)
-      motor_torque_constant_n_m_a: 0.5        # brief's chosen motor: K_T (memo Eq. 1.16)
+      torque_constant_n_m_a: 0.5        # brief's chosen motor: K_T (memo Eq. 1.16)
       motor_back_emf_v_s_rad: 0.5             # K_v (memo Eq. 1.18; current-source drive: info only)
       motor_inertia_kg_m2: 0.005              # J_m per motor (rotor + pinion)
       rated_current_a: 12.18                  # spec 3.2.7.1.2: 2 x 0.5 x 12.18 x 31500 = 383,670 N m = 283,000 ft-lb
@@ -61,13 +61,13 @@
       repeat_time_constant_s: 20.0            # chosen; 200% not oftener than once a minute (spec 3.2.7.1.1)
     el:
       stow_pin_inserted: false    # spec 3.2.7.5: zenith
-      inertia_kg_m2: 1626981.53796            # CHOSEN (memo gives none): 1.2e6 slug ft^2 x 1.35582
+      axis_inertia_kg_m2: 1626981.53796            # CHOSEN (memo gives none): 1.2e6 slug ft^2 x 1.35582
       structure_stiffness_n_m_rad: 488094461.388  # CHOSEN: 3.6e8 ft-lb/rad x 1.35582
       structure_damping_ratio: 0.02           # as azimuth (memo Eq. 1.44)
       gear_ratio: 31500.0                     # memo Eq. 1.43 (spec 3.2.7.1.2: 31,000:1)
       gear_stiffness_n_m_rad: 1355817948.3    # memo Eq. 1.45: 1e9 ft-lb/rad
       backlash_rad: 4.8e-05
-      motor_torque_constant_n_m_a: 0.5
+      torque_constant_n_m_a: 0.5
       motor_back_emf_v_s_rad: 0.5
       motor_inertia_kg_m2: 0.005
       rated_current_a: 12.18
@@ -98,7 +98,7 @@
       preset: worst_case          # calm | worst_case | gusty_20_30_mph | custom (numbers below used only for custom)
       mean_torque_n_m: 0.0        # memo Eq. 2.11: C_w (V0^2 + <V1^2>), C_w = 200 lb s^2/ft = 2918.7 N m/(m/s)^2
       gust_rms_torque_n_m: 35793.59383512  # memo Eq. 2.17 / spec 3.2.8: beta = 26,400 ft-lb x 1.35582
-      break_rad_s: 0.36           # memo Eq. 2.18 / spec 3.2.8: wg
+      gust_break_rad_s: 0.36           # memo Eq. 2.18 / spec 3.2.8: wg
       mean_speed_m_s: 0.0         # the anemometer's V0 (presets fill it: worst_case 15 mph); run-time: the wind follows it (a wind ramp)
       gust_speed_m_s: 0.0         # its peak gust, V0 + 3 sigma_V1 (worst_case 21.1 mph); run-time with mean_speed_m_s
     mount:                        # geometric errors, TPOINT names [rad] (vla_plant.mount); 0 = perfect

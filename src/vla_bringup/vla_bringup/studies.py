@@ -27,8 +27,9 @@ from vla_common.memo import FT_LB
 WC_GRID = tuple(np.round(np.linspace(0.5, 3.0, 26), 3))
 BUDGET_ARCSEC = 5.1            # spec 3.2.8: wind gusts, 3-sigma
 FIG_4_3_FACTOR = 7.0           # memo Fig. 4.3: the spring raises the error "by 600 %"
-# both motors' rotor inertia J_m [kg m^2] of the table "wind error against J_m"
-J_M_TABLE = (2e-3, 4e-3, 6e-3, 1e-2, 2e-2)
+# one motor's rotor inertia J_m [kg m^2] (the axis has two) of the table "wind error
+# against J_m"
+J_M_TABLE = (1e-3, 2e-3, 3e-3, 5e-3, 1e-2)
 
 
 @dataclass(frozen=True)
@@ -52,14 +53,14 @@ STUDIES = (
     Study('4.3', 'Flexible antenna (Eq. 1.35-1.38): 3-sigma wind error', 'flexible',
           'tau_m_s', (0.005, 0.01, 0.02, 0.05), 'tau_m = {:g} s'),
     Study('4.4', 'Gear-train model (Eq. 1.45-1.48), gust break wg varied, '
-          'low-frequency level held', 'gear', 'wg_rad_s', (0.144, 0.36, 0.72),
+          'low-frequency level held', 'gear', 'gust_break_rad_s', (0.144, 0.36, 0.72),
           'wg = {:g} rad/s', beta_scales_with_wg=True),
     Study('4.5', 'Gear-train model: tachometer gain (tau_m = 0.005 s)', 'gear',
           'k_tach', (0.0, 0.5, 1.0, 2.0), 'k_tach = {:g}'),
     Study('4.6', 'Gear-train model: structural damping', 'gear',
-          'zeta', (0.005, 0.01, 0.02, 0.05), 'zeta = {:g}'),
+          'structure_damping_ratio', (0.005, 0.01, 0.02, 0.05), 'zeta = {:g}'),
     Study('4.7', 'Gear-train model: gear-train stiffness', 'gear',
-          'k_g_n_m_rad', tuple(v * FT_LB for v in (1e7, 3e7, 0.7e8, 1e8, 1e9, 1e10)),
+          'gear_stiffness_n_m_rad', tuple(v * FT_LB for v in (1e7, 3e7, 0.7e8, 1e8, 1e9, 1e10)),
           'K_g = {:.2g} ft-lb/rad', to_user=1.0 / FT_LB),
 )
 
@@ -82,12 +83,13 @@ def study_points(study: Study, base: wa.WindModelParams,
         changes = {'model': study.model, study.param: value, **dict(study.extra)}
         if study.beta_scales_with_wg:
             # Fig. 4.4 text: Phi(0) = beta^2/(pi wg) held constant -> beta^2 ~ wg
-            changes['beta_n_m'] = base.beta_n_m * math.sqrt(value / base.wg_rad_s)
+            changes['gust_rms_torque_n_m'] = base.gust_rms_torque_n_m * math.sqrt(
+                value / base.gust_break_rad_s)
         for wc in wc_grid:
-            p = base.replace(wc_rad_s=float(wc), **changes)
+            p = base.replace(crossover_rad_s=float(wc), **changes)
             rows.append({'fig': study.fig, 'model': study.model, 'param': study.param,
                          'value_si': value, 'value_user': value * study.to_user,
-                         'wc_rad_s': float(wc),
+                         'crossover_rad_s': float(wc),
                          'three_sigma_arcsec': wa.wind_three_sigma_arcsec(p)})
     return rows
 
@@ -95,7 +97,7 @@ def study_points(study: Study, base: wa.WindModelParams,
 def stiffness_curves(base: wa.WindModelParams, wcs=(0.5, 1.0, 1.7, 3.0),
                      w=np.logspace(-2, 2, 400)):
     """Fig. 4.1: rigid-model stiffness |T_w/theta| [N m/rad] per crossover [rad/s]."""
-    return w, {wc: wa.servo_stiffness(base.replace(model='rigid', wc_rad_s=wc), w)
+    return w, {wc: wa.servo_stiffness(base.replace(model='rigid', crossover_rad_s=wc), w)
                for wc in wcs}
 
 
@@ -106,7 +108,7 @@ def _plot_study(study: Study, rows: list[dict], path: pathlib.Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for value in study.values:
         pts = [r for r in rows if r['value_si'] == value]
-        ax.plot([r['wc_rad_s'] for r in pts], [r['three_sigma_arcsec'] for r in pts],
+        ax.plot([r['crossover_rad_s'] for r in pts], [r['three_sigma_arcsec'] for r in pts],
                 marker='.', label=study.label.format(value * study.to_user))
     ax.axhline(BUDGET_ARCSEC, color='k', ls=':', lw=1,
                label=f'spec 3.2.8 budget {BUDGET_ARCSEC:g}"')
@@ -142,14 +144,14 @@ def _rigid(p: wa.WindModelParams) -> float:
     return wa.wind_three_sigma_arcsec(p.replace(model='rigid'))
 
 
-def _spring_factor(p: wa.WindModelParams, wc_rad_s: float = 1.5) -> float:
-    """Flexible over rigid 3-sigma wind error at ``wc_rad_s`` (memo Fig. 4.3's +600 %)."""
-    q = p.replace(wc_rad_s=wc_rad_s)
+def _spring_factor(p: wa.WindModelParams, crossover_rad_s: float = 1.5) -> float:
+    """Flexible over rigid 3-sigma wind error at ``crossover_rad_s`` (memo Fig. 4.3's +600 %)."""
+    q = p.replace(crossover_rad_s=crossover_rad_s)
     return wa.wind_three_sigma_arcsec(q.replace(model='flexible')) / _rigid(q)
 
 
 def implied_motor_inertia(base: wa.WindModelParams) -> tuple[float, float]:
-    """The J_m [kg m^2] (both motors; the memo gives none) that each of the memo's two
+    """The J_m [kg m^2] (per motor; the memo gives none) that each of the memo's two
     claims implies: the rigid loop exactly at the 5.1 arcsec budget at wc = 1.7, and the
     spring's factor 7 (+600 %) at wc = 1.5 (roots in J_m, brentq on log J_m), with tau_m
     read as Eq. 1.22 (with J_m alone, Eq. 1.42, a light motor has no back-emf damping)."""
@@ -157,19 +159,19 @@ def implied_motor_inertia(base: wa.WindModelParams) -> tuple[float, float]:
     base = base.replace(tau_m_inertia='total')
 
     def root(f):
-        return math.exp(brentq(lambda x: f(base.replace(j_m_kg_m2=math.exp(x))),
+        return math.exp(brentq(lambda x: f(base.replace(motor_inertia_kg_m2=math.exp(x))),
                                math.log(1e-5), math.log(1.0), xtol=1e-12))
     return (root(lambda p: _rigid(p) - BUDGET_ARCSEC),
             root(lambda p: _spring_factor(p) - FIG_4_3_FACTOR))
 
 
 def motor_inertia_rows(base: wa.WindModelParams, values=J_M_TABLE) -> list[dict]:
-    """The 3-sigma wind error of each model against J_m (both motors) at the base wc."""
+    """The 3-sigma wind error of each model against J_m (per motor) at the base wc."""
     rows = []
     for j in values:
-        row = {'j_m_kg_m2': j}
+        row = {'motor_inertia_kg_m2': j}
         for m in wa.MODELS:
-            row[m] = wa.wind_three_sigma_arcsec(base.replace(model=m, j_m_kg_m2=j))
+            row[m] = wa.wind_three_sigma_arcsec(base.replace(model=m, motor_inertia_kg_m2=j))
         rows.append(row)
     return rows
 
@@ -180,7 +182,7 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
     out = []
     nominal = {m: wa.wind_three_sigma_arcsec(base.replace(model=m)) for m in wa.MODELS}
     # the memo's J of Eq. 1.17 may have been the antenna alone: rigid model with J ~ J_a
-    ja_only = wa.wind_three_sigma_arcsec(base.replace(model='rigid', j_m_kg_m2=1e-9))
+    ja_only = wa.wind_three_sigma_arcsec(base.replace(model='rigid', motor_inertia_kg_m2=1e-9))
     within = [m for m in wa.MODELS if nominal[m] <= BUDGET_ARCSEC]
     out.append((
         f'Spec 3.2.8: wind gusts {BUDGET_ARCSEC:g} arcsec 3-sigma (wc = 1.7, wg = 0.36, '
@@ -191,8 +193,8 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
          + ('' if ja_only <= BUDGET_ARCSEC else '; not with J = J_a alone'))
         if within else 'no model is within the budget'))
     factor = _spring_factor(base)
-    half = _spring_factor(base.replace(j_m_kg_m2=base.j_m_kg_m2 / 2))
-    r15 = base.replace(wc_rad_s=1.5)
+    half = _spring_factor(base.replace(motor_inertia_kg_m2=base.motor_inertia_kg_m2 / 2))
+    r15 = base.replace(crossover_rad_s=1.5)
     out.append((
         'Fig. 4.3: antenna spring and damping raise the error by 600% at wc = 1.5 '
         f'(factor {FIG_4_3_FACTOR:g})',
@@ -206,10 +208,10 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
     j_budget, j_factor = implied_motor_inertia(base)
     spread = max(j_budget, j_factor) / min(j_budget, j_factor)
     out.append((
-        'J_m, both motors (the memo gives none; every wind figure depends on it)',
+        'J_m of each of the two motors (the memo gives none; every wind figure depends on it)',
         'the {:g} arcsec budget implies {:.2e} kg m^2, the factor {:g} of Fig. 4.3 '
         '{:.2e}; this model: {:.2e}'.format(
-            BUDGET_ARCSEC, j_budget, FIG_4_3_FACTOR, j_factor, base.j_m_kg_m2),
+            BUDGET_ARCSEC, j_budget, FIG_4_3_FACTOR, j_factor, base.motor_inertia_kg_m2),
         f'the two claims imply motors {spread:.1f}x apart' if spread > 1.2
         else 'the two claims agree on J_m (within 20 %)'))
     readings = {r: {m: wa.wind_three_sigma_arcsec(base.replace(model=m, tau_m_inertia=r))
@@ -227,8 +229,9 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
         (f'unstable with one reading: {", ".join(unstable)}; ' if unstable else '')
         + (f'the reading changes the error by up to {100 * change:.0f} %' if change > 0.05
            else 'either reading gives the same error (within 5 %)')))
-    kg_ref = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=1e13))
-    kg07 = wa.wind_three_sigma_arcsec(base.replace(model='gear', k_g_n_m_rad=0.7e8 * FT_LB))
+    kg_ref = wa.wind_three_sigma_arcsec(base.replace(model='gear', gear_stiffness_n_m_rad=1e13))
+    kg07 = wa.wind_three_sigma_arcsec(base.replace(model='gear',
+                                                   gear_stiffness_n_m_rad=0.7e8 * FT_LB))
     kg1e9 = nominal['gear']
     out.append((
         'Fig. 4.7: K_g unimportant if >= 0.7e8 ft-lb/rad',
@@ -246,7 +249,7 @@ def memo_claims(base: wa.WindModelParams) -> list[tuple[str, str, str]]:
         (f'disagrees: the tach lowers the error by {100 * gain:.0f} %' if gain > 0.2 else
          f'agrees: the tach changes the error by {100 * gain:+.0f} %')
         + ' (k_tach as defined in vla_bringup.wind_analysis)'))
-    z = [wa.wind_three_sigma_arcsec(base.replace(model='gear', zeta=v))
+    z = [wa.wind_three_sigma_arcsec(base.replace(model='gear', structure_damping_ratio=v))
          for v in (0.01, 0.02, 0.05)]
     out.append((
         'Fig. 4.6: error essentially independent of the damping factor',
@@ -262,14 +265,14 @@ def monte_carlo_points(base: wa.WindModelParams, wcs=(1.0, 1.7, 3.0), duration_s
     results = []
     for i, wc in enumerate(wcs):
         t0 = time.perf_counter()
-        r = wa.monte_carlo(base.replace(model='rigid', wc_rad_s=wc), duration_s, n_runs,
+        r = wa.monte_carlo(base.replace(model='rigid', crossover_rad_s=wc), duration_s, n_runs,
                            dt_s, seed + i)
         results.append(wa.MonteCarloResult(**{**r.__dict__,
                                               'wall_s': time.perf_counter() - t0}))
     return results
 
 
-def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
+def cores_monte_carlo(crossover_rad_s: float = 1.7, duration_s: float = 200.0,
                       settle_s: float = 20.0, seed: int = 1) -> dict | None:
     """Wind error through the vla_plant and vla_servo cores (batch loop, no ROS).
 
@@ -286,7 +289,7 @@ def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
 
     Parameters
     ----------
-    wc_rad_s : float
+    crossover_rad_s : float
         Servo crossover [rad/s].
     duration_s, settle_s : float
         Simulated length and start-up part left out [s].
@@ -307,7 +310,7 @@ def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
     pp = dataclasses.replace(pp, az=az, fidelity='rigid')
     hold_rad = 0.3
     plant = AntennaPlant(pp, seed=seed, az0_rad=hold_rad, el0_rad=1.0)
-    lp = AxisLoopParams.for_axis('az', crossover_rad_s=wc_rad_s)
+    lp = AxisLoopParams.for_axis('az', crossover_rad_s=crossover_rad_s)
     loop = AxisLoop(lp)
     dt = lp.position_period_s
     n = int(round(duration_s / dt))
@@ -324,10 +327,12 @@ def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
         err[k] = hold_rad - plant.truth().az_boresight_rad
     wall = time.perf_counter() - t0
     wind = pp.wind.resolved()
-    p = wa.WindModelParams(model='rigid', wc_rad_s=wc_rad_s, tau_m_s=lp.rate_loop_tau_s,
-                           motor_zero=False, j_a_kg_m2=az.inertia_kg_m2,
-                           j_m_kg_m2=2 * az.motor_inertia_kg_m2, gear_ratio=az.gear_ratio,
-                           wg_rad_s=wind.break_rad_s, beta_n_m=wind.gust_rms_torque_n_m)
+    p = wa.WindModelParams(model='rigid', crossover_rad_s=crossover_rad_s,
+                           tau_m_s=lp.rate_loop_tau_s, motor_zero=False,
+                           axis_inertia_kg_m2=az.axis_inertia_kg_m2,
+                           motor_inertia_kg_m2=az.motor_inertia_kg_m2, gear_ratio=az.gear_ratio,
+                           gust_break_rad_s=wind.gust_break_rad_s,
+                           gust_rms_torque_n_m=wind.gust_rms_torque_n_m)
     var_an = wa.wind_variance_lyapunov(p)
     e = err[n0:]
     var_mc = float(np.mean((e - e.mean()) ** 2))
@@ -335,7 +340,7 @@ def cores_monte_carlo(wc_rad_s: float = 1.7, duration_s: float = 200.0,
             'analytic_arcsec': wa.three_sigma_arcsec(var_an),
             'var_ratio': var_mc / var_an,
             'rel_std': wa.variance_relative_std(p, dt, n - n0, 1),
-            'sim_s_per_s': duration_s / wall, 'wc_rad_s': wc_rad_s,
+            'sim_s_per_s': duration_s / wall, 'crossover_rad_s': crossover_rad_s,
             'duration_s': duration_s - settle_s, 'tau_r_s': lp.rate_loop_tau_s}
 
 
@@ -374,17 +379,17 @@ def write_outputs(outdir: pathlib.Path, base: wa.WindModelParams, mc_runs: int,
             cells = []
             for wc in table_wcs:
                 pt = [r for r in rows if r['fig'] == study.fig and r['value_si'] == value
-                      and abs(r['wc_rad_s'] - wc) < 1e-9]
+                      and abs(r['crossover_rad_s'] - wc) < 1e-9]
                 cells.append(f'{pt[0]["three_sigma_arcsec"]:.3g}' if pt else '-')
             lines.append(f'| {study.label.format(value * study.to_user)} | '
                          + ' | '.join(cells) + ' |')
     lines += ['', "## The memo's claims", '', '| memo | this model | verdict |',
               '|---|---|---|']
     lines += [f'| {a} | {b} | {c} |' for a, b, c in memo_claims(base)]
-    lines += ['', f'## Wind error against J_m (both motors), wc = {base.wc_rad_s:g}', '',
+    lines += ['', f'## Wind error against J_m (per motor), wc = {base.crossover_rad_s:g}', '',
               '| J_m [kg m^2] | ' + ' | '.join(wa.MODELS) + ' |',
               '|---' * (len(wa.MODELS) + 1) + '|']
-    lines += ['| {:.1e} | '.format(r['j_m_kg_m2'])
+    lines += ['| {:.1e} | '.format(r['motor_inertia_kg_m2'])
               + ' | '.join(f'{r[m]:.3g}' for m in wa.MODELS) + ' |'
               for r in motor_inertia_rows(base)]
     if mc:
@@ -412,7 +417,7 @@ def write_outputs(outdir: pathlib.Path, base: wa.WindModelParams, mc_runs: int,
                       'predicted rel. std | length [s] | sim s per wall s |',
                       '|---|---|---|---|---|---|---|']
             for c in cores:
-                lines.append('| {wc_rad_s:g} | {three_sigma_arcsec:.3f} | '
+                lines.append('| {crossover_rad_s:g} | {three_sigma_arcsec:.3f} | '
                              '{analytic_arcsec:.3f} | {var_ratio:.3f} | {rel_std:.3f} | '
                              '{duration_s:g} | {sim_s_per_s:.3g} |'.format(**c))
     md = outdir / 'studies.md'

@@ -25,13 +25,13 @@ Ka = 2.5/tau1^2; the compensator G1 carries a zero at 1/tau_m cancelling the mot
 Modelling decisions (stated once, used everywhere):
 
 * tau_m is, by default (``tau_m_inertia='total'``), the memo's Eq. 1.22 motor time
-  constant of the whole axis, tau_m = J R_a/(K_v K_T n^2) with J = J_a + n^2 J_m. The
+  constant of the whole axis, tau_m = J R_a/(K_v K_T n^2) with J = J_a + 2 n^2 J_m. The
   back-emf damping at the motor shaft is then b = K_T K_v/R_a = J/(n^2 tau_m), and the
   compensator zero sits at 1/tau_m in every model, so the flexible and gear models reduce
   exactly to Eq. 1.24 as K_s, K_g -> infinity. The memo defines tau_m a second time, for
   the spring models, with the motors alone (Eq. 1.42, tau_m = J_m R_a/(K_T K_v):
   ``tau_m_inertia='motor'``, b = J_m/tau_m); with the nominal inertias the two differ by
-  the factor J/(n^2 J_m) = 1.25, and the studies report both.
+  the factor J/(2 n^2 J_m) = 1.25, and the studies report both.
 * The tachometer gain ``k_tach`` is dimensionless: the tachometer voltage is
   k_tach n K_v times the gear-output rate, so k_tach = 1 doubles the back-emf damping
   (the memo does not print its tachometer gain or Fig. 1.7).
@@ -56,7 +56,7 @@ MECHANICS = dict(zip(MODELS, memo.FIDELITIES))   # the memo module's names of th
 
 
 @dataclass(frozen=True)
-class WindModelParams:
+class WindModelParams(memo.AxisQuantities):
     """Parameters of one axis model and of the gust torque (SI; memo values converted).
 
     Raises
@@ -66,21 +66,22 @@ class WindModelParams:
     """
 
     model: str = 'rigid'                 # one of MODELS (memo Fig. 1.2 / 1.5 / 1.7)
-    wc_rad_s: float = memo.MEMO_CROSSOVER_RAD_S    # [rad/s] crossover (memo Eq. 1.28-1.32)
+    crossover_rad_s: float = memo.MEMO_CROSSOVER_RAD_S    # [rad/s] crossover (memo Eq. 1.28-1.32)
     tau_m_s: float = 0.005               # [s] motor time constant (memo Eq. 1.22, or
     #                                      Eq. 1.42: tau_m_inertia)
-    j_a_kg_m2: float = memo.AXIS_INERTIA_KG_M2['az']   # [kg m^2] antenna inertia (Eq. 1.43)
-    j_m_kg_m2: float = memo.MOTORS_PER_AXIS * memo.MOTOR_INERTIA_KG_M2  # [kg m^2] both
-    #                                      motors' rotor+pinion (brief)
+    axis_inertia_kg_m2: float = memo.AXIS_INERTIA_KG_M2['az']   # [kg m^2] J_a (Eq. 1.43)
+    motor_inertia_kg_m2: float = memo.MOTOR_INERTIA_KG_M2  # [kg m^2] J_m of one motor's
+    #                                      rotor+pinion (brief); the axis has two
     gear_ratio: float = memo.GEAR_RATIO  # [-] n (memo Eq. 1.43)
-    k_s_n_m_rad: float = memo.STRUCTURE_STIFFNESS_N_M_RAD['az']   # [N m/rad] antenna
-    #                                      spring (Eq. 1.43)
-    zeta: float = memo.STRUCTURE_DAMPING_RATIO   # [-] structural damping, f = 2 zeta
+    structure_stiffness_n_m_rad: float = memo.STRUCTURE_STIFFNESS_N_M_RAD['az']   # [N m/rad]
+    #                                      K_s, the antenna spring (Eq. 1.43)
+    structure_damping_ratio: float = memo.STRUCTURE_DAMPING_RATIO   # [-] zeta, f = 2 zeta
     #                                      sqrt(K_s J_a) (memo Eq. 1.44)
-    k_g_n_m_rad: float = memo.GEAR_STIFFNESS_N_M_RAD   # [N m/rad] gear train (Eq. 1.45-1.48)
+    gear_stiffness_n_m_rad: float = memo.GEAR_STIFFNESS_N_M_RAD   # [N m/rad] K_g, the gear
+    #                                      train (Eq. 1.45-1.48)
     k_tach: float = 0.0                  # [-] tachometer gain, see module docstring
-    wg_rad_s: float = memo.GUST_BREAK_RAD_S      # [rad/s] gust break frequency (spec 3.2.8)
-    beta_n_m: float = memo.GUST_RMS_TORQUE_N_M   # [N m] rms gust torque (spec 3.2.8)
+    gust_break_rad_s: float = memo.GUST_BREAK_RAD_S   # [rad/s] wg, gust break (spec 3.2.8)
+    gust_rms_torque_n_m: float = memo.GUST_RMS_TORQUE_N_M   # [N m] beta, rms (spec 3.2.8)
     tau_m_inertia: str = 'total'         # the inertia in tau_m: 'total' J (Eq. 1.22) or
     #                                      'motor' J_m alone (Eq. 1.42); module docstring
     motor_zero: bool = True              # compensator zero at 1/tau_m (memo Fig. 1.2 G1);
@@ -91,8 +92,9 @@ class WindModelParams:
         """Validate every field."""
         if self.model not in MODELS:
             raise ValueError(f'model={self.model!r}: must be one of {MODELS}')
-        positive = ('wc_rad_s', 'tau_m_s', 'j_a_kg_m2', 'j_m_kg_m2', 'gear_ratio',
-                    'k_s_n_m_rad', 'zeta', 'k_g_n_m_rad', 'wg_rad_s', 'beta_n_m')
+        positive = ('crossover_rad_s', 'tau_m_s', 'axis_inertia_kg_m2', 'motor_inertia_kg_m2',
+                    'gear_ratio', 'structure_stiffness_n_m_rad', 'structure_damping_ratio',
+                    'gear_stiffness_n_m_rad', 'gust_break_rad_s', 'gust_rms_torque_n_m')
         for name in positive:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
@@ -110,33 +112,23 @@ class WindModelParams:
         return dataclasses.replace(self, **changes)
 
     @property
-    def j_total_kg_m2(self) -> float:
-        """Inertia at the gear output, J = J_a + n^2 J_m [kg m^2] (memo Eq. 1.17)."""
-        return self.j_a_kg_m2 + self.gear_ratio ** 2 * self.j_m_kg_m2
-
-    @property
-    def f_n_m_s_rad(self) -> float:
-        """Structural damper f = 2 zeta sqrt(K_s J_a) [N m s/rad] (memo Eq. 1.44)."""
-        return memo.structure_damper_n_m_s_rad(self.k_s_n_m_rad, self.j_a_kg_m2, self.zeta)
-
-    @property
     def backemf_damping(self) -> float:
         """Motor-shaft damping b = K_T K_v/R_a [N m s/rad]: J/(n^2 tau_m) (Eq. 1.22) or
-        J_m/tau_m (Eq. 1.42), as ``tau_m_inertia`` says."""
+        J_m/tau_m (Eq. 1.42, J_m of both motors), as ``tau_m_inertia`` says."""
         if self.tau_m_inertia == 'motor':
-            return self.j_m_kg_m2 / self.tau_m_s
-        return self.j_total_kg_m2 / (self.gear_ratio ** 2 * self.tau_m_s)
+            return self.motors * self.motor_inertia_kg_m2 / self.tau_m_s
+        return self.rigid_inertia_kg_m2 / (self.gear_ratio ** 2 * self.tau_m_s)
 
 
-def compensator(wc_rad_s: float) -> tuple[float, float, float]:
-    """Return (tau1_s, tau2_s, ka_s2) for crossover ``wc_rad_s`` [rad/s] (Eq. 1.30-1.32).
+def compensator(crossover_rad_s: float) -> tuple[float, float, float]:
+    """Return (tau1_s, tau2_s, ka_s2) for crossover ``crossover_rad_s`` [rad/s] (Eq. 1.30-1.32).
 
     Parameters
     ----------
-    wc_rad_s : float
+    crossover_rad_s : float
         Crossover frequency [rad/s].
     """
-    return memo.compensation_constants(wc_rad_s)
+    return memo.compensation_constants(crossover_rad_s)
 
 
 def _require_eq_1_22(p: WindModelParams) -> None:
@@ -156,9 +148,9 @@ def rigid_tf(p: WindModelParams) -> control.TransferFunction:
         wc [rad/s].
     """
     _require_eq_1_22(p)
-    tau1, tau2, ka = compensator(p.wc_rad_s)
+    tau1, tau2, ka = compensator(p.crossover_rad_s)
     tm = p.tau_m_s
-    j = p.j_total_kg_m2
+    j = p.rigid_inertia_kg_m2
     num = [1.0 / (tau2 * j) * tau2, 1.0 / (tau2 * j), 0.0]
     den = [1.0, 1.0 / tau2 + 1.0 / tm, (1.0 / tau2) * (1.0 / tm + ka * tau1),
            ka / tau2 * (tau1 + tm) / tm, ka / (tm * tau2)]
@@ -170,7 +162,7 @@ def _compensator_ss(p: WindModelParams) -> control.StateSpace:
 
     Without ``motor_zero`` the (tau_m s + 1) factor is left out.
     """
-    tau1, tau2, ka = compensator(p.wc_rad_s)
+    tau1, tau2, ka = compensator(p.crossover_rad_s)
     tm = p.tau_m_s
     num = ka * np.polymul([tau1, 1.0], [tm, 1.0] if p.motor_zero else [1.0])
     return control.tf2ss(control.tf(num, [tau2, 1.0, 0.0]))
@@ -184,8 +176,9 @@ def _plant_ss(p: WindModelParams) -> control.StateSpace:
     -b theta1' of Eq. 1.18/1.35 is inside the plant.
     """
     n = p.gear_ratio
-    m = memo.axis_mechanics(MECHANICS[p.model], p.j_a_kg_m2, n * n * p.j_m_kg_m2,
-                            p.k_s_n_m_rad, p.f_n_m_s_rad, p.k_g_n_m_rad)
+    m = memo.axis_mechanics(MECHANICS[p.model], p.axis_inertia_kg_m2,
+                            p.motor_side_inertia_kg_m2, p.structure_stiffness_n_m_rad,
+                            p.structure_damper_n_m_s_rad, p.gear_stiffness_n_m_rad)
     # the back-emf damping of Eq. 1.18/1.35 on the drive body: n^2 b at the axis
     a = m.a.copy()
     a[:, m.i_drive_rate] -= n * n * p.backemf_damping * m.b[:, 0]
@@ -227,14 +220,14 @@ def is_stable(p: WindModelParams) -> bool:
     return bool(np.all(np.real(np.linalg.eigvals(closed_loop_ss(p).A)) < 0.0))
 
 
-def augmented_ou(sys: control.StateSpace, wg_rad_s: float, beta_n_m: float):
+def augmented_ou(sys: control.StateSpace, gust_break_rad_s: float, gust_rms_torque_n_m: float):
     """Append the OU gust filter to ``sys`` (input T_w); return (A, G, C).
 
     T_w' = -wg T_w + sqrt(2 wg) beta w, w unit-intensity white noise, so that
     E[T_w(t) T_w(t+tau)] = beta^2 exp(-wg |tau|) (memo Eq. 2.14, 2.18).
     """
     n = sys.nstates
-    a, g = memo.with_gust(sys.A, sys.B[:, 0], wg_rad_s, beta_n_m)
+    a, g = memo.with_gust(sys.A, sys.B[:, 0], gust_break_rad_s, gust_rms_torque_n_m)
     c = np.zeros((1, n + 1))
     c[0, :n] = sys.C[0, :]
     return a, g, c
@@ -252,11 +245,11 @@ def wind_variance_lyapunov(p: WindModelParams) -> float:
         Model and wind parameters.
     """
     # solve with beta = 1 (the system is linear) to keep the numbers well scaled
-    a, g, c = augmented_ou(closed_loop_ss(p), p.wg_rad_s, 1.0)
+    a, g, c = augmented_ou(closed_loop_ss(p), p.gust_break_rad_s, 1.0)
     cov = memo.stationary_covariance(a, g)
     if cov is None:
         return float('nan')
-    return float((c @ cov @ c.T)[0, 0]) * p.beta_n_m ** 2
+    return float((c @ cov @ c.T)[0, 0]) * p.gust_rms_torque_n_m ** 2
 
 
 def wind_variance_frequency(p: WindModelParams, n_points: int = 200001) -> float:
@@ -268,7 +261,8 @@ def wind_variance_frequency(p: WindModelParams, n_points: int = 200001) -> float
     w = np.logspace(-6, 5, n_points)
     h = closed_loop_ss(p)(1j * w)
     h = np.asarray(h).reshape(-1)
-    s_t = 2.0 * p.beta_n_m ** 2 * p.wg_rad_s / (w ** 2 + p.wg_rad_s ** 2)
+    wg = p.gust_break_rad_s
+    s_t = 2.0 * p.gust_rms_torque_n_m ** 2 * wg / (w ** 2 + wg ** 2)
     return float(np.trapezoid(np.abs(h) ** 2 * s_t, w) / math.pi)
 
 
@@ -300,8 +294,8 @@ def i5_closed_form(c: list[float], d: list[float]) -> float:
 
 def rigid_i5_coefficients(p: WindModelParams) -> tuple[list[float], list[float]]:
     """(c, d) of memo Eq. 3.6-3.8 (rigid model times the OU pole), ascending powers."""
-    tau1, tau2, ka = compensator(p.wc_rad_s)
-    tm, wg = p.tau_m_s, p.wg_rad_s
+    tau1, tau2, ka = compensator(p.crossover_rad_s)
+    tm, wg = p.tau_m_s, p.gust_break_rad_s
     c = [0.0, 1.0, tau2, 0.0, 0.0]
     d = [wg * ka / (tm * tau2),
          wg * ka / tau2 * (tau1 + tm) / tm + ka / (tm * tau2),
@@ -321,10 +315,10 @@ def rigid_wind_variance_i5(p: WindModelParams) -> float:
         raise ValueError(f'model={p.model!r}, motor_zero={p.motor_zero}: the I5 closed form '
                          'is for the rigid model of Eq. 1.24')
     _require_eq_1_22(p)
-    _, tau2, _ = compensator(p.wc_rad_s)
+    _, tau2, _ = compensator(p.crossover_rad_s)
     c, d = rigid_i5_coefficients(p)
-    return 2.0 * p.beta_n_m ** 2 * p.wg_rad_s * i5_closed_form(c, d) / (
-        tau2 ** 2 * p.j_total_kg_m2 ** 2)
+    return 2.0 * p.gust_rms_torque_n_m ** 2 * p.gust_break_rad_s * i5_closed_form(c, d) / (
+        tau2 ** 2 * p.rigid_inertia_kg_m2 ** 2)
 
 
 def three_sigma_arcsec(variance_rad2: float) -> float:
@@ -376,11 +370,11 @@ def _scaled_model(p: WindModelParams):
     coordinates (P has a unit diagonal).
     """
     sys = closed_loop_ss(p)
-    a, g, c = augmented_ou(sys, p.wg_rad_s, p.beta_n_m)
+    a, g, c = augmented_ou(sys, p.gust_break_rad_s, p.gust_rms_torque_n_m)
     cov = memo.stationary_covariance(a, g)
     if cov is None:
-        raise ValueError(f'the {p.model} loop at wc = {p.wc_rad_s} rad/s is unstable: it has '
-                         'no stationary wind error to simulate')
+        raise ValueError(f'the {p.model} loop at wc = {p.crossover_rad_s} rad/s is unstable: '
+                         'it has no stationary wind error to simulate')
     sd = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     sd = np.where(sd > 0.0, sd, 1.0)
     a_s = a * sd[None, :] / sd[:, None]

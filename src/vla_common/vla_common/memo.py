@@ -60,6 +60,37 @@ def structure_damper_n_m_s_rad(stiffness_n_m_rad: float, inertia_kg_m2: float,
     return 2.0 * damping_ratio * math.sqrt(stiffness_n_m_rad * inertia_kg_m2)
 
 
+class AxisQuantities:
+    """The derived quantities of one axis, from its parameters' one name per quantity.
+
+    A mixin of the plant's ``AxisParams``, the servo's ``AxisLoopParams`` and the wind
+    analysis' ``WindModelParams``, which all name the memo's quantities alike:
+    ``axis_inertia_kg_m2`` J_a, ``structure_stiffness_n_m_rad`` K_s,
+    ``structure_damping_ratio`` zeta, ``gear_ratio`` n, ``gear_stiffness_n_m_rad`` K_g,
+    ``motor_inertia_kg_m2`` J_m of one motor, ``torque_constant_n_m_a`` K_T of one motor
+    (and ``motors``, a field where it can change, else the memo's two).
+    """
+
+    motors = MOTORS_PER_AXIS
+
+    @property
+    def motor_side_inertia_kg_m2(self) -> float:
+        """The rotors referred to the axis, motors n^2 J_m [kg m^2] (memo Eq. 1.37)."""
+        return self.motors * self.gear_ratio ** 2 * self.motor_inertia_kg_m2
+
+    @property
+    def rigid_inertia_kg_m2(self) -> float:
+        """J = J_a + motors n^2 J_m at the axis [kg m^2] (memo Eq. 1.17)."""
+        return self.axis_inertia_kg_m2 + self.motor_side_inertia_kg_m2
+
+    @property
+    def structure_damper_n_m_s_rad(self) -> float:
+        """The structure's damper f = 2 zeta sqrt(K_s J_a) [N m s/rad] (memo Eq. 1.44)."""
+        return structure_damper_n_m_s_rad(self.structure_stiffness_n_m_rad,
+                                          self.axis_inertia_kg_m2,
+                                          self.structure_damping_ratio)
+
+
 def compensation_constants(crossover_rad_s: float,
                            lead_ratio: float = MEMO_LEAD_RATIO) -> Tuple[float, float, float]:
     """Return (tau1_s, tau2_s, ka_per_s2) of the memo's compensation for a crossover.
@@ -161,8 +192,8 @@ def axis_mechanics(fidelity: str, antenna_inertia_kg_m2: float,
     return AxisMechanics(fidelity, a, b, 0, 1, 2, 3, 4)
 
 
-def with_gust(a: np.ndarray, b_wind: np.ndarray, break_rad_s: float,
-              rms_torque_n_m: float) -> Tuple[np.ndarray, np.ndarray]:
+def with_gust(a: np.ndarray, b_wind: np.ndarray, gust_break_rad_s: float,
+              gust_rms_torque_n_m: float) -> Tuple[np.ndarray, np.ndarray]:
     """Append the gust torque's shaping filter to x' = A x + b_wind T_w; return (A, G).
 
     T_w' = -wg T_w + sqrt(2 wg) beta w, w unit-intensity white noise, so that
@@ -173,9 +204,9 @@ def with_gust(a: np.ndarray, b_wind: np.ndarray, break_rad_s: float,
     big = np.zeros((n + 1, n + 1))
     big[:n, :n] = a
     big[:n, n] = np.asarray(b_wind, dtype=float).reshape(-1)
-    big[n, n] = -break_rad_s
+    big[n, n] = -gust_break_rad_s
     g = np.zeros((n + 1, 1))
-    g[n, 0] = math.sqrt(2.0 * break_rad_s) * rms_torque_n_m
+    g[n, 0] = math.sqrt(2.0 * gust_break_rad_s) * gust_rms_torque_n_m
     return big, g
 
 

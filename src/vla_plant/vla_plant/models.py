@@ -102,11 +102,11 @@ def build_model(p: AxisParams, fidelity: str) -> LinearAxisModel:
         raise ValueError(f'fidelity {fidelity!r} not one of rigid, flexible, geared')
     if fidelity != 'rigid' and p.motor_side_inertia_kg_m2 <= 0.0:
         raise ValueError('motor_inertia_kg_m2 must be > 0 for the flexible and geared models')
-    if fidelity == 'geared' and p.damping_n_m_s_rad <= 0.0:
+    if fidelity == 'geared' and p.structure_damper_n_m_s_rad <= 0.0:
         raise ValueError('structure_damping_ratio must be > 0 for the geared model '
                          '(the gear-output node of Eq. 1.48 is first order through f)')
-    m = axis_mechanics(fidelity, p.inertia_kg_m2, p.motor_side_inertia_kg_m2,
-                       p.structure_stiffness_n_m_rad, p.damping_n_m_s_rad,
+    m = axis_mechanics(fidelity, p.axis_inertia_kg_m2, p.motor_side_inertia_kg_m2,
+                       p.structure_stiffness_n_m_rad, p.structure_damper_n_m_s_rad,
                        p.gear_stiffness_n_m_rad)
     # the structure's torque on the drive body, J_M q'' = T_d + c_drive . x: its row of A
     # times J_M (= 1 / B[., T_d])

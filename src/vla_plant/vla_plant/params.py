@@ -3,7 +3,7 @@
 Every field carries its unit and the seed equation it comes from (``metadata``) and a
 comment beside it. ``PlantParams()`` is the nominal plant of the project brief;
 ``PlantParams.from_dict`` builds one from the node's flat ROS parameter names
-(``az.inertia_kg_m2``, ``wind.preset``, ``fidelity`` ...).
+(``az.axis_inertia_kg_m2``, ``wind.preset``, ``fidelity`` ...).
 
 Unit conversions (memo works in ft-lb, slug ft^2, ft-lb/rad):
 1 ft-lb = 1.3558179483 N m, 1 slug ft^2 = 1.3558179483 kg m^2, 1 mph = 0.44704 m/s.
@@ -50,15 +50,15 @@ def _check_range(owner: str, obj) -> None:
 
 
 @dataclass(frozen=True)
-class AxisParams:
+class AxisParams(memo.AxisQuantities):
     """One axis: structure, gear train, two DC motors, brakes, limits, sensors, thermal.
 
     Torques, stiffnesses, inertias and angles are referred to the axis (gear output).
     """
 
     # --- structure (memo Eq. 1.43-1.44; elevation values chosen, the memo gives none)
-    inertia_kg_m2: float = _f(memo.AXIS_INERTIA_KG_M2['az'], 'kg m^2',
-                              'memo Eq. 1.43: J_a = 1.8e6 slug ft^2', 1.0)
+    axis_inertia_kg_m2: float = _f(memo.AXIS_INERTIA_KG_M2['az'], 'kg m^2',
+                                   'memo Eq. 1.43: J_a = 1.8e6 slug ft^2', 1.0)
     structure_stiffness_n_m_rad: float = _f(memo.STRUCTURE_STIFFNESS_N_M_RAD['az'], 'N m/rad',
                                             'memo Eq. 1.43: K_s = 2.84e8 ft-lb/rad', 1.0)
     structure_damping_ratio: float = _f(memo.STRUCTURE_DAMPING_RATIO, '1',
@@ -72,7 +72,7 @@ class AxisParams:
         4.8e-5, 'rad', 'chosen: total gap of each pinion train at the axis (~1 encoder count)',
         0.0, 0.01)
     # --- motors (spec 3.2.7.1.1, brief's chosen motor)
-    motor_torque_constant_n_m_a: float = _f(0.5, 'N m/A', 'memo Eq. 1.16: K_T', 1e-6)
+    torque_constant_n_m_a: float = _f(0.5, 'N m/A', 'memo Eq. 1.16: K_T', 1e-6)
     motor_back_emf_v_s_rad: float = _f(0.5, 'V s/rad', 'memo Eq. 1.18: K_v (info only)', 0.0)
     motor_inertia_kg_m2: float = _f(memo.MOTOR_INERTIA_KG_M2, 'kg m^2',
                                     'memo Eq. 1.37: J_m per motor', 0.0)
@@ -155,32 +155,16 @@ class AxisParams:
             raise ValueError(f'coulomb_torque_n_m {self.coulomb_torque_n_m} must be <= '
                              f'breakout_torque_n_m {self.breakout_torque_n_m}')
 
-    # ---- derived quantities -------------------------------------------------------
-    @property
-    def damping_n_m_s_rad(self) -> float:
-        """Structure damping f = 2 zeta sqrt(K_s J_a) [N m s/rad] (memo Eq. 1.44)."""
-        return memo.structure_damper_n_m_s_rad(
-            self.structure_stiffness_n_m_rad, self.inertia_kg_m2, self.structure_damping_ratio)
-
-    @property
-    def motor_side_inertia_kg_m2(self) -> float:
-        """Both rotors referred to the axis, 2 n^2 J_m [kg m^2] (memo Eq. 1.37)."""
-        return memo.MOTORS_PER_AXIS * self.gear_ratio ** 2 * self.motor_inertia_kg_m2
-
-    @property
-    def rigid_inertia_kg_m2(self) -> float:
-        """J = J_a + 2 n^2 J_m [kg m^2] (memo Eq. 1.17)."""
-        return self.inertia_kg_m2 + self.motor_side_inertia_kg_m2
-
+    # ---- derived quantities (J, 2 n^2 J_m, f: memo.AxisQuantities) ------------------
     @property
     def rated_axis_torque_n_m(self) -> float:
         """Rated axis torque 2 K_T I_rated n [N m] (spec 3.2.7.1.2: 283,000 ft-lb)."""
-        return 2.0 * self.motor_torque_constant_n_m_a * self.rated_current_a * self.gear_ratio
+        return 2.0 * self.torque_constant_n_m_a * self.rated_current_a * self.gear_ratio
 
     @property
     def torque_per_amp_n_m_a(self) -> float:
         """Axis torque per motor ampere n K_T [N m/A] (memo Eq. 1.16)."""
-        return self.gear_ratio * self.motor_torque_constant_n_m_a
+        return self.gear_ratio * self.torque_constant_n_m_a
 
     @property
     def rate_gain_a_per_rad_s(self) -> float:
@@ -210,7 +194,7 @@ def elevation_defaults() -> AxisParams:
     J_a = 1.2e6 slug ft^2, K_s = 3.6e8 ft-lb/rad, zeta = 0.02 (brief), travel +5..+125 deg
     (spec 3.2.1.6), stow pin at the zenith (spec 3.2.7.5).
     """
-    return AxisParams(inertia_kg_m2=memo.AXIS_INERTIA_KG_M2['el'],
+    return AxisParams(axis_inertia_kg_m2=memo.AXIS_INERTIA_KG_M2['el'],
                       structure_stiffness_n_m_rad=memo.STRUCTURE_STIFFNESS_N_M_RAD['el'],
                       lower_limit_rad=math.radians(5.0),
                       upper_limit_rad=math.radians(125.0),
@@ -237,7 +221,7 @@ def wind_from_speeds(mean_speed_m_s: float, gust_speed_m_s: float,
 
     Returns
     -------
-    (mean_torque_n_m, beta_n_m)
+    (mean_torque_n_m, gust_rms_torque_n_m)
         Mean torque C_w (V0^2 + sigma_V1^2) (memo Eq. 2.11) and rms gust torque
         beta = 2 C_w V0 sigma_V1 (memo Eq. 2.13, 2.17) [N m].
     """
@@ -274,8 +258,8 @@ class WindParams:
     mean_torque_n_m: float = _f(0.0, 'N m', 'memo Eq. 2.11: C_w (V0^2 + <V1^2>)', -1e7, 1e7)
     gust_rms_torque_n_m: float = _f(memo.GUST_RMS_TORQUE_N_M, 'N m', 'memo Eq. 2.17: beta',
                                     0.0)
-    break_rad_s: float = _f(memo.GUST_BREAK_RAD_S, 'rad/s', 'memo Eq. 2.18: wg (spec 3.2.8)',
-                            1e-6, 1e3)
+    gust_break_rad_s: float = _f(memo.GUST_BREAK_RAD_S, 'rad/s',
+                                 'memo Eq. 2.18: wg (spec 3.2.8)', 1e-6, 1e3)
     mean_speed_m_s: float = _f(0.0, 'm/s', "the anemometer's mean speed V0 (presets fill it; "
                                'set at run time, the wind torques follow it, Eq. 2.11-2.17)',
                                0.0, 100.0)
@@ -296,12 +280,12 @@ class WindParams:
         if self.preset == 'worst_case':
             beta, v0 = memo.GUST_RMS_TORQUE_N_M, WORST_CASE_MEAN_SPEED_M_S
             return replace(self, mean_torque_n_m=0.0, gust_rms_torque_n_m=beta,
-                           break_rad_s=memo.GUST_BREAK_RAD_S, mean_speed_m_s=v0,
+                           gust_break_rad_s=memo.GUST_BREAK_RAD_S, mean_speed_m_s=v0,
                            gust_speed_m_s=v0 + 3.0 * beta / (2.0 * C_W_SI * v0))
         if self.preset == 'gusty_20_30_mph':
             mean, beta = wind_from_speeds(20.0 * MPH, 30.0 * MPH)
             return replace(self, mean_torque_n_m=mean, gust_rms_torque_n_m=beta,
-                           break_rad_s=memo.GUST_BREAK_RAD_S, mean_speed_m_s=20.0 * MPH,
+                           gust_break_rad_s=memo.GUST_BREAK_RAD_S, mean_speed_m_s=20.0 * MPH,
                            gust_speed_m_s=30.0 * MPH)
         return self
 
@@ -365,7 +349,7 @@ class PlantParams:
         return self.az if name == 'az' else self.el
 
     def to_dict(self) -> Dict[str, object]:
-        """Flat dict of the node's parameter names (``az.inertia_kg_m2`` ...)."""
+        """Flat dict of the node's parameter names (``az.axis_inertia_kg_m2`` ...)."""
         out: Dict[str, object] = {'fidelity': self.fidelity, 'step_s': self.step_s}
         for prefix in _GROUPS:
             obj = getattr(self, prefix)
@@ -378,12 +362,12 @@ class PlantParams:
         """Return (unit, source, range) of a flat parameter name, for node descriptors."""
         prefix, _, short = name.rpartition('.')
         if prefix not in _GROUPS and prefix != '':
-            raise ValueError(f'unknown plant parameter {name!r}')
+            raise _unknown(name)
         for f in fields(_GROUPS.get(prefix, PlantParams)):
             if f.name == short:
                 return (f.metadata.get('unit', ''), f.metadata.get('src', ''),
                         f.metadata.get('range', (-math.inf, math.inf)))
-        raise ValueError(f'unknown plant parameter {name!r}')
+        raise _unknown(name)
 
     @classmethod
     def from_dict(cls, d: Dict[str, object]) -> 'PlantParams':
@@ -399,10 +383,10 @@ class PlantParams:
         for key, value in d.items():
             prefix, _, short = key.rpartition('.')
             if prefix not in groups:
-                raise ValueError(f'unknown plant parameter {key!r}')
+                raise _unknown(key)
             names = {f.name: f for f in fields(_GROUPS.get(prefix, PlantParams))}
             if short not in names or (prefix == '' and short in _GROUPS):
-                raise ValueError(f'unknown plant parameter {key!r}')
+                raise _unknown(key)
             default = names[short].default
             if isinstance(default, int) and not isinstance(default, bool):
                 if isinstance(value, float) and value.is_integer():
@@ -427,3 +411,19 @@ class PlantParams:
 
 # the parameter groups of PlantParams: flat names '<group>.<field>'
 _GROUPS = {'az': AxisParams, 'el': AxisParams, 'wind': WindParams, 'mount': MountParams}
+
+# Parameters renamed so that the plant, the servo and the wind analysis name each memo
+# quantity alike (vla_common.memo.AxisQuantities): a config with an old name is refused
+# with the new one, not silently ignored.
+RENAMED_PARAMS = {
+    **{f'{ax}.inertia_kg_m2': f'{ax}.axis_inertia_kg_m2' for ax in ('az', 'el')},
+    **{f'{ax}.motor_torque_constant_n_m_a': f'{ax}.torque_constant_n_m_a'
+       for ax in ('az', 'el')},
+    'wind.break_rad_s': 'wind.gust_break_rad_s',
+}
+
+
+def _unknown(name: str) -> ValueError:
+    if name in RENAMED_PARAMS:
+        return ValueError(f'plant parameter {name!r} was renamed {RENAMED_PARAMS[name]!r}')
+    return ValueError(f'unknown plant parameter {name!r}')

@@ -236,7 +236,7 @@ class _Axis:
         self.model = build_model(p, fidelity)
         self.rng = rng_sensor
         self.gust = GustTorque(wind.gust_rms_torque_n_m * abs(p.wind_torque_scale),
-                               wind.break_rad_s, rng_wind)
+                               wind.gust_break_rad_s, rng_wind)
         self.mean_wind_n_m = wind.mean_torque_n_m * p.wind_torque_scale
         self.thermal = MotorThermal(p)
         self._mats: Dict[int, np.ndarray] = {}
@@ -283,7 +283,7 @@ class _Axis:
             m.i_pos, m.i_vel, m.i_bore, m.i_bore_vel)
         iv[K.I_BITS] = p.encoder_bits
         iv[K.I_AZIMUTH] = 1 if self.name == 'az' else 0
-        iv[K.I_GUST] = 1 if self.gust.beta_n_m > 0.0 else 0
+        iv[K.I_GUST] = 1 if self.gust.rms_torque_n_m > 0.0 else 0
         iv[K.I_FAILED] = p.failed_motor
         # drive fail-safe (no power, brakes set); at rest in static equilibrium with the
         # initial wind (structure preloaded), so a braked start does not ring the structure
@@ -558,7 +558,7 @@ class AntennaPlant:
         azimuth gust over its rms (the gust torque is 2 C_w V0 V1, memo Eq. 2.13)."""
         mean, gust = self._wind_speeds
         ax = self._axes[0]
-        beta = ax.gust.beta_n_m
+        beta = ax.gust.rms_torque_n_m
         v1 = (gust - mean) / 3.0 * ax.f[K.F_GUST] / beta if beta > 0.0 else 0.0
         return max(0.0, mean + v1)
 
@@ -584,11 +584,11 @@ class AntennaPlant:
             k, scale = ax.k, ax.p.wind_torque_scale
             g = ax.gust
             new_beta = beta * abs(scale)
-            if g.beta_n_m > 0.0:
-                ax.f[K.F_GUST] *= new_beta / g.beta_n_m
+            if g.rms_torque_n_m > 0.0:
+                ax.f[K.F_GUST] *= new_beta / g.rms_torque_n_m
             else:
                 ax.f[K.F_GUST] = new_beta * float(g._rng.standard_normal())
-            g.beta_n_m, g._dt = new_beta, None
+            g.rms_torque_n_m, g._dt = new_beta, None
             ax.mean_wind_n_m = mean_t * scale
             ax.par[K.P_MEAN_WIND] = ax.mean_wind_n_m
             was_on = bool(self._iv[k, K.I_GUST])

@@ -43,7 +43,7 @@ from vla_interfaces.msg import Anemometer, AxisSensors, DriveCommand, DriveEnabl
 
 from vla_plant.drive_guard import DriveGuard, ENABLE_TIMEOUT_S, WATCHDOG_TIMEOUT_S
 from vla_plant.faults import FAULT_KINDS, Fault, parse_faults
-from vla_plant.params import PlantParams
+from vla_plant.params import PlantParams, RENAMED_PARAMS
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
 from vla_plant.wind import Anemometer as AnemometerCore
 from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
@@ -198,6 +198,7 @@ class PlantNode(Node):
         self._declare('faults', '', 'injected hardware faults, axis.part:mode[:value], e.g. '
                       "'az.encoder:stuck,el.tach:lost' (the whole set in force; '' clears "
                       f'them). {kinds}', None, read_only=False)
+        self._refuse_renamed()
         gp = self.get_parameter
         self._params = PlantParams.from_dict(
             {n: gp(n).value for n in nominal})   # ValueError here stops the node: bad config
@@ -275,6 +276,16 @@ class PlantNode(Node):
             d.integer_range = [IntegerRange(from_value=int(rng[0]), to_value=int(rng[1]),
                                             step=1)]
         self.declare_parameter(name, default, d)
+
+    def _refuse_renamed(self):
+        # rclpy ignores an override of a parameter never declared: a config written with
+        # a name since renamed would run the nominal value without a word
+        for old, new in RENAMED_PARAMS.items():
+            self.declare_parameter(old, None, ParameterDescriptor(dynamic_typing=True))
+            given = self.get_parameter(old).type_ != RclParameter.Type.NOT_SET
+            self.undeclare_parameter(old)
+            if given:
+                raise ValueError(f'plant parameter {old!r} was renamed {new!r}')
 
     def _now_s(self) -> float:
         if self._sim:

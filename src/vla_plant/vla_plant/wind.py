@@ -23,41 +23,42 @@ from vla_plant import kernel
 class GustTorque:
     """One axis' gust torque, seeded, started from its stationary distribution."""
 
-    def __init__(self, beta_n_m: float, break_rad_s: float, rng: np.random.Generator):
+    def __init__(self, rms_torque_n_m: float, break_rad_s: float, rng: np.random.Generator):
         """Create the process.
 
         Parameters
         ----------
-        beta_n_m : float
+        rms_torque_n_m : float
             rms gust torque beta [N m] (memo Eq. 2.17).
         break_rad_s : float
             Spectrum break frequency wg [rad/s] (memo Eq. 2.18).
         rng : numpy.random.Generator
             Source of the driving noise.
         """
-        if not (math.isfinite(beta_n_m) and beta_n_m >= 0.0):
-            raise ValueError(f'beta_n_m {beta_n_m!r} must be finite and >= 0')
+        if not (math.isfinite(rms_torque_n_m) and rms_torque_n_m >= 0.0):
+            raise ValueError(f'rms_torque_n_m {rms_torque_n_m!r} must be finite and >= 0')
         if not (math.isfinite(break_rad_s) and break_rad_s > 0.0):
             raise ValueError(f'break_rad_s {break_rad_s!r} must be finite and > 0')
-        self.beta_n_m = float(beta_n_m)
+        self.rms_torque_n_m = float(rms_torque_n_m)
         self.break_rad_s = float(break_rad_s)
         self._rng = rng
         self._dt = None
-        self.value_n_m = beta_n_m * float(rng.standard_normal()) if beta_n_m > 0 else 0.0
+        self.value_n_m = (rms_torque_n_m * float(rng.standard_normal())
+                          if rms_torque_n_m > 0 else 0.0)
 
     def coefficients(self, dt_s: float) -> Tuple[float, float]:
         """(a, b) of the exact update over ``dt_s`` [s]: a = exp(-wg dt), b = sqrt(1-a^2) beta."""
         a = math.exp(-self.break_rad_s * dt_s)
-        return a, math.sqrt(1.0 - a ** 2) * self.beta_n_m
+        return a, math.sqrt(1.0 - a ** 2) * self.rms_torque_n_m
 
     def fill(self, out: np.ndarray) -> None:
         """Draw the next ``len(out)`` N(0, 1) driving values into ``out`` (float64)."""
-        if self.beta_n_m > 0.0 and out.size:
+        if self.rms_torque_n_m > 0.0 and out.size:
             self._rng.standard_normal(out=out)
 
     def step(self, dt_s: float) -> float:
         """Advance by ``dt_s`` [s]; return the new gust torque [N m]."""
-        if self.beta_n_m == 0.0:
+        if self.rms_torque_n_m == 0.0:
             return 0.0
         if dt_s != self._dt:
             self._a, self._b = self.coefficients(dt_s)

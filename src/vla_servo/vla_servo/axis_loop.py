@@ -77,7 +77,7 @@ RATE_COMMAND_HEADROOM = 1.02
 
 
 @dataclass(frozen=True)
-class AxisLoopParams:
+class AxisLoopParams(memo.AxisQuantities):
     """Parameters of one axis loop (controller view of the plant + compensation).
 
     Every field is SI; the source is given beside it. Build per axis with
@@ -227,13 +227,7 @@ class AxisLoopParams:
         axis = kw.pop('axis', 'az')
         return cls.for_axis(axis, **kw)
 
-    # Derived quantities -------------------------------------------------------------
-    @property
-    def rigid_inertia_kg_m2(self) -> float:
-        """Rigid inertia at the axis J = J_a + motors n^2 J_m [kg m^2] (memo Eq. 1.17)."""
-        return self.axis_inertia_kg_m2 + self.motors * self.gear_ratio ** 2 * \
-            self.motor_inertia_kg_m2
-
+    # Derived quantities (J, motors n^2 J_m, f: memo.AxisQuantities) -------------------
     @property
     def rate_gain_a_per_rad_s(self) -> float:
         """Per-motor rate-loop gain K_r [A/(rad/s)] giving tau_r = J/(2 n K_T K_r)."""

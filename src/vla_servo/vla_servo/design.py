@@ -34,7 +34,7 @@ import numpy as np
 from vla_common.units import RAD_TO_ARCSEC
 
 from vla_common.memo import (FIDELITIES, FT_LB, GUST_BREAK_RAD_S, GUST_RMS_TORQUE_N_M,
-                             axis_mechanics, compensation_constants, structure_damper_n_m_s_rad,
+                             axis_mechanics, compensation_constants,
                              with_gust, stationary_covariance)
 from vla_servo.axis_loop import AxisLoopParams, compensator_coefficients
 
@@ -63,10 +63,8 @@ def plant_matrices(p: AxisLoopParams, fidelity: str = 'rigid', tach: str = 'gear
         raise ValueError(f"tach={tach!r} must be 'motor'|'gear_output', encoder={encoder!r} "
                          "'antenna'|'gear_output'")
     nkt = p.gear_ratio * p.torque_constant_n_m_a               # memo Eq. 1.16
-    ja = p.axis_inertia_kg_m2
-    ks = p.structure_stiffness_n_m_rad
-    m = axis_mechanics(fidelity, ja, p.motors * p.gear_ratio ** 2 * p.motor_inertia_kg_m2,
-                       ks, structure_damper_n_m_s_rad(ks, ja, p.structure_damping_ratio),
+    m = axis_mechanics(fidelity, p.axis_inertia_kg_m2, p.motor_side_inertia_kg_m2,
+                       p.structure_stiffness_n_m_rad, p.structure_damper_n_m_s_rad,
                        p.gear_stiffness_n_m_rad)
     b = m.b * np.array([nkt, 1.0])                             # current drives the motors
     tach_row = m.shaft_rate_row if tach == 'gear_output' else m.unit_row(m.i_drive_rate)
@@ -328,8 +326,8 @@ class WindResponse:
 
 
 def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
-                  wg_rad_s: float = GUST_BREAK_RAD_S,
-                  beta_n_m: float = GUST_RMS_TORQUE_N_M) -> WindResponse:
+                  gust_break_rad_s: float = GUST_BREAK_RAD_S,
+                  gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M) -> WindResponse:
     """Return the rms boresight error and drive effort from wind gusts (inf if unstable).
 
     Continuous-time model: plant of ``fidelity``, continuous proportional rate loop, C(s),
@@ -351,7 +349,8 @@ def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
     loop[n, :n] = -ka * ce
     loop[n + 1, :n] = -ka * (tau1 - tau2) / tau2 * ce
     loop[n + 1, n + 1] = -1.0 / tau2
-    big, g = with_gust(loop, np.concatenate([bw[:, 0], [0.0, 0.0]]), wg_rad_s, beta_n_m)
+    big, g = with_gust(loop, np.concatenate([bw[:, 0], [0.0, 0.0]]), gust_break_rad_s,
+                       gust_rms_torque_n_m)
     cov = stationary_covariance(big, g)
     if cov is None:
         return WindResponse(math.inf, math.inf, math.inf)
@@ -367,11 +366,11 @@ def wind_response(p: AxisLoopParams, fidelity: str = 'rigid',
 
 
 def wind_sigma_rad(p: AxisLoopParams, fidelity: str = 'rigid',
-                   wg_rad_s: float = GUST_BREAK_RAD_S,
-                   beta_n_m: float = GUST_RMS_TORQUE_N_M) -> float:
+                   gust_break_rad_s: float = GUST_BREAK_RAD_S,
+                   gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M) -> float:
     """Return the rms boresight (antenna-side) angle error from wind gusts [rad]
     (:func:`wind_response`)."""
-    return wind_response(p, fidelity, wg_rad_s, beta_n_m).boresight_rad
+    return wind_response(p, fidelity, gust_break_rad_s, gust_rms_torque_n_m).boresight_rad
 
 
 # The plant perturbations of the robustness sweep (issue 14 item 4): (name, fidelity,

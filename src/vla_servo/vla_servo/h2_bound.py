@@ -64,7 +64,7 @@ class BoundPoint:
     estimation_3sigma_arcsec: float   # the boresight error of the estimate alone (floor)
 
 
-def augmented_plant(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S):
+def augmented_plant(p: AxisLoopParams, gust_break_rad_s: float = GUST_BREAK_RAD_S):
     """(A, B_i, G, C_meas, c_boresight) of the flexible axis with the gust state appended:
     x = [q_m, w_m, theta, w, T_w], measured [encoder q_m, tach w_m], boresight theta."""
     a, b, _ = plant_matrices(p, 'flexible')
@@ -72,7 +72,7 @@ def augmented_plant(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S):
     big = np.zeros((n + 1, n + 1))
     big[:n, :n] = a
     big[:n, n] = b[:, 1]           # the gust torque drives the antenna (1/J_a)
-    big[n, n] = -wg_rad_s
+    big[n, n] = -gust_break_rad_s
     b_i = np.vstack([b[:, :1], [[0.0]]])
     g = np.zeros((n + 1, 1))
     g[n, 0] = 1.0
@@ -85,8 +85,8 @@ def augmented_plant(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S):
 
 
 def bound_point(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNoise(),
-                beta_n_m: float = GUST_RMS_TORQUE_N_M,
-                wg_rad_s: float = GUST_BREAK_RAD_S) -> BoundPoint:
+                gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M,
+                gust_break_rad_s: float = GUST_BREAK_RAD_S) -> BoundPoint:
     """The optimal LQG controller's boresight 3-sigma and rms torque for the weight ``rho``
     [arcsec^2 per (i / i_ref)^2, i_ref = the rated current of all motors].
 
@@ -95,7 +95,7 @@ def bound_point(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNois
     """
     if not (math.isfinite(rho) and rho > 0.0):
         raise ValueError(f'rho={rho!r} must be finite and > 0')
-    a_s, b_s, w, c_s, cb_s, i_ref = _scaled(p, beta_n_m, wg_rad_s)
+    a_s, b_s, w, c_s, cb_s, i_ref = _scaled(p, gust_rms_torque_n_m, gust_break_rad_s)
     v = np.diag(sensors.densities()) * RAD_TO_ARCSEC ** 2
     # The gust state cannot be controlled but is stable (-wg): the pair is stabilisable
     # and the control Riccati equation of the whole state gives the optimal gain, gust
@@ -113,21 +113,22 @@ def bound_point(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNois
                       3.0 * math.sqrt(float((cb_s @ pf @ cb_s.T)[0, 0])))
 
 
-def _scaled(p: AxisLoopParams, beta_n_m: float, wg_rad_s: float):
+def _scaled(p: AxisLoopParams, gust_rms_torque_n_m: float, gust_break_rad_s: float):
     """The augmented plant in the scaled units of :func:`bound_point`: (A, B, W, C, c_b,
     i_ref), with W the continuous process-noise intensity."""
-    a, b, g, c, c_b = augmented_plant(p, wg_rad_s)
+    a, b, g, c, c_b = augmented_plant(p, gust_break_rad_s)
     i_ref = p.motors * p.rated_current_a
-    scale = np.diag([RAD_TO_ARCSEC] * 4 + [1.0 / beta_n_m])
+    scale = np.diag([RAD_TO_ARCSEC] * 4 + [1.0 / gust_rms_torque_n_m])
     inv = np.linalg.inv(scale)
-    w = scale @ (2.0 * wg_rad_s * beta_n_m ** 2 * (g @ g.T)) @ scale.T   # memo Eq. 2.18
+    # memo Eq. 2.18
+    w = scale @ (2.0 * gust_break_rad_s * gust_rms_torque_n_m ** 2 * (g @ g.T)) @ scale.T
     return (scale @ a @ inv, scale @ b * i_ref, w, RAD_TO_ARCSEC * c @ inv,
             RAD_TO_ARCSEC * c_b @ inv, i_ref)
 
 
 def bound_point_sampled(p: AxisLoopParams, rho: float, sensors: SensorNoise = SensorNoise(),
-                        beta_n_m: float = GUST_RMS_TORQUE_N_M,
-                        wg_rad_s: float = GUST_BREAK_RAD_S) -> BoundPoint:
+                        gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M,
+                        gust_break_rad_s: float = GUST_BREAK_RAD_S) -> BoundPoint:
     """The bound at the sensors' sample rate: the current held over each sample (ZOH),
     one encoder and tach reading per sample (variances q^2/12 and the tach's), the
     optimal discrete LQG with the filtered estimate (no computation delay), and the cost
@@ -138,7 +139,7 @@ def bound_point_sampled(p: AxisLoopParams, rho: float, sensors: SensorNoise = Se
     """
     if not (math.isfinite(rho) and rho > 0.0):
         raise ValueError(f'rho={rho!r} must be finite and > 0')
-    a, b, w, c, c_b, i_ref = _scaled(p, beta_n_m, wg_rad_s)
+    a, b, w, c, c_b, i_ref = _scaled(p, gust_rms_torque_n_m, gust_break_rad_s)
     n = a.shape[0]
     dt = 1.0 / sensors.sensor_rate_hz
     zoh = expm(np.block([[a, b], [np.zeros((1, n + 1))]]) * dt)

@@ -83,8 +83,8 @@ class LiftedAxis:
 
 
 def lifted_axis(p: AxisLoopParams, fidelity: str = 'flexible',
-                wg_rad_s: float = GUST_BREAK_RAD_S,
-                beta_n_m: float = GUST_RMS_TORQUE_N_M, bias: bool = True,
+                gust_break_rad_s: float = GUST_BREAK_RAD_S,
+                gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M, bias: bool = True,
                 tach_noise_rad_s: Optional[float] = None,
                 current_noise_a: Optional[float] = None) -> LiftedAxis:
     """The axis of ``p`` (plant ``fidelity``) with its drive's rate loop closed at the drive
@@ -102,13 +102,13 @@ def lifted_axis(p: AxisLoopParams, fidelity: str = 'flexible',
     a[:n0, :n0] = a0
     for j in range(nd):
         a[:n0, n0 + j] = b0[:, 1]      # both torques act on the antenna
-    a[n0, n0] = -wg_rad_s
+    a[n0, n0] = -gust_break_rad_s
     b_i = np.zeros((n, 1))
     b_i[:n0, 0] = b0[:, 0]
     w = np.zeros((n, n))
-    w[n0, n0] = 2.0 * wg_rad_s * beta_n_m ** 2           # memo Eq. 2.18
+    w[n0, n0] = 2.0 * gust_break_rad_s * gust_rms_torque_n_m ** 2           # memo Eq. 2.18
     if bias:
-        w[n0 + 1, n0 + 1] = BIAS_DRIFT_PER_S * beta_n_m ** 2
+        w[n0 + 1, n0 + 1] = BIAS_DRIFT_PER_S * gust_rms_torque_n_m ** 2
     h = p.drive_step_s
     m = p.drive_steps_per_period
     zoh = expm(np.block([[a, b_i], [np.zeros((1, n + 1))]]) * h)
@@ -145,8 +145,8 @@ def lifted_axis(p: AxisLoopParams, fidelity: str = 'flexible',
                       float((c_t @ np.linalg.inv(a1) @ b1)[0, 0]), kr2, p.position_period_s)
 
 
-def _scale(n0: int, nd: int, beta_n_m: float) -> np.ndarray:
-    return np.diag([RAD_TO_ARCSEC] * n0 + [1.0 / beta_n_m] * nd)
+def _scale(n0: int, nd: int, gust_rms_torque_n_m: float) -> np.ndarray:
+    return np.diag([RAD_TO_ARCSEC] * n0 + [1.0 / gust_rms_torque_n_m] * nd)
 
 
 @dataclass(frozen=True)
@@ -176,8 +176,8 @@ class LqgDesign:
 
 
 @lru_cache(maxsize=32)
-def design(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S,
-           beta_n_m: float = GUST_RMS_TORQUE_N_M) -> LqgDesign:
+def design(p: AxisLoopParams, gust_break_rad_s: float = GUST_BREAK_RAD_S,
+           gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M) -> LqgDesign:
     """The LQG controller of ``p`` for the worst-case gusts; cached (the parameters are
     frozen).
 
@@ -187,8 +187,8 @@ def design(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S,
     which is what keeps it stable when K_s, the damping or J_m differ from the model.
     """
     rho, w_int = p.lqg_torque_weight, p.lqg_integral_weight
-    model = lifted_axis(p, 'flexible', wg_rad_s, beta_n_m)
-    sc = _scale(4, 2, beta_n_m)
+    model = lifted_axis(p, 'flexible', gust_break_rad_s, gust_rms_torque_n_m)
+    sc = _scale(4, 2, gust_rms_torque_n_m)
     inv = np.linalg.inv(sc)
     i_ref = p.motors * p.rated_current_a
     a = sc @ model.a @ inv
@@ -229,7 +229,7 @@ def design(p: AxisLoopParams, wg_rad_s: float = GUST_BREAK_RAD_S,
     # filter starts from the steady covariance plus their spread, each with the deflection
     # it holds in static equilibrium (theta - q_m = T / K_s), and its gain converges from
     # there (a time-varying filter)
-    defl = beta_n_m / p.structure_stiffness_n_m_rad * RAD_TO_ARCSEC   # [arcsec per beta]
+    defl = gust_rms_torque_n_m / p.structure_stiffness_n_m_rad * RAD_TO_ARCSEC  # ["/beta]
     p0 = pp.copy()
     for index, spread in ((4, 1.0), (5, ENGAGE_BIAS_SPREAD)):
         v = np.zeros(6)
@@ -251,8 +251,8 @@ class LqgFigures:
 
 def figures(d: LqgDesign, fidelity: str = 'flexible',
             plant: Optional[AxisLoopParams] = None,
-            beta_n_m: float = GUST_RMS_TORQUE_N_M,
-            wg_rad_s: float = GUST_BREAK_RAD_S,
+            gust_rms_torque_n_m: float = GUST_RMS_TORQUE_N_M,
+            gust_break_rad_s: float = GUST_BREAK_RAD_S,
             tach_noise_rad_s: float = SENSOR_TACH_NOISE_RAD_S,
             current_noise_a: float = SENSOR_CURRENT_NOISE_A) -> LqgFigures:
     """The steady closed loop of the controller ``d`` (its steady filter gain) on
@@ -266,10 +266,11 @@ def figures(d: LqgDesign, fidelity: str = 'flexible',
     pn = d.params
     pt = plant or pn
     true = lifted_axis(replace(pt, rate_loop_tau_s=pn.rate_loop_tau_s * (
-        pt.rigid_inertia_kg_m2 / pn.rigid_inertia_kg_m2)), fidelity, wg_rad_s, beta_n_m,
-        bias=False, tach_noise_rad_s=tach_noise_rad_s, current_noise_a=current_noise_a)
+        pt.rigid_inertia_kg_m2 / pn.rigid_inertia_kg_m2)), fidelity, gust_break_rad_s,
+        gust_rms_torque_n_m, bias=False, tach_noise_rad_s=tach_noise_rad_s,
+        current_noise_a=current_noise_a)
     nt = true.a.shape[0]
-    sc = _scale(nt - 1, 1, beta_n_m)
+    sc = _scale(nt - 1, 1, gust_rms_torque_n_m)
     inv = np.linalg.inv(sc)
     at, bt = sc @ true.a @ inv, sc @ true.b / RAD_TO_ARCSEC
     ct = true.c @ inv * RAD_TO_ARCSEC
