@@ -138,3 +138,41 @@ def test_a_node_process_runs_its_numerical_libraries_on_one_thread(tmp_path):
     out = subprocess.run([sys.executable, '-c', code, str(tmp_path)], env=env,
                          capture_output=True, text=True, check=True).stdout.split()
     assert out == ['2,1,1']
+
+
+def test_one_clock_subscription_sets_every_sim_time_clock_of_a_process(ros_context):
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+
+    from conftest import spin_until
+    from vla_common.spin import share_sim_clock
+
+    sim = [Parameter('use_sim_time', value=True)]
+    nodes = [rclpy.create_node(f'sim_{i}', context=ros_context, parameter_overrides=sim)
+             for i in range(3)]
+    wall = rclpy.create_node('wall_clock', context=ros_context)
+    owner = None
+    for node in nodes + [wall]:
+        owner = share_sim_clock(node, owner)
+    pub = wall.create_publisher(Clock, '/clock', 1)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for node in nodes + [wall]:
+        ex.add_node(node)
+    try:
+        assert owner is nodes[0]
+        # one /clock reader left in the process (the wall-clock node has none)
+        assert spin_until(ex, lambda: wall.count_subscribers('/clock') == 1, 5.0)
+        stamp = Clock()
+        stamp.clock.sec = 42
+        assert spin_until(ex, lambda: (pub.publish(stamp), all(
+            n.get_clock().now().nanoseconds == 42_000_000_000 for n in nodes))[1], 5.0)
+        assert wall.get_clock().now().nanoseconds > 1e18      # still the system clock
+        # a later /clock moves every clock again: the attached ones follow the owner
+        stamp.clock.sec = 43
+        assert spin_until(ex, lambda: (pub.publish(stamp), all(
+            n.get_clock().now().nanoseconds == 43_000_000_000 for n in nodes))[1], 5.0)
+    finally:
+        for node in nodes + [wall]:
+            ex.remove_node(node)
+            node.destroy_node()

@@ -7,7 +7,8 @@ The executor is rclpy's EventsExecutor (about half the CPU per message of the de
 SingleThreadedExecutor, measured in bench/bench_graph.py); ``VLA_EXECUTOR=single`` in the
 environment selects the standard SingleThreadedExecutor instead. :func:`run_nodes` spins
 several nodes (of one antenna or of several) in one process on one executor: the composed
-layout of the runner and the launch file.
+layout of the runner and the launch file, where one /clock subscription sets every node's
+sim-time clock (:func:`share_sim_clock`).
 """
 
 import gc
@@ -69,6 +70,28 @@ def spin_slice(executor, duration_s: float, until: Optional[Future] = None) -> N
         executor.spin_until_future_complete(until or Future(), timeout_sec=duration_s)
 
 
+def share_sim_clock(node: Node, owner: Optional[Node]) -> Optional[Node]:
+    """Drive ``node``'s sim-time clock from ``owner``'s /clock subscription; return the owner.
+
+    rclpy gives every node with ``use_sim_time`` its own /clock subscription, so in one
+    process of N such nodes each /clock message is delivered, taken and deserialised N
+    times (one antenna composed: 6, at 11x sim time about 580 messages a wall second).
+    The first sim-time node of the process becomes the owner; each later one has its clock
+    attached to the owner's TimeSource and its own subscription removed, so one delivery
+    sets every clock. A node that does not use sim time is left alone (and so is every
+    node if rclpy's TimeSource is not where this expects it). A run-time change of
+    ``use_sim_time`` on the owner applies to every clock it drives.
+    """
+    source = getattr(node, '_time_source', None)      # rclpy's (no public handle)
+    if source is None or not source.ros_time_is_active:
+        return owner
+    if owner is None:
+        return node
+    source.detach_node()                  # destroys the node's own /clock subscription
+    owner._time_source.attach_clock(node.get_clock())
+    return owner
+
+
 def start_error_text(exc: BaseException) -> str:
     """One line saying why a node refused to start on its parameters."""
     text = str(exc)
@@ -120,6 +143,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO if main else None)
         executor = make_executor()
+        clock_owner = None
         for factory in factories:
             try:
                 nodes.append(factory())
@@ -127,6 +151,7 @@ def run_nodes(factories: Sequence[Callable[[], Node]],
                 name = getattr(factory, '__name__', 'node')
                 print(f'{name}: not started: {start_error_text(exc)}', file=sys.stderr)
                 raise SystemExit(2) from None     # console script or python -m alike
+            clock_owner = share_sim_clock(nodes[-1], clock_owner)
             executor.add_node(nodes[-1])
         # A Python loop of bounded spins, not spin(): the wheel's EventsExecutor.spin() runs
         # no timer and holds off SIGINT (measured here); returning every 0.25 s lets Python's
