@@ -92,3 +92,44 @@ def test_stamps_are_taken_to_the_microsecond_for_the_step_lengths():
     t = 1_797_838_766_123_456_000
     assert [on_grid_ns(t + d) for d in (-499, -240, 0, 240, 499)] == [t] * 5
     assert on_grid_ns(t + 500) == t + 1000 and on_grid_ns(t - 501) == t - 1000
+
+
+def test_truth_stamps_stepping_back_with_the_clock_restart_the_emulator(ros_context):
+    """The plant's stamps step back 5 s with the system clock: the GREE starts again from
+    the next sample (as after a gap) instead of refusing every sample for 5 s."""
+    import rclpy
+
+    node = GreeNode(context=ros_context, parameter_overrides=[
+        Parameter('model.accel.noise_rms_rad', value=0.0)])
+    peer = rclpy.create_node('gree_test_peer', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    got = []
+    pub = peer.create_publisher(PlantTruth, 'plant/truth', TRUTH)
+    peer.create_subscription(GreeReading, 'gree/reading', got.append, READING)
+    state = {'t': 100.0}
+
+    def send():
+        state['t'] += 0.02
+        msg = PlantTruth()
+        msg.header.stamp.sec = int(state['t'])
+        msg.header.stamp.nanosec = int(round((state['t'] % 1.0) * 1e9)) % 1_000_000_000
+        msg.el_boresight_rad = 0.7
+        pub.publish(msg)
+
+    peer.create_timer(0.02, send)
+    try:
+        assert spin_until(ex, lambda: sum(r.status == GreeReading.STATUS_NULLED
+                                          for r in got) >= 5, 10.0)
+        state['t'] -= 5.0
+        n = len(got)
+        # readings stamped after the step come back within a few samples, NULLED again
+        assert spin_until(ex, lambda: sum(
+            r.status == GreeReading.STATUS_NULLED and r.header.stamp.sec < 100
+            for r in got[n:]) >= 3, 5.0)
+        assert not any(r.status == GreeReading.STATUS_FAULT for r in got[n:])
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()

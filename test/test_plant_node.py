@@ -2,6 +2,8 @@
 
 import time
 
+import pytest
+
 from rcl_interfaces.msg import Log
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -166,7 +168,7 @@ def test_emergency_off_and_a_silent_supervisor_beat_a_rogue_drive_publisher(ros_
         # sample after the next 20 ms exchange shows it (the timer may run first)
         state['msg'] = DriveEnable(emergency_off=True, az_enabled=True, el_enabled=True)
         enable.publish(state['msg'])
-        t_off = plant._live_t0 + plant._plant.time_s
+        t_off = plant._timebase.stamp_s(plant._plant.time_s)
 
         def stamp(m):
             return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
@@ -289,3 +291,70 @@ def test_every_numeric_parameter_declares_its_range(ros_context):
         assert not res[0].successful
     finally:
         node.destroy_node()
+
+
+class _SteppedClock:
+    """The node's ROS clock read ``step_ns`` off once ``on`` (a step of the system clock)."""
+
+    def __init__(self, clock):
+        self.clock, self.step_ns, self.on = clock, -5_000_000_000, False
+
+    def now(self):
+        from rclpy.time import Time
+        t = self.clock.now().nanoseconds + (self.step_ns if self.on else 0)
+        return Time(nanoseconds=t, clock_type=self.clock.clock_type)
+
+
+def test_a_step_back_of_the_system_clock_moves_the_stamps_not_the_antenna(ros_context):
+    # the plant's physics and its drive watchdog run on the steady clock: a 5 s step back
+    # of the system clock steps its stamps back 5 s, and a servo answering each sample
+    # (with the sample's own stamp) keeps the drive powered. Stepping its physics by the
+    # system clock froze the antenna for 5 s, repeated its stamps, and the watchdog tripped
+    plant = make(ros_context, **{'wind.preset': 'calm'})
+    stepped = _SteppedClock(plant.get_clock())
+    plant.get_clock = lambda: stepped
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    got = {'az': [], 'el': []}
+    logs = []
+    pubs = {a: probe.create_publisher(DriveCommand, f'{a}/drive_command', COMMAND_QOS)
+            for a in ('az', 'el')}
+
+    def answer(axis, m):
+        got[axis].append(m)
+        c = DriveCommand()
+        c.header.stamp = m.header.stamp           # the sample it answers, as a servo does
+        c.axis = DriveCommand.AXIS_AZ if axis == 'az' else DriveCommand.AXIS_EL
+        c.power_on = c.brakes_released = True
+        pubs[axis].publish(c)
+    try:
+        probe.create_subscription(Log, '/rosout', logs.append, 100)
+        for a in ('az', 'el'):
+            probe.create_subscription(AxisSensors, f'{a}/sensors',
+                                      lambda m, a=a: answer(a, m), SENSOR_QOS)
+        enable_both(probe)
+        ex.add_node(plant)
+        ex.add_node(probe)
+        assert spin_until(ex, lambda: got['az'] and not got['az'][-1].brake_set[0], 10.0)
+        n, physics0, wall0 = len(got['az']), plant._plant.time_s, time.monotonic()
+        n_logs = len(logs)
+        stepped.on = True
+        assert spin_until(ex, lambda: len(got['az']) > n + 100, 10.0)
+        after = got['az'][n - 1:]
+        stamps = [stamp_s(m.header.stamp) for m in after]
+        steps = [b - a for a, b in zip(stamps, stamps[1:])]
+        back = [d for d in steps if d < 0]
+        assert len(back) == 1 and back[0] == pytest.approx(-5.0 + 0.02, abs=0.03)
+        # the others on the 1 ms step grid (a late tick takes several 20 ms worth at once)
+        assert all(d > 0 and abs(d * 1e3 - round(d * 1e3)) < 1e-3 for d in steps if d >= 0)
+        # the antenna moved on with the steady clock, its brakes released throughout
+        assert plant._plant.time_s - physics0 == pytest.approx(
+            time.monotonic() - wall0, abs=0.15)
+        assert not any(m.brake_set[0] or m.brake_set[1] for m in after)
+        assert spin_until(ex, lambda: any('system clock stepped -5.0' in m.msg
+                                          for m in logs), 5.0)
+        assert not any('drive commands older than' in m.msg for m in logs[n_logs:])
+    finally:
+        ex.shutdown()
+        plant.destroy_node()
+        probe.destroy_node()

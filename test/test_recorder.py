@@ -456,3 +456,59 @@ def test_a_bag_cut_by_sigkill_is_recovered_by_reindex(ros_context, tmp_path):
     lost_s = killed_at - sent_at[seqs[-1]]
     assert lost_s <= 1.0, (lost_s, len(seqs), len(sent_at))
     print(f'recovered {len(seqs)} of {len(sent_at)} messages; the last {lost_s:.2f} s lost')
+
+
+def test_a_message_taken_late_waits_so_log_times_never_step_back(ros_context, tmp_path,
+                                                                 monkeypatch):
+    # a message DDS receives while a take runs, on a topic already drained, comes with the
+    # next take: written then, its log time would precede the ones written before it
+    from rclpy.parameter import Parameter
+
+    from vla_bringup import recorder_node
+    from vla_bringup.recorder_node import RecorderNode
+
+    class Sub:
+        msg_type = None
+
+        def __init__(self):
+            self.queue = []
+            self.handle = self
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return False
+
+        def take_message(self, msg_type, raw):
+            return self.queue.pop(0) if self.queue else None
+
+    rec = RecorderNode(context=ros_context, parameter_overrides=[
+        Parameter('bag_path', value=str(tmp_path / 'bag'))])
+    written = []
+    try:
+        rec._subs = {'/a': Sub(), '/b': Sub()}
+        monkeypatch.setattr(rec.bag, 'write', lambda t, ns, d: written.append((ns, t)))
+        clock = {'ns': 1_000}
+        monkeypatch.setattr(recorder_node.time, 'time_ns', lambda: clock['ns'])
+        a, b = rec._subs['/a'], rec._subs['/b']
+        # take 1 begins at 1000: /a holds 900; /b holds 950 and 1010 (arrived mid-take)
+        a.queue = [(b'a900', {'received_timestamp': 900})]
+        b.queue = [(b'b950', {'received_timestamp': 950}),
+                   (b'b1010', {'received_timestamp': 1010})]
+        rec.take_all()
+        assert written == [(900, '/a'), (950, '/b')]
+        # take 2 at 2000: /a's 1005 had arrived mid-take 1 after /a was drained
+        clock['ns'] = 2_000
+        a.queue = [(b'a1005', {'received_timestamp': 1005})]
+        rec.take_all()
+        assert written == [(900, '/a'), (950, '/b'), (1005, '/a'), (1010, '/b')]
+        # the bag closing writes whatever waits
+        clock['ns'] = 3_000
+        b.queue = [(b'b3500', {'received_timestamp': 3500})]
+        rec.take_all(final=True)
+        assert written[-1] == (3500, '/b')
+        assert [ns for ns, _ in written] == sorted(ns for ns, _ in written)
+    finally:
+        monkeypatch.undo()
+        rec.destroy_node()

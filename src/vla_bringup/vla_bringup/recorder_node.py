@@ -38,6 +38,7 @@ installs its own SIGINT/SIGTERM handler, drains the subscriptions, closes the ba
 
 from __future__ import annotations
 
+import bisect
 import importlib
 import signal
 import sys
@@ -141,6 +142,7 @@ class RecorderNode(Node):
         self.bag = core.BagRecorder(path, core.make_typestore(), storage)   # raises if exists
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self._held = []          # sim time: (topic, data) received before the first /clock
+        self._pending = []       # live, batched: (receipt, topic, data) held for the next take
         self._subs = {}
         self._refused: set[str] = set()
         self.last_receive_monotonic = time.monotonic()
@@ -188,12 +190,18 @@ class RecorderNode(Node):
                 import_message_class(msgtype), topic, lambda _: None, qos, raw=True)
         self.get_logger().info(f'recording {topic} [{msgtype}]')
 
-    def take_all(self) -> None:
+    def take_all(self, final: bool = False) -> None:
         """Live, batched: write every message the subscriptions hold, in the order DDS
-        received them, each stamped with its receipt [ns, system clock]."""
+        received them, each stamped with its receipt [ns, system clock].
+
+        A message received during the take, on a topic already drained, waits for the next
+        one; so those received after the take began wait with it, and the file's log times
+        never step back from one take to the next. ``final``: write everything (the bag
+        closes)."""
         if self._reader is None:
             return
-        batch = []
+        began_ns = time.time_ns()
+        batch, self._pending = self._pending, []
         for topic, sub in self._subs.items():
             while True:
                 with sub.handle:
@@ -205,7 +213,9 @@ class RecorderNode(Node):
         if not batch:
             return
         batch.sort(key=lambda m: m[0])
-        for stamp_ns, topic, data in batch:
+        cut = len(batch) if final else bisect.bisect_left(batch, began_ns, key=lambda m: m[0])
+        self._pending = batch[cut:]
+        for stamp_ns, topic, data in batch[:cut]:
             self.bag.write(topic, stamp_ns, data)
         self.last_receive_monotonic = time.monotonic()
 
@@ -255,7 +265,7 @@ class RecorderNode(Node):
         if self._held:            # the sim clock never started: the only clock is the wall
             self.get_logger().warning('no /clock came: messages stamped with the wall clock')
             self._write_held(time.time_ns())
-        self.take_all()
+        self.take_all(final=True)
         self.bag.close()
         self.get_logger().info(f'bag closed: {self.bag.path}, {self.bag.message_count} '
                                f'messages on {len(self.bag.topics)} topics')

@@ -115,6 +115,14 @@ class GreeNode(Node):
             dt_ns = None if self._last_stamp_ns is None else t_ns - self._last_stamp_ns
             if dt_ns is None or dt_ns * 1e-9 > self.stale_timeout_s:
                 self.emulator.reset(el, rate, acc, time_s=t)
+            elif dt_ns < 0 and self._last_stamp_ns - t_ns > self.stale_timeout_s * 1e9:
+                # the plant's stamps stepped back with the system clock (one writer's samples
+                # arrive in order): start again from the sample, as after a gap, rather than
+                # refuse every sample until the stamps pass the last one
+                self.get_logger().warn(f'plant/truth stamps stepped back {-dt_ns * 1e-9:.3f} s '
+                                       '(a clock step): emulator restarted',
+                                       throttle_duration_sec=5.0)
+                self.emulator.reset(el, rate, acc, time_s=t)
             elif dt_ns <= 0:
                 self.get_logger().warn(f'plant/truth stamp {t:.6f} s not after '
                                        f'{self._last_stamp_ns * 1e-9:.6f} s: refused',

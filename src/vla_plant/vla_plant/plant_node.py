@@ -12,7 +12,9 @@ over ``anemometer_window_s``) and, with ``sim_time: true``, ``/clock``. The stow
 actuators follow DriveEnable's ``az_stow_pin`` / ``el_stow_pin``; ``wind.mean_speed_m_s`` and
 ``wind.gust_speed_m_s`` set at run time change the wind the antenna feels (a wind ramp).
 
-Live mode: a wall timer steps the plant by the elapsed ROS (system) time. Sim-time mode,
+Live mode: a steady-clock timer steps the plant by the elapsed steady time, and ages its
+drive commands on it; the messages are stamped on the ROS (system) clock at a fixed offset
+from it, which follows a step of the system clock (``vla_plant.timebase``). Sim-time mode,
 ``clock_source: self`` (one antenna): the plant is the clock; it publishes /clock and the
 sensors at t, waits until both drive commands stamped at or after t have arrived (or
 ``lockstep_timeout_s`` of wall time), then steps 1/publish_rate_hz. ``clock_source:
@@ -46,6 +48,7 @@ from vla_plant.faults import FAULT_KINDS, Fault, parse_faults
 from vla_plant.params import PlantParams, RENAMED_PARAMS
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
 from vla_plant.wind import Anemometer as AnemometerCore
+from vla_plant.timebase import LiveTimebase
 from vla_plant.qos import (CLOCK_QOS, COMMAND_QOS, READY_QOS, READY_TOPIC, SENSOR_QOS,
                            TELEMETRY_QOS)
 
@@ -262,8 +265,10 @@ class PlantNode(Node):
             self.create_timer(min(0.001, self._period), self._on_sim_tick,
                               clock=RclClock(clock_type=ClockType.STEADY_TIME))
         else:
-            self._live_t0 = self._now_s()
-            self.create_timer(self._period, self._on_live_tick)
+            self._timebase = LiveTimebase(time.monotonic(), self._ros_now_s())
+            # physics on the steady clock: a step of the system clock moves the stamps only
+            self.create_timer(self._period, self._on_live_tick,
+                              clock=RclClock(clock_type=ClockType.STEADY_TIME))
 
     # -- helpers -------------------------------------------------------------------------
     def _declare(self, name, default, text, rng, read_only=True):
@@ -288,8 +293,12 @@ class PlantNode(Node):
                 raise ValueError(f'plant parameter {old!r} was renamed {new!r}')
 
     def _now_s(self) -> float:
+        """The plant's time base: sim time, or live the steady clock (the drive's ages)."""
         if self._sim:
             return self._t0 + self._plant.time_s
+        return time.monotonic()
+
+    def _ros_now_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_set(self, params):
@@ -387,10 +396,15 @@ class PlantNode(Node):
     # -- loops ---------------------------------------------------------------------------
     def _on_live_tick(self) -> None:
         now = self._now_s()
+        tb = self._timebase
+        step = tb.observe(now, self._ros_now_s())
+        if step:
+            self.get_logger().warning(f'system clock stepped {step:+.3f} s: the stamps follow '
+                                      'it, the antenna does not')
         # whole internal steps only (no remainder step, so no re-discretisation); the
-        # plant follows wall time, with a bounded catch-up after a stall
+        # plant follows the steady clock, with a bounded catch-up after a stall
         h = self._params.step_s
-        behind = now - self._live_t0 - self._plant.time_s
+        behind = tb.behind_s(now, self._plant.time_s)
         n, skipped = live_catch_up(behind, h, first_tick=not self._ticks)
         # a stalled process (seen: the hypervisor taking the vCPU for 100 ms; FastDDS
         # blocking publish() ~1 s when a peer is killed)
@@ -402,13 +416,13 @@ class PlantNode(Node):
             self.get_logger().warning(
                 f'plant loop stalled {behind:.2f} s: simulated over the next ticks',
                 throttle_duration_sec=5.0)
-        self._live_t0 += skipped
+        tb.skip(skipped)
         self._watchdog(now)
         if n > 0:
             self._plant.step(n * h)
         # stamped with the time of the state (on the step grid), not the tick's wall time:
         # sample intervals are then whole steps, which the GREE's cached discretisations need
-        self._publish(self._live_t0 + self._plant.time_s)
+        self._publish(tb.stamp_s(self._plant.time_s))
 
     def _on_sim_tick(self) -> None:
         t = self._t0 + self._plant.time_s
@@ -484,10 +498,12 @@ class PlantNode(Node):
                 r, axis, stamp, self._last_stamp[axis], self._servo_mode[axis]))
         self._guard.published(stamp_ns(stamp))
         self._ticks += 1
-        if t >= self._anemometer_next:
-            self._anemometer_next = t + self._anemometer_period
+        # the anemometer samples the antenna's time (a step of the stamps' clock neither
+        # silences it nor crowds its window)
+        if self._plant.time_s >= self._anemometer_next:
+            self._anemometer_next = self._plant.time_s + self._anemometer_period
             speed = self._plant.wind_speed_m_s()
-            mean, gust = self._anemometer.sample(t, speed)
+            mean, gust = self._anemometer.sample(self._plant.time_s, speed)
             self._pub_wind.publish(Anemometer(
                 header=Header(stamp=stamp), speed_m_s=speed, mean_speed_m_s=mean,
                 gust_speed_m_s=gust, mean_window_s=self._anemometer.mean_window_s))
