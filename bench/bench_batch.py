@@ -33,6 +33,7 @@ import sys
 import tempfile
 import time
 
+from interpreter import ns_per_loop
 from vla_bringup import batch as B
 from vla_ephemeris.tracker import FRAME_HADEC, STATE_TRACKING, SourceSpec, Tracker
 from vla_plant.params import PlantParams, WindParams
@@ -77,15 +78,6 @@ def best(f, repeats=3):
         f()
         out = min(out, time.process_time() - t0)
     return out
-
-
-def calibrate():
-    """ns per iteration of a plain Python loop (interpreter speed of this machine)."""
-    def loop():
-        s = 0
-        for i in range(1_000_000):
-            s += i
-    return best(loop, 5) * 1e3
 
 
 def reference_loop(config):
@@ -208,7 +200,7 @@ def compile_times():
 
 def main():
     """Print the table (see the module docstring)."""
-    print(f'interpreter: {calibrate():.0f} ns per plain Python loop iteration')
+    print(f'interpreter: {ns_per_loop():.0f} ns per plain Python loop iteration')
     cfg = B.BatchConfig(SOURCE, T0, SIM_S, plant=PLANT)
     B.run_tracking(B.BatchConfig(SOURCE, T0, 1.0, plant=PLANT))      # warm (cache)
     print(f'\nrun_tracking, flexible plant, worst-case wind, {SIM_S:.0f} s simulated '

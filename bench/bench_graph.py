@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
+from interpreter import ns_per_loop
 from vla_bringup.graph import LAYOUTS     # per-node, per-antenna, one-process
 
 SENSOR_HZ = 50.0      # plant publish_rate_hz (plant.yaml)
@@ -401,6 +402,9 @@ def main(argv=None):
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(40 + os.getpid() % 50))
     rows = []
+    speed_before = ns_per_loop()
+    print(f'interpreter before: {speed_before:.0f} ns per plain Python loop iteration',
+          flush=True)
     header = (f"{'layout':<12}{'K':>3} {'exec':<7}{'dds':<4}{'CPU/s':>8}{'per ant':>9}{'ratio':>8}"
               f"{'sens Hz':>9}{'p99 ms':>8}{'pnt Hz':>8}{'drops':>6}{'brakes':>7}"
               f"{'steal':>7}{'stops':>6}")
@@ -438,6 +442,8 @@ def main(argv=None):
           'CPU / baseline; sensor rate and p99 inter-arrival of az/sensors at the monitor; '
           'steal: CPU-s/s the hypervisor took from the vCPUs, stops: times it took one for '
           '50 ms or more)')
+    print(f'interpreter: {speed_before:.0f} ns per plain Python loop iteration before the '
+          f'cases, {ns_per_loop():.0f} after (this machine drifts: compare runs at one speed)')
     return 0
 
 
