@@ -11,13 +11,12 @@ from vla_gree.gree_node import GreeNode
 from vla_gree.qos import READING, TRUTH
 
 
-def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
-    """Publish truth at 100 Hz for a while: readings NULLED near the truth; stop: FAULT."""
+def _gree_and_peer(ros_context, *params):
+    """A noiseless GREE node, a peer publishing plant/truth and collecting its readings."""
     import rclpy
 
     node = GreeNode(context=ros_context, parameter_overrides=[
-        Parameter('stale_timeout_s', value=0.3),
-        Parameter('model.accel.noise_rms_rad', value=0.0)])
+        *params, Parameter('model.accel.noise_rms_rad', value=0.0)])
     peer = rclpy.create_node('gree_test_peer', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(node)
@@ -25,6 +24,13 @@ def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
     got = []
     pub = peer.create_publisher(PlantTruth, 'plant/truth', TRUTH)
     peer.create_subscription(GreeReading, 'gree/reading', got.append, READING)
+    return node, peer, ex, pub, got
+
+
+def test_gree_node_reads_truth_and_faults_when_stale(ros_context):
+    """Publish truth at 100 Hz for a while: readings NULLED near the truth; stop: FAULT."""
+    node, peer, ex, pub, got = _gree_and_peer(ros_context,
+                                              Parameter('stale_timeout_s', value=0.3))
     el = 0.7
     state = {'t': 100.0, 'k': 0}
     sent = []
@@ -97,17 +103,7 @@ def test_stamps_are_taken_to_the_microsecond_for_the_step_lengths():
 def test_truth_stamps_stepping_back_with_the_clock_restart_the_emulator(ros_context):
     """The plant's stamps step back 5 s with the system clock: the GREE starts again from
     the next sample (as after a gap) instead of refusing every sample for 5 s."""
-    import rclpy
-
-    node = GreeNode(context=ros_context, parameter_overrides=[
-        Parameter('model.accel.noise_rms_rad', value=0.0)])
-    peer = rclpy.create_node('gree_test_peer', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(peer)
-    got = []
-    pub = peer.create_publisher(PlantTruth, 'plant/truth', TRUTH)
-    peer.create_subscription(GreeReading, 'gree/reading', got.append, READING)
+    node, peer, ex, pub, got = _gree_and_peer(ros_context)
     state = {'t': 100.0}
 
     def send():
