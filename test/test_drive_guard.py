@@ -165,3 +165,25 @@ def test_a_servo_silent_across_a_backward_clock_step_trips_its_timeout_after_the
         if k <= 4:
             assert not p.command_lost('az')  # 0.083 s after the step: within the timeout
     assert p.command_lost('az') and p.command_lost('el')   # 0.143 s after it
+
+
+def test_a_servo_stuck_on_a_sample_from_before_a_backward_step_trips_the_watchdog():
+    # review finding: after a 5 s step back, the last sample before the step is stamped
+    # ahead of every sample out, so a servo stuck repeating it looked like a commander on
+    # another clock and restarted the age for 5 s; a commander stamping the present time
+    # (on the stepped clock) still keeps it fresh. Guard time runs on (steady) without a step
+    g, p = DriveGuard(0.1, 0.3), _plant()
+    for k in range(5):
+        g.enable(0.02 * k, False, True, True)
+        g.published(round((10.0 + 0.02 * k) * 1e9))
+        for axis in ('az', 'el'):
+            g.command(axis, 0.02 * k + 0.002, round((10.0 + 0.02 * k) * 1e9))
+    stuck = round((10.0 + 0.08) * 1e9)
+    for k in range(5, 14):
+        t = 0.02 * k
+        g.enable(t, False, True, True)
+        g.published(round((5.0 + t) * 1e9))        # stamps 5 s back
+        g.command('az', t + 0.002, stuck)
+        g.command('el', t + 0.002, round((5.0 + t + 0.001) * 1e9))   # "now"
+        g.apply(p, t + 0.003)
+    assert p.command_lost('az') and not p.command_lost('el')

@@ -296,8 +296,8 @@ def test_every_numeric_parameter_declares_its_range(ros_context):
 class _SteppedClock:
     """The node's ROS clock read ``step_ns`` off once ``on`` (a step of the system clock)."""
 
-    def __init__(self, clock):
-        self.clock, self.step_ns, self.on = clock, -5_000_000_000, False
+    def __init__(self, clock, step_ns):
+        self.clock, self.step_ns, self.on = clock, step_ns, False
 
     def now(self):
         from rclpy.time import Time
@@ -305,13 +305,16 @@ class _SteppedClock:
         return Time(nanoseconds=t, clock_type=self.clock.clock_type)
 
 
-def test_a_step_back_of_the_system_clock_moves_the_stamps_not_the_antenna(ros_context):
+@pytest.mark.parametrize('step_s', [-5.0, 0.7], ids=['back-5s', 'forward-0.7s'])
+def test_a_step_of_the_system_clock_moves_the_stamps_not_the_antenna(ros_context, step_s):
     # the plant's physics and its drive watchdog run on the steady clock: a 5 s step back
     # of the system clock steps its stamps back 5 s, and a servo answering each sample
     # (with the sample's own stamp) keeps the drive powered. Stepping its physics by the
-    # system clock froze the antenna for 5 s, repeated its stamps, and the watchdog tripped
+    # system clock froze the antenna for 5 s, repeated its stamps, and the watchdog tripped.
+    # Forward (review finding): the stamp each sample carries back stays within a sample
+    # or two of its own, or the supervisor (servo timeout 0.5 s) takes the servo for dead
     plant = make(ros_context, **{'wind.preset': 'calm'})
-    stepped = _SteppedClock(plant.get_clock())
+    stepped = _SteppedClock(plant.get_clock(), round(step_s * 1e9))
     plant.get_clock = lambda: stepped
     probe = Node('probe', context=ros_context)
     ex = SingleThreadedExecutor(context=ros_context)
@@ -343,15 +346,19 @@ def test_a_step_back_of_the_system_clock_moves_the_stamps_not_the_antenna(ros_co
         after = got['az'][n - 1:]
         stamps = [stamp_s(m.header.stamp) for m in after]
         steps = [b - a for a, b in zip(stamps, stamps[1:])]
-        back = [d for d in steps if d < 0]
-        assert len(back) == 1 and back[0] == pytest.approx(-5.0 + 0.02, abs=0.03)
+        jump = [d for d in steps if abs(d) > 0.3]
+        assert len(jump) == 1 and jump[0] == pytest.approx(step_s + 0.02, abs=0.03)
         # the others on the 1 ms step grid (a late tick takes several 20 ms worth at once)
-        assert all(d > 0 and abs(d * 1e3 - round(d * 1e3)) < 1e-3 for d in steps if d >= 0)
+        assert all(d > 0 and abs(d * 1e3 - round(d * 1e3)) < 1e-3 for d in steps
+                   if abs(d) <= 0.3)
+        # every answer on the sample's timeline: a sample or two (a late tick) behind it
+        ages = [stamp_s(m.header.stamp) - stamp_s(m.drive_command_stamp) for m in after[1:]]
+        assert 0.0 < min(ages) and max(ages) < 0.15
         # the antenna moved on with the steady clock, its brakes released throughout
         assert plant._plant.time_s - physics0 == pytest.approx(
             time.monotonic() - wall0, abs=0.15)
         assert not any(m.brake_set[0] or m.brake_set[1] for m in after)
-        assert spin_until(ex, lambda: any('system clock stepped -5.0' in m.msg
+        assert spin_until(ex, lambda: any(f'system clock stepped {step_s:+.1f}' in m.msg
                                           for m in logs), 5.0)
         assert not any('drive commands older than' in m.msg for m in logs[n_logs:])
     finally:

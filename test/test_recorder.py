@@ -503,12 +503,18 @@ def test_a_message_taken_late_waits_so_log_times_never_step_back(ros_context, tm
         a.queue = [(b'a1005', {'received_timestamp': 1005})]
         rec.take_all()
         assert written == [(900, '/a'), (950, '/b'), (1005, '/a'), (1010, '/b')]
+        # the system clock steps back: what waits is written, not held until it returns
+        clock['ns'] = 1_500
+        b.queue = [(b'b1600', {'received_timestamp': 1600})]
+        rec.take_all()
+        assert written[-1] == (1600, '/b') and not rec._pending
         # the bag closing writes whatever waits
         clock['ns'] = 3_000
         b.queue = [(b'b3500', {'received_timestamp': 3500})]
         rec.take_all(final=True)
         assert written[-1] == (3500, '/b')
-        assert [ns for ns, _ in written] == sorted(ns for ns, _ in written)
+        stamps = [ns for ns, _ in written if ns != 1600]
+        assert stamps == sorted(stamps)
     finally:
         monkeypatch.undo()
         rec.destroy_node()

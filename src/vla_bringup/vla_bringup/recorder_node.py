@@ -143,6 +143,7 @@ class RecorderNode(Node):
         self._sim_time = bool(self.get_parameter('use_sim_time').value)
         self._held = []          # sim time: (topic, data) received before the first /clock
         self._pending = []       # live, batched: (receipt, topic, data) held for the next take
+        self._last_take_ns = 0   # system clock at the last take's start
         self._subs = {}
         self._refused: set[str] = set()
         self.last_receive_monotonic = time.monotonic()
@@ -196,11 +197,14 @@ class RecorderNode(Node):
 
         A message received during the take, on a topic already drained, waits for the next
         one; so those received after the take began wait with it, and the file's log times
-        never step back from one take to the next. ``final``: write everything (the bag
-        closes)."""
+        never step back from one take to the next (but where the system clock does).
+        ``final``: write everything (the bag closes)."""
         if self._reader is None:
             return
         began_ns = time.time_ns()
+        # the system clock stepped back: what waits would wait until it came back
+        final = final or began_ns < self._last_take_ns
+        self._last_take_ns = began_ns
         batch, self._pending = self._pending, []
         for topic, sub in self._subs.items():
             while True:

@@ -30,8 +30,8 @@ Modelling decisions (stated once, used everywhere):
   compensator zero sits at 1/tau_m in every model, so the flexible and gear models reduce
   exactly to Eq. 1.24 as K_s, K_g -> infinity. The memo defines tau_m a second time, for
   the spring models, with the motors alone (Eq. 1.42, tau_m = J_m R_a/(K_T K_v):
-  ``tau_m_inertia='motor'``, b = J_m/tau_m); with the nominal inertias the two differ by
-  the factor J/(2 n^2 J_m) = 1.25, and the studies report both.
+  ``tau_m_inertia='motor'``, b = 2 J_m/tau_m for the two motors); with the nominal
+  inertias the two differ by the factor J/(2 n^2 J_m) = 1.25, and the studies report both.
 * The tachometer gain ``k_tach`` is dimensionless: the tachometer voltage is
   k_tach n K_v times the gear-output rate, so k_tach = 1 doubles the back-emf damping
   (the memo does not print its tachometer gain or Fig. 1.7).
@@ -144,7 +144,7 @@ def rigid_tf(p: WindModelParams) -> control.TransferFunction:
     Parameters
     ----------
     p : WindModelParams
-        Model parameters; J = J_a + n^2 J_m [kg m^2], tau_m [s] (Eq. 1.22's, with J),
+        Model parameters; J = J_a + 2 n^2 J_m [kg m^2], tau_m [s] (Eq. 1.22's, with J),
         wc [rad/s].
     """
     _require_eq_1_22(p)

@@ -20,7 +20,8 @@ bool[2] brake_set                # per-motor brake state (true: set, holding)
 bool drive_power_on              # power present at the amplifiers
 bool current_limited             # the drive's current limit is clipping a motor (spec 3.2.7.1.1)
 # The stamp of the last drive command this axis' drive took (the sensor sample that command
-# answered); zero: none yet. The supervisor judges the servo alive on it (no servo_status
+# answered; after a step of the system clock, moved by the step onto the present stamps);
+# zero: none yet. The supervisor judges the servo alive on it (no servo_status
 # subscription): sample stamp - drive_command_stamp > its servo_timeout_s = servo silent.
 builtin_interfaces/Time drive_command_stamp
 # The servo_mode of the last drive command the drive took (SERVO_MODE_NONE before any):

@@ -16,12 +16,14 @@ hypervisor takes a vCPU away for 100 ms at a time) gave its servo nothing to ans
 blames it for nothing when it resumes.
 """
 
+import collections
 import math
 from typing import List, Optional
 
 AXES = ('az', 'el')
 WATCHDOG_TIMEOUT_S = 0.1     # [s] default drive-command age that makes an axis fail-safe
 ENABLE_TIMEOUT_S = 0.3       # [s] default enable age: a silent supervisor (3 x its 10 Hz)
+RECENT_SAMPLES = 64           # samples out remembered across a backward step (1.3 s at 50 Hz)
 # the words of the drive watchdog's trip (the log line tools such as bench_graph count)
 COMMANDS_LOST_TEXT = 'drive commands older than'
 
@@ -45,6 +47,8 @@ class DriveGuard:
         self._command_t = {a: -math.inf for a in AXES}
         self._answered = {a: None for a in AXES}   # stamp of the newest sample answered
         self._out = (None, None)                   # stamps of the two newest samples out
+        self._recent = collections.deque(maxlen=RECENT_SAMPLES)   # stamps of samples out
+        self._pre_step = frozenset()    # samples out before a backward step of the clock
         self._enable: Optional[tuple] = None    # (t [s], wall [s] or None, eoff, az, el)
 
     def published(self, stamp_ns: int) -> None:
@@ -53,11 +57,16 @@ class DriveGuard:
         stamp, newest = int(stamp_ns), self._out[1]
         if newest is not None and stamp < newest:
             # the clock stepped back: answers to the samples before the step say nothing
-            # of the ones after it (else none of these would count as unanswered)
+            # of the ones after it (else none of these would count as unanswered), and a
+            # late or stuck answer to one of them is no sign of life (it is stamped ahead
+            # of every sample out, as a commander on another clock is)
             self._answered = {a: None for a in AXES}
+            self._pre_step = frozenset(self._recent)
+            self._recent.clear()
             self._out = (None, stamp)
-            return
-        self._out = (newest, stamp)
+        else:
+            self._out = (newest, stamp)
+        self._recent.append(stamp)
 
     def command(self, axis: str, t_s: float, answers_ns: Optional[int] = None) -> None:
         """A drive command for ``axis`` arrived at ``t_s`` [s] (plant time), answering the
@@ -68,13 +77,15 @@ class DriveGuard:
         restarts the command age. A stamp later than every sample out (a commander on
         another clock, or stamping the present time) restarts the age but answers no
         sample; a repeat of a stamp already answered (a stuck servo: its sign of life does
-        not advance) does neither. Before any sample is out the arrival is all there is to
-        judge.
+        not advance) does neither, nor does, after a backward step of the clock, an answer
+        to a sample out before the step. Before any sample is out the arrival is all there
+        is to judge.
         """
         newest = self._out[1]
         a = newest if answers_ns is None or newest is None else int(answers_ns)
         if newest is None or a > newest:
-            self._command_t[axis] = t_s
+            if a not in self._pre_step:
+                self._command_t[axis] = t_s
             return
         if self._answered[axis] is None or a > self._answered[axis]:
             self._answered[axis] = a

@@ -26,6 +26,7 @@ every antenna of the domain steps on one clock. A drive command stream older tha
 brakes set.
 """
 
+import collections
 import math
 import time
 
@@ -43,7 +44,8 @@ from vla_common.stamps import stamp_ns, stamp_s
 from vla_interfaces.msg import Anemometer, AxisSensors, DriveCommand, DriveEnable, \
     PlantTruth
 
-from vla_plant.drive_guard import DriveGuard, ENABLE_TIMEOUT_S, WATCHDOG_TIMEOUT_S
+from vla_plant.drive_guard import (DriveGuard, ENABLE_TIMEOUT_S, RECENT_SAMPLES,
+                                   WATCHDOG_TIMEOUT_S)
 from vla_plant.faults import FAULT_KINDS, Fault, parse_faults
 from vla_plant.params import PlantParams, RENAMED_PARAMS
 from vla_plant.plant import AntennaPlant, DriveInput, SWITCH_MODES
@@ -227,6 +229,12 @@ class PlantNode(Node):
         self._lockstep_s = gp('lockstep_timeout_s').value
         self._max_rtf = gp('max_real_time_factor').value
         self._last_stamp = {a: -math.inf for a in AXES}     # command stamp [s]
+        # live: the stamp offset (vla_plant.timebase) of each recent sample out, so that the
+        # stamp a sample carries back (drive_command_stamp) is on the present timeline
+        # after a step of the system clock (else, one step forward past the supervisor's
+        # servo timeout, the servo looked dead on the first sample after it)
+        self._sample_offsets = collections.deque(maxlen=RECENT_SAMPLES)
+        self._answer_offset = {a: 0.0 for a in AXES}
         self._servo_mode = {a: AxisSensors.SERVO_MODE_NONE for a in AXES}  # its servo_mode
         self._ticks = 0
         self._anemometer = AnemometerCore(gp('anemometer_window_s').value)
@@ -369,6 +377,7 @@ class PlantNode(Node):
         self._plant.set_drive(axis, drive)
         self._guard.command(axis, self._now_s(), stamp_ns(msg.header.stamp))
         self._last_stamp[axis] = stamp_s(msg.header.stamp)
+        self._answer_offset[axis] = self._offset_when(stamp_ns(msg.header.stamp))
         self._servo_mode[axis] = int(msg.servo_mode)
         if self._follower:
             self._check_ready()
@@ -395,12 +404,14 @@ class PlantNode(Node):
 
     # -- loops ---------------------------------------------------------------------------
     def _on_live_tick(self) -> None:
-        now = self._now_s()
         tb = self._timebase
-        step = tb.observe(now, self._ros_now_s())
+        before = time.monotonic()
+        ros = self._ros_now_s()
+        now = self._now_s()
+        step = tb.observe(before, ros, now)
         if step:
             self.get_logger().warning(f'system clock stepped {step:+.3f} s: the stamps follow '
-                                      'it, the antenna does not')
+                                      'it, the antenna does not', throttle_duration_sec=1.0)
         # whole internal steps only (no remainder step, so no re-discretisation); the
         # plant follows the steady clock, with a bounded catch-up after a stall
         h = self._params.step_s
@@ -483,10 +494,28 @@ class PlantNode(Node):
         self._pub_ready.publish(Header(stamp=to_time_msg(t),
                                        frame_id=self.get_fully_qualified_name()))
 
+    def _offset_s(self) -> float:
+        """The stamps' offset from the plant's time base [s] (0 in sim time)."""
+        return 0.0 if self._sim else self._timebase.offset_s
+
+    def _offset_when(self, answered_ns: int) -> float:
+        """The stamps' offset when the sample stamped ``answered_ns`` went out (the present
+        one for a stamp never published: a hand-made command)."""
+        for stamp, offset in reversed(self._sample_offsets):
+            if stamp == answered_ns:
+                return offset
+        return self._offset_s()
+
     def _publish(self, now_s: float = None) -> None:
-        """Publish /clock (sim), both AxisSensors and, every Nth tick, truth and joints."""
-        t = self._now_s() if now_s is None else now_s
+        """Publish /clock (sim), both AxisSensors and, every Nth tick, truth and joints,
+        stamped ``now_s`` [s] (default: the present state's stamp)."""
+        if now_s is None:
+            now_s = (self._t0 + self._plant.time_s if self._sim
+                     else self._timebase.stamp_s(self._plant.time_s))
+        t = now_s
         stamp = to_time_msg(t)
+        offset = self._offset_s()
+        self._sample_offsets.append((stamp_ns(stamp), offset))
         if self._pub_clock is not None:
             self._pub_clock.publish(Clock(clock=stamp))
         drive_torque = {}
@@ -495,7 +524,8 @@ class PlantNode(Node):
             drive_torque[axis] = (self._params.axis(axis).torque_per_amp_n_m_a
                                   * sum(r.motor_current_a))
             self._pub_sensors[axis].publish(sensors_to_msg(
-                r, axis, stamp, self._last_stamp[axis], self._servo_mode[axis]))
+                r, axis, stamp, self._last_stamp[axis] + (offset - self._answer_offset[axis]),
+                self._servo_mode[axis]))
         self._guard.published(stamp_ns(stamp))
         self._ticks += 1
         # the anemometer samples the antenna's time (a step of the stamps' clock neither

@@ -17,6 +17,9 @@ import math
 # [s] the two clocks drifting apart slowly (NTP slews at most 500 ppm, 1 ms in 2 s) move the
 # offset in steps of this much; more at once is a step of the system clock
 CLOCK_STEP_S = 0.002
+# [s] the ROS clock is judged only when read between two steady reads this close: a thread
+# switch, a collection or the hypervisor between the reads is no step of the clock
+READ_WINDOW_S = 0.0005
 
 
 class LiveTimebase:
@@ -44,10 +47,14 @@ class LiveTimebase:
         """Physics skipped ``seconds`` [s] of steady time (a long stall): move the origin."""
         self.origin_steady_s += seconds
 
-    def observe(self, steady_s: float, ros_s: float) -> float:
-        """Compare the clocks read together; on a change of their offset beyond
-        ``CLOCK_STEP_S`` follow it and return it [s] (0.0 otherwise)."""
-        change = (ros_s - steady_s) - self.offset_s
+    def observe(self, steady_before_s: float, ros_s: float, steady_after_s: float) -> float:
+        """Compare the ROS clock ``ros_s`` with the steady clock read just before and just
+        after it [s]; on a change of their offset beyond ``CLOCK_STEP_S`` follow it and
+        return it [s] (0.0 otherwise, or when the steady reads are more than
+        ``READ_WINDOW_S`` apart: the reading is not judged)."""
+        if not 0.0 <= steady_after_s - steady_before_s <= READ_WINDOW_S:
+            return 0.0
+        change = (ros_s - 0.5 * (steady_before_s + steady_after_s)) - self.offset_s
         if not math.isfinite(change) or abs(change) <= CLOCK_STEP_S:
             return 0.0
         self.offset_s += change
