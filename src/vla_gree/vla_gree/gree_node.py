@@ -115,7 +115,7 @@ class GreeNode(Node):
             dt_ns = None if self._last_stamp_ns is None else t_ns - self._last_stamp_ns
             if dt_ns is None or dt_ns * 1e-9 > self.stale_timeout_s:
                 self.emulator.reset(el, rate, acc, time_s=t)
-            elif dt_ns < 0 and self._last_stamp_ns - t_ns > self.stale_timeout_s * 1e9:
+            elif -dt_ns * 1e-9 > self.stale_timeout_s:
                 # the plant's stamps stepped back with the system clock (one writer's samples
                 # arrive in order): start again from the sample, as after a gap, rather than
                 # refuse every sample until the stamps pass the last one
