@@ -27,11 +27,13 @@ from vla_bringup import graph
 from vla_bringup.demo_node import spin_until
 from vla_bringup.runner import GraphProcesses
 from vla_bringup.scenario import Finding, Record, Scenario, evaluate
+from vla_ephemeris.ephemeris_node import NO_POSITION_REASON as NO_POSITION
 from vla_servo import modes as md
 
 LIVE_NODES = ('plant', 'supervisor', 'az_servo', 'el_servo', 'ephemeris')
 BATCH_ONLY = ('drop', 'torque')
 STANDBY_TIMEOUT_S = 60.0        # [s] start-up of the processes, then the start-up hold
+POSITION_WAIT_S = 5.0           # [s] for the ephemeris to hear the latched antenna_status
 SAMPLE_PERIOD_S = 0.02          # [s] the probe's record, the 50 Hz exchange
 _run_counter = [0]
 
@@ -174,8 +176,19 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
         source = Source(name=sc.name, frame=Source.FRAME_AZEL,
                         az_rad=math.radians(sc.target_deg['az']),
                         el_rad=math.radians(sc.target_deg['el']))
-        future = set_source.call_async(SetSource.Request(source=source))
-        if not spin_until(ex, future.done, 10.0) or not future.result().success:
+        # the ephemeris may answer before its antenna_status subscription has matched the
+        # supervisor's (discovery matches each endpoint on its own): it then refuses with
+        # no position yet, and takes the latched status a moment later
+        deadline = time.monotonic() + POSITION_WAIT_S
+        while True:
+            future = set_source.call_async(SetSource.Request(source=source))
+            answered = spin_until(ex, future.done, 10.0)
+            if (not answered or future.result().success
+                    or NO_POSITION not in future.result().message
+                    or time.monotonic() > deadline):
+                break
+            spin_until(ex, lambda: False, 0.2)
+        if not answered or not future.result().success:
             raise RuntimeError(f'{sc.name}: target refused: '
                                f'{future.result().message if future.done() else "no answer"}')
         if sc.mode != md.MODE_STANDBY:

@@ -46,6 +46,8 @@ from .tracker import Tracker, TrackerParams
 _DEG = math.pi / 180.0
 # antenna_status comes at 1 Hz: a read-back older than 3 periods is not the present position
 POSITION_MAX_AGE_S = 3.0
+# why a source is refused before any antenna position came (callers may wait and retry)
+NO_POSITION_REASON = 'no antenna position yet (antenna_status)'
 
 # name: (default, unit/description, lo, hi, read_only). *_deg are user-edge inputs
 # converted once to radians for the core.
@@ -328,7 +330,7 @@ class EphemerisNode(Node):
                 if cmd is None:
                     st = self.tracker.status(t)
                     st = replace(st, name=spec.name, accepted=False,
-                                 reason='no antenna position yet (antenna_status)')
+                                 reason=NO_POSITION_REASON)
                     return st
                 az, el = cmd.az_rad, cmd.el_rad
             else:
