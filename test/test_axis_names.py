@@ -78,3 +78,13 @@ def test_a_config_with_a_renamed_plant_parameter_is_refused_with_the_new_name(ol
     with pytest.raises(ValueError, match=f'was renamed {new!r}'):
         PlantParams.from_dict({old: 1.0})
     PlantParams.from_dict({new: 1.0})
+
+
+@pytest.mark.parametrize('axis', ['az', 'el'])
+def test_the_rate_loop_gain_is_one_formula_for_the_drive_and_the_servo(axis):
+    # spec 3.2.4.1: tau_r = J / (2 n K_T K_r), so K_r = J / (2 n K_T tau_r)
+    plant, loop = PlantParams().axis(axis), AxisLoopParams.for_axis(axis)
+    j = memo.AXIS_INERTIA_KG_M2[axis] + 2 * memo.GEAR_RATIO ** 2 * memo.MOTOR_INERTIA_KG_M2
+    k_r = j / (2 * memo.GEAR_RATIO * 0.5 * plant.rate_loop_tau_s)
+    assert plant.rate_gain_a_per_rad_s == pytest.approx(k_r, rel=1e-12)
+    assert loop.rate_gain_a_per_rad_s == pytest.approx(k_r, rel=1e-12)

@@ -91,6 +91,20 @@ class AxisQuantities:
                                           self.structure_damping_ratio)
 
 
+class DriveQuantities(AxisQuantities):
+    """:class:`AxisQuantities` and the drive's rate loop (spec 3.2.4.1), for the plant's
+    ``AxisParams`` and the servo's ``AxisLoopParams``, which also name the closed rate
+    loop's time constant ``rate_loop_tau_s`` tau_r."""
+
+    @property
+    def rate_gain_a_per_rad_s(self) -> float:
+        """Rate-loop amplifier gain per motor K_r [A/(rad/s)], tau_r = J/(motors n K_T K_r):
+        with the rigid plant the closed rate loop is 1/(tau_r s + 1) (memo Eq. 1.18-1.22
+        written as a current-source loop)."""
+        return self.rigid_inertia_kg_m2 / (self.motors * self.gear_ratio *
+                                           self.torque_constant_n_m_a * self.rate_loop_tau_s)
+
+
 def compensation_constants(crossover_rad_s: float,
                            lead_ratio: float = MEMO_LEAD_RATIO) -> Tuple[float, float, float]:
     """Return (tau1_s, tau2_s, ka_per_s2) of the memo's compensation for a crossover.

@@ -50,7 +50,7 @@ def _check_range(owner: str, obj) -> None:
 
 
 @dataclass(frozen=True)
-class AxisParams(memo.AxisQuantities):
+class AxisParams(memo.DriveQuantities):
     """One axis: structure, gear train, two DC motors, brakes, limits, sensors, thermal.
 
     Torques, stiffnesses, inertias and angles are referred to the axis (gear output).
@@ -155,7 +155,7 @@ class AxisParams(memo.AxisQuantities):
             raise ValueError(f'coulomb_torque_n_m {self.coulomb_torque_n_m} must be <= '
                              f'breakout_torque_n_m {self.breakout_torque_n_m}')
 
-    # ---- derived quantities (J, 2 n^2 J_m, f: memo.AxisQuantities) ------------------
+    # ---- derived quantities (J, 2 n^2 J_m, f, K_r: memo.DriveQuantities) -----------
     @property
     def rated_axis_torque_n_m(self) -> float:
         """Rated axis torque 2 K_T I_rated n [N m] (spec 3.2.7.1.2: 283,000 ft-lb)."""
@@ -165,16 +165,6 @@ class AxisParams(memo.AxisQuantities):
     def torque_per_amp_n_m_a(self) -> float:
         """Axis torque per motor ampere n K_T [N m/A] (memo Eq. 1.16)."""
         return self.gear_ratio * self.torque_constant_n_m_a
-
-    @property
-    def rate_gain_a_per_rad_s(self) -> float:
-        """Rate-loop amplifier gain per motor K_r [A/(rad/s)], tau_r = J/(2 n K_T K_r).
-
-        J = J_a + 2 n^2 J_m (memo Eq. 1.17): with the rigid plant the closed rate loop is
-        1/(tau_r s + 1) (memo Eq. 1.18-1.22 written as a current-source loop).
-        """
-        return self.rigid_inertia_kg_m2 / (2.0 * self.torque_per_amp_n_m_a *
-                                           self.rate_loop_tau_s)
 
     @property
     def encoder_quantum_rad(self) -> float:

@@ -77,7 +77,7 @@ RATE_COMMAND_HEADROOM = 1.02
 
 
 @dataclass(frozen=True)
-class AxisLoopParams(memo.AxisQuantities):
+class AxisLoopParams(memo.DriveQuantities):
     """Parameters of one axis loop (controller view of the plant + compensation).
 
     Every field is SI; the source is given beside it. Build per axis with
@@ -227,13 +227,7 @@ class AxisLoopParams(memo.AxisQuantities):
         axis = kw.pop('axis', 'az')
         return cls.for_axis(axis, **kw)
 
-    # Derived quantities (J, motors n^2 J_m, f: memo.AxisQuantities) -------------------
-    @property
-    def rate_gain_a_per_rad_s(self) -> float:
-        """Per-motor rate-loop gain K_r [A/(rad/s)] giving tau_r = J/(2 n K_T K_r)."""
-        return self.rigid_inertia_kg_m2 / (self.motors * self.gear_ratio *
-                                           self.torque_constant_n_m_a * self.rate_loop_tau_s)
-
+    # Derived quantities (J, motors n^2 J_m, f, K_r: memo.DriveQuantities) -------------
     @property
     def amps_per_rad_s2(self) -> float:
         """Total current per unit axis acceleration J/(n K_T) [A s^2/rad] (memo Eq. 1.17)."""
