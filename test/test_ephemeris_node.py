@@ -9,7 +9,7 @@ import pytest
 import rclpy
 from conftest import spin_until
 from rclpy.executors import SingleThreadedExecutor
-from vla_interfaces.msg import AntennaStatus, PointingCommand, Source, SourceStatus
+from vla_interfaces.msg import AntennaStatus, AxisStatus, PointingCommand, Source, SourceStatus
 from vla_interfaces.srv import SetSource
 
 from vla_ephemeris import qos
@@ -247,3 +247,49 @@ def test_a_source_beside_the_sun_is_refused_once_the_radius_is_set(ephemeris_and
     assert not res.success
     assert 'the source is 5.0 deg from the Sun (sun_avoidance_deg 10)' in res.message
     assert node.tracker.source_name == ''
+
+
+def test_an_axis_switched_to_remote_position_restarts_the_slew_where_it_stands(
+        ephemeris_and_peer):
+    # CI: the source came in standby and remote position 3 s (sim) later; the slew planned
+    # at the source ran on without the antenna, which was 432 arcsec behind it after the
+    # planned acquisition and 10 s of settling
+    node, peer, ex = ephemeris_and_peer
+    commands, statuses = [], []
+    peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
+                             qos.COMMAND)
+    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+    src_pub = source_publisher_at_rest(node, peer, ex)
+    src_pub.publish(Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5,
+                           dec_rad=0.53))
+    assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
+                      10.0)
+    wait_s = 3.0
+    spin_until(ex, lambda: False, wait_s)
+    # the planned slew has left the standing antenna: rate A t, A = 15 deg/min^2
+    accel = node.tracker.params.el_a_max_rad_s2
+    ahead = commands[-1].current
+    assert math.hypot(ahead.az_rate_rad_s, ahead.el_rate_rad_s) > 0.6 * accel * wait_s
+    n_status = len(statuses)
+    status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+    remote = AxisStatus.MODE_REMOTE_POSITION
+    status_pub.publish(AntennaStatus(
+        az_mode=remote, el_mode=remote, position_stamp=node.get_clock().now().to_msg(),
+        az_position_rad=0.1, el_position_rad=0.7, az_rate_rad_s=0.0, el_rate_rad_s=0.0))
+    assert spin_until(ex, lambda: len(statuses) > n_status, 5.0)
+    restarted = statuses[-1]
+    assert restarted.name == '3C286' and restarted.accepted
+    assert restarted.state == SourceStatus.STATE_SLEWING
+    n = len(commands)
+    assert spin_until(ex, lambda: len(commands) > n, 2.0)
+    now = commands[-1].current
+    # from rest where the antenna stands, for the planning's fraction of a second
+    assert math.hypot(now.az_rate_rad_s, now.el_rate_rad_s) < 0.6 * accel * wait_s / 2
+    assert math.hypot(now.az_rad - 0.1, now.el_rad - 0.7) < accel * 1.0 ** 2
+    # a status that does not change who follows re-plans nothing
+    n_status = len(statuses)
+    status_pub.publish(AntennaStatus(
+        az_mode=remote, el_mode=remote, position_stamp=node.get_clock().now().to_msg(),
+        az_position_rad=now.az_rad, el_position_rad=now.el_rad))
+    spin_until(ex, lambda: False, 1.0)
+    assert len(statuses) == n_status

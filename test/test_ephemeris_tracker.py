@@ -366,3 +366,90 @@ def test_absurd_source_values_are_rejected_with_a_reason(field, value):
     st = tr.set_source(SourceSpec(**kwargs), t0, 1.0, 0.8)
     assert not st.accepted and field in st.reason
     assert tr.source_name == 'ok' and tr.command(t0 + 1.0) == before
+
+
+# ---------------------------------------------------------------- restart
+# The antenna at rest at (0, 0.5) rad in standby while its slew was planned and ran on
+# without it; it follows from T0 + WAIT_S (CI: 432 arcsec off after the planned acquisition
+# and 10 s of settling, the demo's test). A: the planning acceleration, spec 3.2.7.1.
+WAIT_S = 5.0
+A = P.az_a_max_rad_s2
+
+
+def test_a_slew_planned_in_standby_restarts_where_the_antenna_stands():
+    tr = Tracker(P)
+    first = tr.set_source(GOOD, T0, 0.0, 0.5)
+    assert first.state == STATE_SLEWING
+    t1 = T0 + WAIT_S
+    gone = tr.command(t1)
+    # the old plan has run ahead of the standing antenna: about A WAIT_S^2 / 2, A WAIT_S
+    assert abs(gone.az_rate_rad_s) + abs(gone.el_rate_rad_s) > 0.5 * A * WAIT_S
+    st = tr.restart(t1, 0.0, 0.5, 0.0, 0.0, (True, True))
+    assert st.accepted and st.state == STATE_SLEWING
+    c = tr.command(t1)
+    assert (c.az_rad, c.el_rad, c.az_rate_rad_s, c.el_rate_rad_s) == pytest.approx(
+        (0.0, 0.5, 0.0, 0.0), abs=1e-9)
+    # acquired later than first planned, not earlier than the delay allows
+    assert t1 + st.acquisition_time_s >= T0 + first.acquisition_time_s
+    ts, arr = sample_track(tr, t1, t1 + st.acquisition_time_s + 60.0, 0.5)
+    assert_feasible(tr, ts, arr, 0.5)
+    assert tr.status(t1 + st.acquisition_time_s + 1.0).state == STATE_TRACKING
+
+
+def test_restart_keeps_an_axis_that_followed_on_its_command():
+    tr = Tracker(P)
+    tr.set_source(GOOD, T0, 0.0, 0.5)
+    t1 = T0 + WAIT_S
+    before = tr.command(t1)
+    # az followed the stream all along (it stands on its command); el stood still
+    st = tr.restart(t1, before.az_rad, 0.5, before.az_rate_rad_s, 0.0, (False, True))
+    assert st.accepted
+    after = tr.command(t1)
+    assert (after.az_rad, after.az_rate_rad_s) == pytest.approx(
+        (before.az_rad, before.az_rate_rad_s), abs=1e-9)
+    assert (after.el_rad, after.el_rate_rad_s) == pytest.approx((0.5, 0.0), abs=1e-9)
+    ts, arr = sample_track(tr, t1, t1 + 300.0, 0.5)
+    assert_feasible(tr, ts, arr, 0.5)
+
+
+def test_restart_ends_a_track_of_given_duration_when_it_would_have_ended():
+    tr = Tracker(P)
+    tr.set_source(replace(GOOD, duration_s=900.0), T0, 0.0, 0.5)
+    t_end = tr._plan.t_end
+    assert t_end == pytest.approx(T0 + 900.0, abs=P.plan_step_s)
+    tr.restart(T0 + 100.0, 0.0, 0.5, 0.0, 0.0, (True, True))
+    assert tr._plan.t_end == pytest.approx(t_end, abs=P.plan_step_s)
+    assert tr.status(t_end + P.plan_step_s + 1.0).state == STATE_SET
+
+
+def test_restart_leaves_a_stop_an_ended_track_and_idle_alone():
+    tr = Tracker(P)
+    assert tr.restart(T0, 0.0, 0.5, 0.0, 0.0, (True, True)) is None      # idle
+    tr.set_source(replace(GOOD, duration_s=600.0), T0, 0.0, 0.5)
+    assert tr.restart(T0 + 10.0, 0.0, 0.5, 0.0, 0.0, (False, False)) is None
+    t_end = tr._plan.t_end
+    held = tr.command(t_end + 10.0)
+    assert tr.restart(t_end + 10.0, 0.0, 0.5, 0.0, 0.0, (True, True)) is None
+    assert tr.command(t_end + 10.0) == held
+    tr.set_source(GOOD, T0, 0.0, 0.5)
+    tr.stop(T0 + 100.0)
+    stopped = tr.command(T0 + 400.0)
+    # a stop brakes from the command and holds: never a slew to the stop spec's (0, 0)
+    assert tr.restart(T0 + 200.0, 1.0, 1.0, 0.0, 0.0, (True, True)) is None
+    assert tr.command(T0 + 400.0) == stopped
+
+
+def test_restart_brings_a_fixed_position_back_after_the_antenna_was_moved():
+    tr = Tracker(P)
+    st0 = tr.set_source(SourceSpec('p', FRAME_AZEL, az_rad=1.0, el_rad=1.0), T0, 0.0, 0.5)
+    t1 = T0 + st0.acquisition_time_s + 100.0
+    assert tr.status(t1).state == STATE_STOPPED
+    st = tr.restart(t1, 0.9, 1.0, 0.0, 0.0, (True, False))   # moved in local, back remote
+    assert st.accepted and st.state == STATE_SLEWING
+    assert tr.command(t1).az_rad == pytest.approx(0.9, abs=1e-9)
+    # 0.1 rad from rest to rest at A and V: the time of the triangle or trapezoid profile
+    v, d = P.az_v_max_rad_s, 0.1
+    t_move = 2 * math.sqrt(d / A) if d < v * v / A else d / v + v / A
+    assert st.acquisition_time_s == pytest.approx(t_move, rel=0.02)
+    c = tr.command(t1 + t_move + 1.0)
+    assert (c.az_rad, c.el_rad) == pytest.approx((1.0, 1.0), abs=1e-9)

@@ -5,7 +5,10 @@ Thin adapter around :class:`vla_ephemeris.tracker.Tracker` (the core does all th
 * subscribes ``source`` (vla_interfaces/Source) and serves ``set_source`` (SetSource);
 * subscribes ``antenna_status`` (the supervisor's latched status, 1 Hz and on change) for
   the present position a slew starts from: its last sensed encoder angles, extrapolated at
-  the sensed rates (no 50 Hz sensor stream for a value used only when planning);
+  the sensed rates (no 50 Hz sensor stream for a value used only when planning); when an
+  axis begins to follow the stream (remote position under remote authority), the source
+  in force is re-planned from where that axis stands (``Tracker.restart``): a slew planned
+  while the antenna sat in standby would otherwise run ahead of it;
 * publishes ``pointing_command`` (PointingCommand: current + look-ahead) at ``rate_hz``;
   ``source_status`` (SourceStatus, TRANSIENT_LOCAL): the track in force, at start (idle),
   for every accepted source and on state changes, so a late joiner always reads what is
@@ -32,8 +35,8 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 from vla_common.spin import run_node
 from vla_common.stamps import stamp_s
-from vla_interfaces.msg import (AntennaStatus, PointingCommand, PointingSample, Source,
-                                SourceStatus)
+from vla_interfaces.msg import (AntennaStatus, AxisStatus, PointingCommand, PointingSample,
+                                Source, SourceStatus)
 from std_srvs.srv import Trigger
 from vla_interfaces.srv import SetSource
 
@@ -230,6 +233,7 @@ class EphemerisNode(Node):
         self.add_on_set_parameters_callback(self._on_set)
         self._sensed = None           # (stamp s, az, el, az rate, el rate) read-back
         self._local_authority = False  # the supervisor says the local unit holds command
+        self._following = (False, False)  # (az, el) in remote position, remote authority
         self._last_state = None
         self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
         self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
@@ -306,6 +310,51 @@ class EphemerisNode(Node):
         vals = (msg.az_position_rad, msg.el_position_rad, msg.az_rate_rad_s, msg.el_rate_rad_s)
         if t > 0.0 and all(map(math.isfinite, vals)):
             self._sensed = (t,) + vals
+        following = tuple(not local and mode == AxisStatus.MODE_REMOTE_POSITION
+                          for mode in (msg.az_mode, msg.el_mode))
+        newly = tuple(now and not before for now, before in zip(following, self._following))
+        self._following = following
+        if any(newly):
+            self._planner.submit(self._restart, newly)
+
+    def _restart(self, newly):
+        """Worker thread: re-plan the source in force for the axes ``newly`` (az, el) that
+        began to follow the stream, from where they stand (``Tracker.restart``).
+
+        The plan starts now, from the read-back sent with the mode change: later than the
+        axes set out, which allows for an axis that sets out late (released from its
+        brakes in a gust, its shaped reference starts with a rate away from the plan for
+        about a second). An axis ahead of its plan meets it at once (its shaper
+        accelerates less); one behind a slew planned at the acceleration limit catches up
+        only once the plan brakes (the demo under load: 96 arcsec behind at the planned
+        acquisition, made up 5 s later; planned from the change, 180-210 arcsec).
+        """
+        axes = ' and '.join(a for a, n in zip(('az', 'el'), newly) if n)
+        try:
+            t = self._now_s()
+            position = self._position(t)
+            if position is None:
+                if self.tracker.source_name:
+                    self.get_logger().warning(
+                        f'{axes} began to follow the pointing stream, but the antenna '
+                        f'position is unknown: {self.tracker.source_name!r} not re-planned')
+                return
+            with self._plan_lock:
+                st = self.tracker.restart(t, *position, *self._sensed[3:], newly)
+        except Exception as exc:    # the worker never dies silently
+            self.get_logger().error(f're-planning for {axes} failed: {exc}')
+            return
+        if st is None:
+            return
+        if st.accepted:
+            self.get_logger().info(f'{axes} began to follow the pointing stream: {st.name!r} '
+                                   f're-planned from where the antenna stands ({st.reason})')
+            self.status_pub.publish(status_to_msg(st))
+            self._last_state = st.state
+        else:
+            self.get_logger().warning(f'{axes} began to follow the pointing stream; '
+                                      f'{st.name!r} not re-planned ({st.reason}): the track '
+                                      'goes on as planned')
 
     def _position(self, t_s):
         """Present (az, el) [rad] from the read-back, extrapolated at its rate, or None."""

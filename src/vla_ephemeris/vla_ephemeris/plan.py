@@ -90,6 +90,7 @@ class TrackPlan:
     branches: List[SegmentBranch] = field(default_factory=list)
     note: str = ''
     gaps: List[Gap] = field(default_factory=list)
+    is_stop: bool = False             # a stop (brake to rest, hold): no source to re-plan
     starts: list = field(default_factory=list)    # per axis: np.array of piece start times
 
     def __post_init__(self):

@@ -36,7 +36,7 @@ def stop_plan(spec, t_s: float, command, limits: TravelLimits) -> TrackPlan:
     """Brake both axes to rest from the present ``command`` (a PointingSample), then hold."""
     pieces = [stop_pieces(t_s, command.az_rad, command.az_rate_rad_s, limits.az_a_max),
               stop_pieces(t_s, command.el_rad, command.el_rate_rad_s, limits.el_a_max)]
-    return TrackPlan(spec, None, pieces, t_s, t_s, t_s, note='stopped')
+    return TrackPlan(spec, None, pieces, t_s, t_s, t_s, note='stopped', is_stop=True)
 
 
 def plan_fixed(spec, t0: float, start, limits: TravelLimits, model) -> TrackPlan:

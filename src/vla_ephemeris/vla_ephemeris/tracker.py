@@ -252,7 +252,7 @@ class Tracker:
 
     # ------------------------------------------------------------------ public API
     def set_source(self, spec, t_unix_s, az_now_rad, el_now_rad, az_rate_now_rad_s=0.0,
-                   el_rate_now_rad_s=0.0):
+                   el_rate_now_rad_s=0.0, from_measured=(False, False)):
         """Validate and plan a new source; on refusal the current track is unchanged.
 
         Parameters
@@ -264,6 +264,10 @@ class Tracker:
             Present axis angles [rad] (encoders).
         az_rate_now_rad_s, el_rate_now_rad_s : float
             Present axis rates [rad/s] (0 if unknown).
+        from_measured : (bool, bool)
+            Per axis (az, el): start that axis' slew from the present state given, even
+            where the present command is near it (an axis that has not followed the
+            command stands where it was, whatever the command did meanwhile).
 
         Returns
         -------
@@ -286,7 +290,7 @@ class Tracker:
         plan = None
         if reason is None:
             start = self._start_state(t_unix_s, az_now_rad, el_now_rad, az_rate_now_rad_s,
-                                      el_rate_now_rad_s)
+                                      el_rate_now_rad_s, from_measured)
             try:
                 plan, reason = self._make_plan(spec, t_unix_s, start)
                 if plan is not None:
@@ -298,6 +302,37 @@ class Tracker:
             return replace(cur, name=spec.name, accepted=False, reason=reason)
         self._plan = plan
         return self.status(t_unix_s)
+
+    def restart(self, t_unix_s, az_now_rad, el_now_rad, az_rate_now_rad_s,
+                el_rate_now_rad_s, newly_following):
+        """Re-plan the present source when axes begin to follow the command stream.
+
+        A slew is planned from the moment its source is accepted. An axis that does not
+        follow the stream then (in standby, or under the local unit's authority) stands
+        where it was; switched to remote position later, it lags the planned slew by the
+        delay times the slew's rate, which its reference shaper (15 deg/min^2) makes up
+        only long after the plan says 'tracking' (seen: 640 arcsec off at the planned
+        acquisition for a switch 1.6 s after the source). The new plan starts each axis
+        of ``newly_following`` (az, el) from the present state given and the others from
+        the present command, and ends a track of given duration when the old one would.
+
+        Returns
+        -------
+        TrackStatus or None
+            The re-planned track's status (a refusal leaves the track as it was), or None
+            when there is nothing to re-plan: idle, a stop, a track that has ended.
+        """
+        pl = self._plan
+        t = t_unix_s
+        if pl is None or pl.is_stop or not any(newly_following) or (
+                pl.sky is not None and t >= pl.t_end):
+            return None
+        spec = pl.spec
+        if pl.sky is not None and spec.duration_s > 0.0:
+            # the duration counts from the track's start (its rise, if it had not risen)
+            spec = replace(spec, duration_s=pl.t_end - max(t, pl.t_rise))
+        return self.set_source(spec, t, az_now_rad, el_now_rad, az_rate_now_rad_s,
+                               el_rate_now_rad_s, from_measured=tuple(newly_following))
 
     def stop(self, t_unix_s):
         """Drop the track: brake both axes to rest from the present command, then hold."""
@@ -412,14 +447,18 @@ class Tracker:
         # Off source: in the zenith keyhole, or unwinding the cable wrap (outside travel).
         return STATE_KEYHOLE if kind == 'keyhole' else STATE_UNREACHABLE
 
-    def _start_state(self, t, az, el, vaz, vel):
-        """Plan from the present command if the antenna follows it, else from the encoders."""
+    def _start_state(self, t, az, el, vaz, vel, from_measured=(False, False)):
+        """Plan from the present command if the antenna follows it, else from the encoders;
+        an axis of ``from_measured`` (az, el) from the encoders in any case."""
+        measured = ((az, vaz), (el, vel))
         if self._plan is not None:
             c = self.command(t)
             tol = self.params.replan_tolerance_rad
             if c is not None and abs(c.az_rad - az) < tol and abs(c.el_rad - el) < tol:
-                return (c.az_rad, c.az_rate_rad_s), (c.el_rad, c.el_rate_rad_s)
-        return (az, vaz), (el, vel)
+                command = ((c.az_rad, c.az_rate_rad_s), (c.el_rad, c.el_rate_rad_s))
+                return tuple(m if use else k
+                             for m, k, use in zip(measured, command, from_measured))
+        return measured
 
     def _avoid_sun(self, plan, t0):
         """(plan, None) with any Sun warning in its note, or (None, the refusal)."""
