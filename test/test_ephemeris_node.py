@@ -251,9 +251,10 @@ def test_a_source_beside_the_sun_is_refused_once_the_radius_is_set(ephemeris_and
 
 def test_an_axis_switched_to_remote_position_restarts_the_slew_where_it_stands(
         ephemeris_and_peer):
-    # CI: the source came in standby and remote position 3 s (sim) later; the slew planned
-    # at the source ran on without the antenna, which was 432 arcsec behind it after the
-    # planned acquisition and 10 s of settling
+    # CI (the demo's test): the source came in standby, remote position later; the slew
+    # planned at the source ran on without the antenna, which was still 432 arcsec behind
+    # it 10 s after the planned acquisition (here, 1.6 s late under load: 640 arcsec at
+    # the planned acquisition)
     node, peer, ex = ephemeris_and_peer
     commands, statuses = [], []
     peer.create_subscription(PointingCommand, 'pointing_command', commands.append,

@@ -370,8 +370,8 @@ def test_absurd_source_values_are_rejected_with_a_reason(field, value):
 
 # ---------------------------------------------------------------- restart
 # The antenna at rest at (0, 0.5) rad in standby while its slew was planned and ran on
-# without it; it follows from T0 + WAIT_S (CI: 432 arcsec off after the planned acquisition
-# and 10 s of settling, the demo's test). A: the planning acceleration, spec 3.2.7.1.
+# without it; it follows from T0 + WAIT_S (CI, the demo's test: 432 arcsec off 10 s after
+# the planned acquisition). A: the planning acceleration, spec 3.2.7.1.
 WAIT_S = 5.0
 A = P.az_a_max_rad_s2
 
