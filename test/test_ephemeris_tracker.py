@@ -396,13 +396,19 @@ def test_a_slew_planned_in_standby_restarts_where_the_antenna_stands():
     assert tr.status(t1 + st.acquisition_time_s + 1.0).state == STATE_TRACKING
 
 
-def test_restart_keeps_an_axis_that_followed_on_its_command():
+@pytest.mark.parametrize('wait_s', [WAIT_S, 120.0])
+def test_restart_keeps_an_axis_that_followed_on_its_command(wait_s):
     tr = Tracker(P)
     tr.set_source(GOOD, T0, 0.0, 0.5)
-    t1 = T0 + WAIT_S
+    t1 = T0 + wait_s
     before = tr.command(t1)
-    # az followed the stream all along (it stands on its command); el stood still
-    st = tr.restart(t1, before.az_rad, 0.5, before.az_rate_rad_s, 0.0, (False, True))
+    # 120 s: the standing el axis is beyond replan_tolerance_rad of its command
+    assert (abs(before.el_rad - 0.5) > P.replan_tolerance_rad) == (wait_s > WAIT_S)
+    # az followed the stream all along (on its command within its tracking error: 3
+    # arcsec, 1 arcsec/s); el stood still
+    arcsec = DEG / 3600.0
+    st = tr.restart(t1, before.az_rad + 3.0 * arcsec, 0.5, before.az_rate_rad_s + arcsec,
+                    0.0, (False, True))
     assert st.accepted
     after = tr.command(t1)
     assert (after.az_rad, after.az_rate_rad_s) == pytest.approx(

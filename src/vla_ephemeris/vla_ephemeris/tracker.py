@@ -448,17 +448,22 @@ class Tracker:
         return STATE_KEYHOLE if kind == 'keyhole' else STATE_UNREACHABLE
 
     def _start_state(self, t, az, el, vaz, vel, from_measured=(False, False)):
-        """Plan from the present command if the antenna follows it, else from the encoders;
-        an axis of ``from_measured`` (az, el) from the encoders in any case."""
+        """Plan from the present command if the antenna follows it, else from the encoders.
+
+        ``from_measured`` (az, el) names the axes that did not follow (a restart): those
+        start from the encoders, and each other axis from its command if it is near it.
+        """
         measured = ((az, vaz), (el, vel))
-        if self._plan is not None:
-            c = self.command(t)
-            tol = self.params.replan_tolerance_rad
-            if c is not None and abs(c.az_rad - az) < tol and abs(c.el_rad - el) < tol:
-                command = ((c.az_rad, c.az_rate_rad_s), (c.el_rad, c.el_rate_rad_s))
-                return tuple(m if use else k
-                             for m, k, use in zip(measured, command, from_measured))
-        return measured
+        c = self.command(t) if self._plan is not None else None
+        if c is None:
+            return measured
+        tol = self.params.replan_tolerance_rad
+        command = ((c.az_rad, c.az_rate_rad_s), (c.el_rad, c.el_rate_rad_s))
+        near = (abs(c.az_rad - az) < tol, abs(c.el_rad - el) < tol)
+        if any(from_measured):
+            return tuple(k if n and not use else m
+                         for m, k, n, use in zip(measured, command, near, from_measured))
+        return command if all(near) else measured
 
     def _avoid_sun(self, plan, t0):
         """(plan, None) with any Sun warning in its note, or (None, the refusal)."""
