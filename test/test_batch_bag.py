@@ -6,12 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from vla_bringup.bag_report import analyse, read_run
+from vla_bringup.bag_report import analyse, interp_command, read_run
 from vla_bringup.batch import BatchConfig, main, run_tracking
 from vla_bringup.recorder import BagExistsError
 from vla_ephemeris.tracker import FRAME_HADEC, SourceSpec
 
 T0 = 1.8e9
+ARCSEC = math.radians(1.0 / 3600.0)
 SOURCE = SourceSpec(name='bagged', frame=FRAME_HADEC, ha_rad=-0.5,
                     dec_rad=math.radians(20.0), epoch_unix_s=T0)
 
@@ -81,7 +82,16 @@ def test_the_bag_report_reads_the_batchs_own_errors(bagged):
         # command's stamp (none after it to interpolate to); its command is the
         # ephemeris' 20 Hz stream interpolated linearly to the 50 Hz stamps, the batch's
         # the servo's reference (CommandReference's own interpolation): within 1 %
-        keep = result.t_s >= result.acquired_s - 1e-9
+        # after acquisition, once the servo's reference is on the ephemeris' command (el
+        # 0.9 s later here: its shaper catches up with a slew planned at the acceleration
+        # limit only once the plan brakes); the report reads AxisStatus.reference_shaped
+        stream = interp_command(run.command['t'] - T0, run.command[f'{axis}_rad'],
+                                run.command[f'{axis}_rate_rad_s'], result.t_s)
+        on = np.abs(result.command_rad[axis] - stream) < 1e-3 * ARCSEC
+        after = result.t_s >= result.acquired_s - 1e-9
+        first_on = np.flatnonzero(after & on)[0]
+        assert result.t_s[first_on] - result.acquired_s < 5.0
+        keep = np.arange(result.t_s.size) >= first_on
         e = result.true_error_rad[axis][keep]
         n = stats[axis].true.n
         assert e.size - 3 <= n < e.size

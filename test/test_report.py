@@ -58,6 +58,9 @@ def test_spectrum_of_a_sine():
     assert var == pytest.approx((4.0 ** 2) / 2.0, rel=0.02)
 
 
+SHAPED_UNTIL_S = 5.0     # [s] the synthetic az servo's reference is shaped before this
+
+
 def _write_synthetic_bag(path, storage, rng):
     """Return the known error arrays; write the bag at ``path``."""
     from builtin_interfaces.msg import Time
@@ -107,16 +110,20 @@ def _write_synthetic_bag(path, storage, rng):
         put('/ea01/plant/truth', t, m)
     t_st = np.arange(-1.0, 59.0, 0.02)                       # 50 Hz servo status
     enc_err = {a: rng.normal(0.5 * ARCSEC, 4.0 * ARCSEC, t_st.size) for a in br.AXES}
+    # az catches up with the plan for its first 5 s in remote position: shaped, off it
+    shaped = {'az': t_st < SHAPED_UNTIL_S - 0.01, 'el': np.zeros(t_st.size, dtype=bool)}
     for axis, topic in (('az', '/ea01/az/servo_status'), ('el', '/ea01/el/servo_status')):
         for i, t in enumerate(t_st):
             m = AxisStatus(mode=AxisStatus.MODE_REMOTE_POSITION if t >= 0.0
                            else AxisStatus.MODE_STANDBY, error_rad=enc_err[axis][i],
-                           motor_current_a=[1.0, -1.0])
+                           motor_current_a=[1.0, -1.0], reference_shaped=bool(shaped[axis][i]))
             m.header.stamp = stamp(t)
             put(topic, t, m)
     bag.close()
     tracking = t_st >= 0.0
-    return true_err, {a: enc_err[a][tracking] for a in br.AXES}
+    on = {'az': t_truth >= SHAPED_UNTIL_S, 'el': np.ones(t_truth.size, dtype=bool)}
+    return ({a: true_err[a][on[a]] for a in br.AXES},
+            {a: enc_err[a][tracking & ~shaped[a]] for a in br.AXES})
 
 
 def _numpy_stats(e_rad):
@@ -164,3 +171,15 @@ def test_settle_time_masks_the_acquisition():
     np.testing.assert_array_equal(br.analysis_mask(t, run, 'az'), [0, 1, 1, 1, 1])
     np.testing.assert_array_equal(br.analysis_mask(t, run, 'az', settle_s=5.0),
                                   [0, 0, 0, 1, 1])
+
+
+def test_a_shaped_reference_is_off_source_and_the_settle_counts_from_its_end():
+    # remote position at 10 s, the reference shaped (catching up with the plan) until 14 s
+    status = br.Series({'t': np.array([0.0, 10.0, 14.0]), 'mode': np.array([3.0, 6.0, 6.0]),
+                        'shaped': np.array([0.0, 1.0, 0.0])})
+    run = br.RunData('/x', status={'az': status, 'el': br.Series()}, sensors={},
+                     command=br.Series(), truth=br.Series(), source_state=br.Series())
+    t = np.array([5.0, 10.0, 12.0, 14.0, 18.0, 19.0, 20.0])
+    np.testing.assert_array_equal(br.analysis_mask(t, run, 'az'), [0, 0, 0, 1, 1, 1, 1])
+    np.testing.assert_array_equal(br.analysis_mask(t, run, 'az', settle_s=5.0),
+                                  [0, 0, 0, 0, 0, 1, 1])

@@ -188,7 +188,9 @@ def _extract(role: str, msg, t_bag_ns: int) -> dict:
         return {'t': _stamp_s(msg.header.stamp, t_bag_ns), 'mode': msg.mode,
                 'command_rad': msg.command_rad, 'position_rad': msg.position_rad,
                 'error_rad': msg.error_rad, 'rate_rad_s': msg.rate_rad_s,
-                'current1_a': msg.motor_current_a[0], 'current2_a': msg.motor_current_a[1]}
+                'current1_a': msg.motor_current_a[0], 'current2_a': msg.motor_current_a[1],
+                # a bag recorded before the field: unknown, taken as following
+                'shaped': float(getattr(msg, 'reference_shaped', False))}
     if role.startswith('sensors'):
         return {'t': _stamp_s(msg.header.stamp, t_bag_ns),
                 'encoder_rad': msg.encoder_angle_rad,
@@ -277,14 +279,21 @@ class AxisAnalysis:
 
 
 def analysis_mask(t_s, run: RunData, axis: str, settle_s: float = 0.0):
-    """Samples to include: axis in a position mode, source tracking (when known),
-    and at least ``settle_s`` [s] after the last entry into that condition."""
+    """Samples to include: axis in a position mode on its command (its reference not
+    shaped toward it), source tracking (when known), and at least ``settle_s`` [s] after
+    the last entry into that condition.
+
+    The source's TRACKING is the plan's: an axis that started late (remote position long
+    after the source) catches up with the plan only after it (AxisStatus.reference_shaped).
+    """
     t = np.asarray(t_s, dtype=float)
     st = run.status[axis]
     ok = np.ones(t.shape, dtype=bool)
     if len(st):
         mode = zoh_lookup(st['t'], st['mode'], t)
         ok &= (mode == MODE_REMOTE_POSITION) | (mode == MODE_LOCAL_POSITION)
+        if 'shaped' in st.columns:
+            ok &= zoh_lookup(st['t'], st['shaped'], t) == 0.0
     src = run.source_state
     if len(src) and 'state' in src.columns:
         ok &= zoh_lookup(src['t'], src['state'], t) == STATE_TRACKING

@@ -41,6 +41,9 @@ class DemoOperator(Node):
         self.collecting = False
         self.dropped = ''            # why an axis left remote position while tracking
         self.errors = {'az_servo_error': [], 'el_servo_error': []}
+        # per axis: its last servo status in remote position with the reference on the
+        # command (not shaped toward it: the plan's TRACKING does not mean the axis is there)
+        self.on_command = {'az': False, 'el': False}
         self.source_pub = self.create_publisher(Source, 'source', COMMAND)
         self.mode_client = self.create_client(SetMode, 'set_mode')
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna, LATCHED)
@@ -61,6 +64,8 @@ class DemoOperator(Node):
         self.source_status = msg
 
     def _on_axis(self, axis, msg):
+        self.on_command[axis] = (msg.mode == AxisStatus.MODE_REMOTE_POSITION
+                                 and not msg.reference_shaped)
         if self.collecting and msg.mode == AxisStatus.MODE_REMOTE_POSITION:
             self.errors[f'{axis}_servo_error'].append(msg.error_rad)
 
@@ -138,9 +143,11 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
         log.append('demo: both axes in remote position')
         t0 = time.monotonic()
         tracking = SourceStatus.STATE_TRACKING
-        if not spin_until(executor, lambda: node.source_status.state == tracking, timeout_s):
-            return fail(f'not tracking after {timeout_s:.0f} s (state '
-                        f'{node.source_status.state}: {node.source_status.reason})')
+        if not spin_until(executor, lambda: node.source_status.state == tracking
+                          and all(node.on_command.values()), timeout_s):
+            return fail(f'not on source after {timeout_s:.0f} s (state '
+                        f'{node.source_status.state}: {node.source_status.reason}; on the '
+                        f'command: {node.on_command})')
         log.append(f'demo: on source after {time.monotonic() - t0:.1f} s; settling '
                    f'{SETTLE_S:.0f} s, then tracking {track_s:.0f} s')
         _wait_clock(executor, node, SETTLE_S, graph)
