@@ -49,6 +49,9 @@ def test_each_mode_uses_only_its_own_command(mode, command):
     assert r.loop.brakes_released == operating and r.loop.power_on == operating
     expected_ref = {MODE_REMOTE_POSITION: POINT if command == 'pointing' else 1.0,  # or hold
                     MODE_LOCAL_POSITION: LOCAL if command == 'local_position' else 1.0}
+    # on the pointing command as given: remote position with a fresh one (within one count
+    # of the axis, so not shaped); a hold on no command, or a local mode, is not
+    assert s.follows_command(r) == (mode == MODE_REMOTE_POSITION and command == 'pointing')
     if mode in expected_ref:
         assert r.reference_rad == pytest.approx(expected_ref[mode], abs=1e-12)
         assert r.stale == (mode == MODE_REMOTE_POSITION and command != 'pointing')
@@ -164,9 +167,11 @@ def test_a_drive_that_does_not_follow_holds_the_loop_disengaged():
         assert r.loop.power_on and r.loop.brakes_released    # asks for the drive back
         assert math.isnan(r.reference_rad) and r.fault == ''
         assert r.loop.error_rad == pytest.approx(0.01)
+        assert not s.follows_command(r)
     # back: the shaped reference starts at the axis, at rest (no wound-up integrator)
     r = s.step(10 * DT, 10 * DT, 1.0, 0.0, False, False, False, (0.0, 0.0), True)
     assert r.reference_rad == pytest.approx(1.0, abs=1e-12)
+    assert not s.follows_command(r)       # shaped toward the command 0.01 rad away
     assert abs(r.loop.rate_command_rad_s) < 1e-6
 
 
@@ -183,10 +188,11 @@ def test_a_stream_that_goes_stale_is_held_where_the_axis_can_stop():
         t = k * DT
         s.pointing(t, x + v * t, v, 0.0)
         r = s.step(t, t, x + v * t, v, False, False, False, (0.0, 0.0))
+    assert s.follows_command(r)
     ref_x = r.reference_rad
     stop = ref_x + v * v / (2.0 * p.local_rate_accel_rad_s2)
     for k in range(100, 100 + int(0.5 / DT) + 2):       # past the stale timeout
         t = k * DT
         r = s.step(t, t, x + v * t, v, False, False, False, (0.0, 0.0))
-    assert r.stale
+    assert r.stale and not s.follows_command(r)
     assert s.reference._hold == pytest.approx(stop + v * (0.5 + 2 * DT), abs=v * 2 * DT)

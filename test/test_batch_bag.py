@@ -84,7 +84,7 @@ def test_the_bag_report_reads_the_batchs_own_errors(bagged):
         # the servo's reference (CommandReference's own interpolation): within 1 %
         # after acquisition, once the servo's reference is on the ephemeris' command (el
         # 0.9 s later here: its shaper catches up with a slew planned at the acceleration
-        # limit only once the plan brakes); the report reads AxisStatus.reference_shaped
+        # limit only once the plan brakes); the report reads AxisStatus.following_command
         stream = interp_command(run.command['t'] - T0, run.command[f'{axis}_rad'],
                                 run.command[f'{axis}_rate_rad_s'], result.t_s)
         on = np.abs(result.command_rad[axis] - stream) < 1e-3 * ARCSEC

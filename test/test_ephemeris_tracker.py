@@ -459,3 +459,59 @@ def test_restart_brings_a_fixed_position_back_after_the_antenna_was_moved():
     assert st.acquisition_time_s == pytest.approx(t_move, rel=0.02)
     c = tr.command(t1 + t_move + 1.0)
     assert (c.az_rad, c.el_rad) == pytest.approx((1.0, 1.0), abs=1e-9)
+
+
+def _assert_on_the_sky(tr, spec, ts):
+    """The commands at ``ts`` are the sky position of ``spec`` (erfa, over the top undone)."""
+    a_ref, e_ref = sky_azel(spec, ts)
+    for t, a, e in zip(ts, a_ref, e_ref):
+        st, c = tr.status(t), tr.command(t)
+        assert st.state == STATE_TRACKING
+        el = math.pi - c.el_rad if st.over_the_top else c.el_rad
+        az = c.az_rad - math.pi if st.over_the_top else c.az_rad
+        assert el == pytest.approx(e, abs=1e-9)
+        assert abs(np.angle(np.exp(1j * (az - a)))) * math.cos(e) < 1e-9
+
+
+def test_a_restart_days_after_the_source_keeps_its_sky_position():
+    # review finding: the spec's epoch more than a day old refused the re-plan, and the
+    # old plan ran on ahead of the antenna
+    tr = Tracker(replace(P, plan_horizon_s=3 * 86400.0))
+    spec = SourceSpec('circumpolar', FRAME_HADEC, ha_rad=2.0, dec_rad=80 * DEG,
+                      epoch_unix_s=T0)
+    assert tr.set_source(spec, T0, 0.0, 0.5).accepted
+    t1 = T0 + 1.2 * 86400.0
+    st = tr.restart(t1, 0.0, 0.5, 0.0, 0.0, (True, True))
+    assert st.accepted, st.reason
+    t_on = t1 + st.acquisition_time_s
+    _assert_on_the_sky(tr, spec, t_on + np.array([1.0, 600.0, 7200.0]))
+
+
+def test_a_restart_keeps_a_source_given_without_epoch_where_it_was():
+    tr = Tracker(P)
+    spec = replace(GOOD, epoch_unix_s=0.0)          # the hour angle at set_source (T0)
+    assert tr.set_source(spec, T0, 0.0, 0.5).accepted
+    st = tr.restart(T0 + 100.0, 0.0, 0.5, 0.0, 0.0, (True, True))
+    assert st.accepted
+    t_on = T0 + 100.0 + st.acquisition_time_s
+    _assert_on_the_sky(tr, replace(spec, epoch_unix_s=T0), t_on + np.array([1.0, 900.0]))
+
+
+def test_a_restart_in_the_last_minute_of_a_pass_leaves_the_track_alone():
+    # review finding: it planned the next day's pass (plan_sky skips a pass under 60 s)
+    dec = 0.3
+    # hour angle of the setting at the elevation limit (Eq. 1.2 by hand), 10 min ahead
+    h_set = math.acos((math.sin(P.el_min_rad + P.limit_margin_rad) - math.sin(LAT)
+                       * math.sin(dec)) / (math.cos(LAT) * math.cos(dec)))
+    spec = SourceSpec('setting', FRAME_HADEC, ha_rad=h_set - 600.0 * SIDEREAL_RATE_RAD_S,
+                      dec_rad=dec, epoch_unix_s=T0)
+    tr = Tracker(P)
+    assert tr.set_source(spec, T0, 0.0, 0.5).accepted
+    t_end = tr._plan.t_end
+    assert t_end - T0 == pytest.approx(600.0, abs=2 * P.plan_step_s)
+    t1 = t_end - 45.0
+    held = [tr.command(t) for t in (t1, t_end + 10.0)]
+    st = tr.restart(t1, 0.0, 0.5, 0.0, 0.0, (True, True))
+    assert not st.accepted and 'pass ends' in st.reason
+    assert tr._plan.t_end == t_end
+    assert [tr.command(t) for t in (t1, t_end + 10.0)] == held

@@ -116,7 +116,8 @@ def _write_synthetic_bag(path, storage, rng):
         for i, t in enumerate(t_st):
             m = AxisStatus(mode=AxisStatus.MODE_REMOTE_POSITION if t >= 0.0
                            else AxisStatus.MODE_STANDBY, error_rad=enc_err[axis][i],
-                           motor_current_a=[1.0, -1.0], reference_shaped=bool(shaped[axis][i]))
+                           motor_current_a=[1.0, -1.0],
+                           following_command=bool(t >= 0.0 and not shaped[axis][i]))
             m.header.stamp = stamp(t)
             put(topic, t, m)
     bag.close()
@@ -173,10 +174,10 @@ def test_settle_time_masks_the_acquisition():
                                   [0, 0, 0, 1, 1])
 
 
-def test_a_shaped_reference_is_off_source_and_the_settle_counts_from_its_end():
+def test_an_axis_off_its_command_is_off_source_and_the_settle_counts_from_its_end():
     # remote position at 10 s, the reference shaped (catching up with the plan) until 14 s
     status = br.Series({'t': np.array([0.0, 10.0, 14.0]), 'mode': np.array([3.0, 6.0, 6.0]),
-                        'shaped': np.array([0.0, 1.0, 0.0])})
+                        'following': np.array([0.0, 0.0, 1.0])})
     run = br.RunData('/x', status={'az': status, 'el': br.Series()}, sensors={},
                      command=br.Series(), truth=br.Series(), source_state=br.Series())
     t = np.array([5.0, 10.0, 12.0, 14.0, 18.0, 19.0, 20.0])

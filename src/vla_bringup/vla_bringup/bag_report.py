@@ -190,7 +190,7 @@ def _extract(role: str, msg, t_bag_ns: int) -> dict:
                 'error_rad': msg.error_rad, 'rate_rad_s': msg.rate_rad_s,
                 'current1_a': msg.motor_current_a[0], 'current2_a': msg.motor_current_a[1],
                 # a bag recorded before the field: unknown, taken as following
-                'shaped': float(getattr(msg, 'reference_shaped', False))}
+                'following': float(getattr(msg, 'following_command', True))}
     if role.startswith('sensors'):
         return {'t': _stamp_s(msg.header.stamp, t_bag_ns),
                 'encoder_rad': msg.encoder_angle_rad,
@@ -279,12 +279,13 @@ class AxisAnalysis:
 
 
 def analysis_mask(t_s, run: RunData, axis: str, settle_s: float = 0.0):
-    """Samples to include: axis in a position mode on its command (its reference not
-    shaped toward it), source tracking (when known), and at least ``settle_s`` [s] after
-    the last entry into that condition.
+    """Samples to include: the axis following the pointing command as given
+    (AxisStatus.following_command; in a bag without it: a position mode), the source
+    tracking (when known), and at least ``settle_s`` [s] after the last entry into that
+    condition.
 
     The source's TRACKING is the plan's: an axis that started late (remote position long
-    after the source) catches up with the plan only after it (AxisStatus.reference_shaped).
+    after the source) catches up with the plan only after it.
     """
     t = np.asarray(t_s, dtype=float)
     st = run.status[axis]
@@ -292,8 +293,8 @@ def analysis_mask(t_s, run: RunData, axis: str, settle_s: float = 0.0):
     if len(st):
         mode = zoh_lookup(st['t'], st['mode'], t)
         ok &= (mode == MODE_REMOTE_POSITION) | (mode == MODE_LOCAL_POSITION)
-        if 'shaped' in st.columns:
-            ok &= zoh_lookup(st['t'], st['shaped'], t) == 0.0
+        if 'following' in st.columns:
+            ok &= zoh_lookup(st['t'], st['following'], t) == 1.0
     src = run.source_state
     if len(src) and 'state' in src.columns:
         ok &= zoh_lookup(src['t'], src['state'], t) == STATE_TRACKING

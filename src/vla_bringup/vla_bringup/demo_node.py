@@ -41,8 +41,8 @@ class DemoOperator(Node):
         self.collecting = False
         self.dropped = ''            # why an axis left remote position while tracking
         self.errors = {'az_servo_error': [], 'el_servo_error': []}
-        # per axis: its last servo status in remote position with the reference on the
-        # command (not shaped toward it: the plan's TRACKING does not mean the axis is there)
+        # per axis: its last servo status following the command (the plan's TRACKING does
+        # not mean the axis is there: AxisStatus.following_command)
         self.on_command = {'az': False, 'el': False}
         self.source_pub = self.create_publisher(Source, 'source', COMMAND)
         self.mode_client = self.create_client(SetMode, 'set_mode')
@@ -64,8 +64,7 @@ class DemoOperator(Node):
         self.source_status = msg
 
     def _on_axis(self, axis, msg):
-        self.on_command[axis] = (msg.mode == AxisStatus.MODE_REMOTE_POSITION
-                                 and not msg.reference_shaped)
+        self.on_command[axis] = msg.following_command
         if self.collecting and msg.mode == AxisStatus.MODE_REMOTE_POSITION:
             self.errors[f'{axis}_servo_error'].append(msg.error_rad)
 

@@ -132,8 +132,8 @@ def write_report(bag: pathlib.Path, outdir: pathlib.Path, namespace=None, settle
                             s.three_sigma_arcsec, s.max_abs_arcsec])
     lines = [f'# Pointing report: {bag}', '',
              f'Namespace `{run.namespace}`, {run.message_count} messages read; statistics '
-             'over samples with the axis in a position mode on its command (its reference '
-             'not shaped) and the source tracking'
+             'over samples with the axis following the pointing command (remote position, '
+             'its reference the command as given) and the source tracking'
              + (f', {settle_s:g} s after acquisition' if settle_s else '') + '.',
              'Error sign: command minus measured. 3-sigma = 3 x std about the mean.', '',
              '## Error statistics [arcsec]', '',
@@ -154,7 +154,7 @@ def write_report(bag: pathlib.Path, outdir: pathlib.Path, namespace=None, settle
             states = sorted({int(v) for v in src['state']}) if len(src) else []
             lines += ['', f'**{axis}: no sample counted.** Servo modes seen: '
                       f'{modes or "none"}; SourceStatus states seen: {states or "none"} '
-                      f'(counted: a position mode, its reference not shaped, while state '
+                      f'(counted: following the command in remote position while state '
                       f'{br.STATE_TRACKING} = TRACKING).']
     lines += ['', '## Error budget (spec Section V 3.2.8, 3-sigma arcsec)', '',
               '| item | spec az | spec el | measured az | measured el |',

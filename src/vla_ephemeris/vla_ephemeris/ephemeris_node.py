@@ -234,6 +234,7 @@ class EphemerisNode(Node):
         self._sensed = None           # (stamp s, az, el, az rate, el rate) read-back
         self._local_authority = False  # the supervisor says the local unit holds command
         self._following = (False, False)  # (az, el) in remote position, remote authority
+        self._restart_axes = (False, False)   # axes that began to follow, not yet re-planned
         self._last_state = None
         self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
         self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
@@ -315,11 +316,16 @@ class EphemerisNode(Node):
         newly = tuple(now and not before for now, before in zip(following, self._following))
         self._following = following
         if any(newly):
-            self._planner.submit(self._restart, newly)
+            # merged while waiting, as sources are: a flapping mode queues one re-plan
+            with self._pending_lock:
+                queued = any(self._restart_axes)
+                self._restart_axes = tuple(a or b for a, b in zip(self._restart_axes, newly))
+            if not queued:
+                self._planner.submit(self._restart)
 
-    def _restart(self, newly):
-        """Worker thread: re-plan the source in force for the axes ``newly`` (az, el) that
-        began to follow the stream, from where they stand (``Tracker.restart``).
+    def _restart(self):
+        """Worker thread: re-plan the source in force for the axes that began to follow
+        the stream, from where they stand (``Tracker.restart``).
 
         The plan starts now, from the read-back sent with the mode change: later than the
         axes set out, which allows for an axis that sets out late (released from its
@@ -329,18 +335,21 @@ class EphemerisNode(Node):
         only once the plan brakes (the demo under load: 96 arcsec behind at the planned
         acquisition, made up 5 s later; planned from the change, 180-210 arcsec).
         """
+        with self._pending_lock:
+            newly, self._restart_axes = self._restart_axes, (False, False)
         axes = ' and '.join(a for a, n in zip(('az', 'el'), newly) if n)
         try:
-            t = self._now_s()
-            position = self._position(t)
-            if position is None:
-                if self.tracker.source_name:
-                    self.get_logger().warning(
-                        f'{axes} began to follow the pointing stream, but the antenna '
-                        f'position is unknown: {self.tracker.source_name!r} not re-planned')
-                return
-            with self._plan_lock:
-                st = self.tracker.restart(t, *position, *self._sensed[3:], newly)
+            with self._plan_lock:     # now and the position once the lock is held
+                t = self._now_s()
+                position, sensed = self._position(t), self._sensed
+                if position is None:
+                    if self.tracker.source_name:
+                        self.get_logger().warning(
+                            f'{axes} began to follow the pointing stream, but the antenna '
+                            f'position is unknown: {self.tracker.source_name!r} not '
+                            're-planned')
+                    return
+                st = self.tracker.restart(t, *position, *sensed[3:], newly)
         except Exception as exc:    # the worker never dies silently
             self.get_logger().error(f're-planning for {axes} failed: {exc}')
             return

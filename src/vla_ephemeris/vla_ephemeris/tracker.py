@@ -32,7 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .astrometry import Site, Weather, VLA_HEIGHT_M, VLA_LAT_DEG, VLA_LON_DEG
-from .geometry import max_elevation_rad
+from .geometry import SIDEREAL_RATE_RAD_S, max_elevation_rad
 from .horizon import HorizonMask
 from .plan import FollowPiece
 from .planner import plan_fixed, plan_sky, stop_plan, travel_limits
@@ -314,7 +314,11 @@ class Tracker:
         only long after the plan says 'tracking' (seen: 640 arcsec off at the planned
         acquisition for a switch 1.6 s after the source). The new plan starts each axis
         of ``newly_following`` (az, el) from the present state given and the others from
-        the present command, and ends a track of given duration when the old one would.
+        the present command, and ends a track of given duration when the old one would
+        (to within a plan step). The source is re-anchored at ``t_unix_s`` (an hour angle
+        at its epoch moved on at the sidereal rate), so a restart days after the source
+        came is not refused for its epoch; one that would wait for the next rise (the
+        pass ends in less than the shortest pass planned) is refused: the track goes on.
 
         Returns
         -------
@@ -327,12 +331,21 @@ class Tracker:
         if pl is None or pl.is_stop or not any(newly_following) or (
                 pl.sky is not None and t >= pl.t_end):
             return None
-        spec = pl.spec
+        spec = replace(pl.spec, epoch_unix_s=t)     # (the epoch moves only an hour angle)
+        if pl.spec.frame == FRAME_HADEC:
+            spec = replace(spec, ha_rad=math.remainder(
+                pl.spec.ha_rad + SIDEREAL_RATE_RAD_S * (t - pl.sky.epoch), 2.0 * math.pi))
         if pl.sky is not None and spec.duration_s > 0.0:
             # the duration counts from the track's start (its rise, if it had not risen)
             spec = replace(spec, duration_s=pl.t_end - max(t, pl.t_rise))
-        return self.set_source(spec, t, az_now_rad, el_now_rad, az_rate_now_rad_s,
-                               el_rate_now_rad_s, from_measured=tuple(newly_following))
+        st = self.set_source(spec, t, az_now_rad, el_now_rad, az_rate_now_rad_s,
+                             el_rate_now_rad_s, from_measured=tuple(newly_following))
+        if st.accepted and self._plan.t_rise > max(t, pl.t_rise) + self.params.plan_step_s:
+            self._plan = pl
+            st = replace(self.status(t), accepted=False, reason=(
+                f'the pass ends in {pl.t_end - t:.0f} s: too short to plan, the next one '
+                'is not what was asked'))
+        return st
 
     def stop(self, t_unix_s):
         """Drop the track: brake both axes to rest from the present command, then hold."""

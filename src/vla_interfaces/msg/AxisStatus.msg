@@ -51,6 +51,6 @@ bool brakes_set
 bool command_stale               # no remote command within the timeout: holding position
 bool override_active             # limit override granted (drive away from the limit only)
 float64 gree_minus_encoder_rad   # [rad] GREE elevation minus encoder (el only; NaN: no GREE)
-bool reference_shaped            # the position reference is not the command as given but shaped
-                                 # toward it within the rate and acceleration limits (catching
-                                 # up with a slew or a step, braking to a stop): off the command
+bool following_command           # remote position, and the reference is the pointing command as
+                                 # given: fresh, not shaped toward it (catching up with a slew or
+                                 # a step, braking to a stop on a stale one), the drive engaged

@@ -252,6 +252,15 @@ class AxisServo:
         self.shaper.reset()
         self.local_shaper.reset()
 
+    def follows_command(self, r: AxisServoOutput) -> bool:
+        """Whether the sample ``r`` follows the remote pointing command as given: remote
+        position, a fresh command, the reference not shaped toward it (nor held at a
+        stale command's stopping point), the drive engaged (a reference: NaN when not).
+        The plan's TRACKING alone is not on source: an axis that set out late catches up
+        with it after the plan says so (AxisStatus.following_command)."""
+        return bool(r.mode == MODE_REMOTE_POSITION and not r.stale and not self.shaper.shaping
+                    and math.isfinite(r.reference_rad))
+
     @property
     def shaping(self) -> bool:
         """True while the position reference is shaped (it differs from the target)."""

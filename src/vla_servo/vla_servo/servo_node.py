@@ -121,7 +121,7 @@ def axis_status_msg(stamp, axis: str, r, tach_rate_rad_s: float, motor_current_a
     s.command_stale = bool(r.stale)
     s.override_active = bool(core.override)
     s.gree_minus_encoder_rad = float(core.blender.gree_minus_encoder_rad)
-    s.reference_shaped = bool(core.shaping)
+    s.following_command = core.follows_command(r)
     return s
 
 
