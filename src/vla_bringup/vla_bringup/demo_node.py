@@ -44,6 +44,7 @@ class DemoOperator(Node):
         # per axis: its last servo status following the command (the plan's TRACKING does
         # not mean the axis is there: AxisStatus.following_command)
         self.on_command = {'az': False, 'el': False}
+        self.servo_mode = {'az': None, 'el': None}   # each servo's last reported mode
         self.source_pub = self.create_publisher(Source, 'source', COMMAND)
         self.mode_client = self.create_client(SetMode, 'set_mode')
         self.create_subscription(AntennaStatus, 'antenna_status', self._on_antenna, LATCHED)
@@ -65,6 +66,7 @@ class DemoOperator(Node):
 
     def _on_axis(self, axis, msg):
         self.on_command[axis] = msg.following_command
+        self.servo_mode[axis] = msg.mode
         if self.collecting and msg.mode == AxisStatus.MODE_REMOTE_POSITION:
             self.errors[f'{axis}_servo_error'].append(msg.error_rad)
 
@@ -112,8 +114,11 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
 
     try:
         standby = AxisStatus.MODE_STANDBY
+        # the supervisor and both servos: a servo that has not heard the supervisor yet
+        # would not follow the remote position asked next (dropped after 0.5 s)
         both_standby = (lambda: node.antenna is not None and node.antenna.az_mode == standby
-                        and node.antenna.el_mode == standby)
+                        and node.antenna.el_mode == standby
+                        and all(m == standby for m in node.servo_mode.values()))
         if not spin_until(executor, lambda: both_standby() or graph.dead(), 60.0):
             return fail('both axes did not reach standby within 60 s')
         if graph.dead():

@@ -67,8 +67,8 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     from rclpy.qos import QoSProfile
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
-    from vla_interfaces.msg import (AntennaStatus, AxisSensors, DriveCommand, PlantTruth,
-                                    Source)
+    from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCommand,
+                                    PlantTruth, Source)
     from vla_interfaces.srv import SetMode, SetSource
     from vla_plant.qos import TELEMETRY_QOS
     from vla_servo import qos
@@ -87,7 +87,7 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     ex = SingleThreadedExecutor(context=context)
     ex.add_node(probe)
     latest = {'status': None, 'az': None, 'el': None, 'truth': None,
-              'bits': {a: 0 for a in md.AXES}}
+              'bits': {a: 0 for a in md.AXES}, 'servo_mode': {a: None for a in md.AXES}}
 
     def on_status(m):
         # every interlock raised since the last sample counts, however briefly: one that
@@ -101,6 +101,10 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     for a in md.AXES:
         probe.create_subscription(AxisSensors, f'{a}/sensors',
                                   lambda m, a=a: latest.__setitem__(a, m), qos.SENSORS)
+    for a in md.AXES:
+        probe.create_subscription(
+            AxisStatus, f'{a}/servo_status',
+            lambda m, a=a: latest['servo_mode'].__setitem__(a, m.mode), qos.STATUS)
     probe.create_subscription(PlantTruth, 'plant/truth',
                               lambda m: latest.__setitem__("truth", m), TELEMETRY_QOS)
     set_mode = probe.create_client(SetMode, 'set_mode')
@@ -166,8 +170,12 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     rec = Record()
     try:
         procs.start()
+        # up: the supervisor and both servos in standby (a servo that has not yet heard the
+        # supervisor does not follow its next mode, which the supervisor then drops to
+        # pre-standby after 0.5 s: seen in CI, the servos' antenna_status matching late)
         up = spin_until(ex, lambda: latest['status'] is not None and all(
-            getattr(latest['status'], f'{a}_mode') == md.MODE_STANDBY for a in md.AXES)
+            getattr(latest['status'], f'{a}_mode') == md.MODE_STANDBY
+            and latest['servo_mode'][a] == md.MODE_STANDBY for a in md.AXES)
             and set_source.service_is_ready() and set_params.service_is_ready(),
             STANDBY_TIMEOUT_S)
         if not up:
