@@ -275,3 +275,16 @@ def test_a_graph_process_runs_on_its_dds_transport(transport, tmp_path):
     assert any(n.startswith('dds.udp') for n in names), names
     has_shm = any(n.startswith('dds.shm') for n in names)
     assert has_shm == (transport == 'shm'), names
+
+
+def test_the_graph_stands_by_only_with_the_supervisor_and_both_servos_in_standby():
+    from vla_bringup.demo_node import standing_by
+    from vla_interfaces.msg import AntennaStatus, AxisStatus
+    sb, off = AxisStatus.MODE_STANDBY, AxisStatus.MODE_POWER_OFF
+    both = AntennaStatus(az_mode=sb, el_mode=sb)
+    assert standing_by(both, {'az': sb, 'el': sb})
+    # a servo that has not heard the supervisor (CI: still power off), or not reported
+    assert not standing_by(both, {'az': sb, 'el': off})
+    assert not standing_by(both, {'az': sb, 'el': None})
+    assert not standing_by(None, {'az': sb, 'el': sb})
+    assert not standing_by(AntennaStatus(az_mode=sb, el_mode=off), {'az': sb, 'el': sb})

@@ -71,6 +71,18 @@ class DemoOperator(Node):
             self.errors[f'{axis}_servo_error'].append(msg.error_rad)
 
 
+def standing_by(antenna, servo_modes: Dict[str, int]) -> bool:
+    """The graph is ready for an operating mode: the supervisor's ``antenna`` (its last
+    AntennaStatus, or None) and both servos (``servo_modes``: each one's last AxisStatus
+    mode, or None) in standby. A servo that has not heard the supervisor yet would not
+    follow the next mode asked, which the supervisor drops to pre-standby after 0.5 s
+    (seen in CI: a servo's antenna_status subscription matched late)."""
+    standby = AxisStatus.MODE_STANDBY
+    return (antenna is not None and antenna.az_mode == standby
+            and antenna.el_mode == standby
+            and all(servo_modes.get(a) == standby for a in ('az', 'el')))
+
+
 def spin_until(executor, predicate: Callable[[], bool], timeout_s: float) -> bool:
     """Spin ``executor`` until ``predicate()`` is true or ``timeout_s`` [s] of wall time pass.
 
@@ -113,12 +125,7 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
         return DemoResult(False, f'demo: FAILED: {why}' + (f'; exited: {dead}' if dead else ''))
 
     try:
-        standby = AxisStatus.MODE_STANDBY
-        # the supervisor and both servos: a servo that has not heard the supervisor yet
-        # would not follow the remote position asked next (dropped after 0.5 s)
-        both_standby = (lambda: node.antenna is not None and node.antenna.az_mode == standby
-                        and node.antenna.el_mode == standby
-                        and all(m == standby for m in node.servo_mode.values()))
+        both_standby = (lambda: standing_by(node.antenna, node.servo_mode))
         if not spin_until(executor, lambda: both_standby() or graph.dead(), 60.0):
             return fail('both axes did not reach standby within 60 s')
         if graph.dead():

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import List, Optional, Tuple
 
 from vla_bringup import graph
-from vla_bringup.demo_node import spin_until
+from vla_bringup.demo_node import spin_until, standing_by
 from vla_bringup.runner import GraphProcesses
 from vla_bringup.scenario import Finding, Record, Scenario, evaluate
 from vla_ephemeris.ephemeris_node import NO_POSITION_REASON as NO_POSITION
@@ -170,14 +170,9 @@ def run_live(sc: Scenario, log_dir: Optional[Path] = None) -> Tuple[Record, List
     rec = Record()
     try:
         procs.start()
-        # up: the supervisor and both servos in standby (a servo that has not yet heard the
-        # supervisor does not follow its next mode, which the supervisor then drops to
-        # pre-standby after 0.5 s: seen in CI, the servos' antenna_status matching late)
-        up = spin_until(ex, lambda: latest['status'] is not None and all(
-            getattr(latest['status'], f'{a}_mode') == md.MODE_STANDBY
-            and latest['servo_mode'][a] == md.MODE_STANDBY for a in md.AXES)
-            and set_source.service_is_ready() and set_params.service_is_ready(),
-            STANDBY_TIMEOUT_S)
+        up = spin_until(ex, lambda: standing_by(latest['status'], latest['servo_mode'])
+                        and set_source.service_is_ready() and set_params.service_is_ready(),
+                        STANDBY_TIMEOUT_S)
         if not up:
             raise RuntimeError(f'{sc.name}: the graph did not stand by within '
                                f'{STANDBY_TIMEOUT_S:.0f} s (logs in {log_dir})')
