@@ -32,7 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .astrometry import Site, Weather, VLA_HEIGHT_M, VLA_LAT_DEG, VLA_LON_DEG
-from .geometry import SIDEREAL_RATE_RAD_S, max_elevation_rad
+from .geometry import max_elevation_rad
 from .horizon import HorizonMask
 from .plan import FollowPiece
 from .planner import plan_fixed, plan_sky, stop_plan, travel_limits
@@ -332,9 +332,9 @@ class Tracker:
                 pl.sky is not None and t >= pl.t_end):
             return None
         spec = replace(pl.spec, epoch_unix_s=t)     # (the epoch moves only an hour angle)
-        if pl.spec.frame == FRAME_HADEC:
-            spec = replace(spec, ha_rad=math.remainder(
-                pl.spec.ha_rad + SIDEREAL_RATE_RAD_S * (t - pl.sky.epoch), 2.0 * math.pi))
+        if pl.spec.frame == FRAME_HADEC:     # the hour angle now, as the track has it
+            spec = replace(spec, ha_rad=math.remainder(float(pl.sky.hadec(t)[0][0]),
+                                                       2.0 * math.pi))
         if pl.sky is not None and spec.duration_s > 0.0:
             # the duration counts from the track's start (its rise, if it had not risen)
             spec = replace(spec, duration_s=pl.t_end - max(t, pl.t_rise))
