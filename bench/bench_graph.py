@@ -137,7 +137,7 @@ class Monitor:
         from vla_interfaces.srv import SetMode
 
         from vla_bringup.qos import COMMAND, LATCHED, TELEMETRY
-        from vla_common.spin import make_executor
+        from vla_common.spin import make_executor, subscribed_by
         from rosgraph_msgs.msg import Clock
         self.rclpy = rclpy
         rclpy.init()
@@ -168,6 +168,7 @@ class Monitor:
             self.mode_client[ns] = n.create_client(SetMode, f'{ns}/set_mode')
         self.node.create_subscription(Clock, '/clock', self._on_clock, 10)
         self._types = (AxisSensors, Source, SourceStatus, SetMode)
+        self._subscribed_by = subscribed_by
 
     def _on_sensors(self, ns):
         if self.counting:
@@ -212,6 +213,11 @@ class Monitor:
     def command(self, ha_rad, dec_rad, timeout_s):
         """Give every antenna the source and remote position; return '' or why not."""
         _, Source, SourceStatus, SetMode = self._types
+        # a source published before discovery has matched the ephemeris' subscription is
+        # lost (seen: the container busy compiling at start-up), so wait for the match
+        if not self.spin_until(lambda: all(self._subscribed_by(self.node, p, 'ephemeris')
+                                           for p in self.source_pub.values()), timeout_s):
+            return 'no ephemeris subscribed to the source topic'
         for ns in self.namespaces:
             self.source_pub[ns].publish(Source(name='bench', frame=Source.FRAME_HADEC,
                                                ha_rad=ha_rad, dec_rad=dec_rad))

@@ -176,3 +176,31 @@ def test_one_clock_subscription_sets_every_sim_time_clock_of_a_process(ros_conte
         for node in nodes + [wall]:
             ex.remove_node(node)
             node.destroy_node()
+
+
+def test_subscribed_by_names_the_node_not_a_count(ros_context):
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Header
+
+    from conftest import spin_until
+    from vla_common.spin import subscribed_by
+
+    client = rclpy.create_node('client', context=ros_context)
+    recorder = rclpy.create_node('recorder', namespace='/ea01', context=ros_context)
+    ephemeris = rclpy.create_node('ephemeris', namespace='/ea01', context=ros_context)
+    pub = client.create_publisher(Header, '/ea01/source', 10)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for node in (client, recorder, ephemeris):
+        ex.add_node(node)
+    try:
+        recorder.create_subscription(Header, 'source', lambda _m: None, 10)
+        assert spin_until(ex, lambda: pub.get_subscription_count() == 1, 5.0)
+        # matched by the recorder only: a count says yes, the ephemeris has not subscribed
+        assert not subscribed_by(client, pub, 'ephemeris')
+        assert subscribed_by(client, pub, 'recorder')
+        ephemeris.create_subscription(Header, 'source', lambda _m: None, 10)
+        assert spin_until(ex, lambda: subscribed_by(client, pub, 'ephemeris'), 5.0)
+    finally:
+        for node in (client, recorder, ephemeris):
+            ex.remove_node(node)
+            node.destroy_node()

@@ -92,6 +92,15 @@ def share_sim_clock(node: Node, owner: Optional[Node]) -> Optional[Node]:
     return owner
 
 
+def subscribed_by(node: Node, publisher, node_name: str) -> bool:
+    """Whether discovery has matched ``publisher`` (of ``node``) with a subscription of a
+    node named ``node_name`` (in any namespace). A message published once before that is
+    lost to it; a count of subscriptions does not tell (a recorder subscribes to every
+    topic)."""
+    return any(i.node_name == node_name
+               for i in node.get_subscriptions_info_by_topic(publisher.topic_name))
+
+
 def start_error_text(exc: BaseException) -> str:
     """One line saying why a node refused to start on its parameters."""
     text = str(exc)
