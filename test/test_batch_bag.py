@@ -9,7 +9,7 @@ import pytest
 from vla_bringup.bag_report import analyse, interp_command, read_run
 from vla_bringup.batch import BatchConfig, main, run_tracking
 from vla_bringup.recorder import BagExistsError
-from vla_ephemeris.tracker import FRAME_HADEC, SourceSpec
+from vla_ephemeris.tracker import FRAME_HADEC, STATE_SLEWING, STATE_TRACKING, SourceSpec
 
 T0 = 1.8e9
 ARCSEC = math.radians(1.0 / 3600.0)
@@ -44,10 +44,36 @@ def test_the_bag_has_the_graphs_topics_and_types(bagged):
     assert topics == expected
     assert counts['/ea07/az/sensors'] == 1500            # 30 s at 50 Hz
     assert counts['/ea07/pointing_command'] == 600       # at 20 Hz, as the ephemeris
-    assert counts['/ea07/source_status'] == 2            # accepted, then on source
+    assert counts['/ea07/source_status'] == 3    # accepted, tracking, then on source
     # the publishers' QoS: sensors reliable depth 5, source status latched
     assert qos['/ea07/az/sensors'][0].depth == 5
     assert qos['/ea07/source_status'][0].durability.name == 'TRANSIENT_LOCAL'
+
+
+def test_on_source_is_measured_at_the_once_a_second_read_back(bagged):
+    from rosbags.highlevel import AnyReader
+    from vla_bringup.recorder import make_typestore
+    from vla_ephemeris.tracker import TrackerParams
+    path, result = bagged
+    with AnyReader([path], default_typestore=make_typestore()) as reader:
+        conns = [c for c in reader.connections if c.topic == '/ea07/source_status']
+        st = [(t_ns * 1e-9 - T0, reader.deserialize(raw, c.msgtype))
+              for c, t_ns, raw in reader.messages(connections=conns)]
+    assert [(m.state, m.on_source) for _, m in st] == [
+        (STATE_SLEWING, False), (STATE_TRACKING, False), (STATE_TRACKING, True)]
+    t_on = st[2][0]
+    # at a whole second (the supervisor's read-back) after the planned acquisition
+    assert st[1][0] == pytest.approx(result.acquired_s, abs=1e-6)
+    assert abs(t_on - round(t_on)) < 1e-6 and t_on >= result.acquired_s
+    # where both encoders are within the tolerance of the servo's reference (which meets
+    # the command by then), and were not at the read-back before
+    tol = TrackerParams().on_source_tolerance_rad
+    k = int(round(t_on * 50.0))
+    for a in ('az', 'el'):
+        assert abs(result.encoder_rad[a][k] - result.command_rad[a][k]) <= tol
+    enc, ref = result.encoder_rad, result.command_rad
+    assert t_on - 1.0 < result.acquired_s or any(
+        abs(enc[a][k - 50] - ref[a][k - 50]) > tol for a in ('az', 'el'))
 
 
 def test_stamps_are_sim_time_from_the_start_and_sensors_answer_the_last_command(bagged):

@@ -284,9 +284,13 @@ def test_an_axis_switched_to_remote_position_restarts_the_slew_where_it_stands(
     n = len(commands)
     assert spin_until(ex, lambda: len(commands) > n, 2.0)
     now = commands[-1].current
-    # from rest where the antenna stands, for the planning's fraction of a second
-    assert math.hypot(now.az_rate_rad_s, now.el_rate_rad_s) < 0.6 * accel * wait_s / 2
-    assert math.hypot(now.az_rad - 0.1, now.el_rad - 0.7) < accel * 1.0 ** 2
+    # at rest where the antenna stands: the re-plan starts a moment ahead (by then it is
+    # in force), so the axes set out on it instead of chasing it (seen: 224-855 arcsec
+    # behind at the planned acquisition when it started at the switch)
+    assert (now.az_rad, now.el_rad, now.az_rate_rad_s, now.el_rate_rad_s) == (
+        0.1, 0.7, 0.0, 0.0)
+    assert spin_until(ex, lambda: any(c.current.az_rate_rad_s != 0.0
+                                      for c in commands[n:]), 15.0)     # then sets out
     # a status that does not change who follows re-plans nothing
     n_status = len(statuses)
     status_pub.publish(AntennaStatus(
@@ -294,3 +298,42 @@ def test_an_axis_switched_to_remote_position_restarts_the_slew_where_it_stands(
         az_position_rad=now.az_rad, el_position_rad=now.el_rad))
     spin_until(ex, lambda: False, 1.0)
     assert len(statuses) == n_status
+
+
+def test_on_source_is_measured_from_the_read_back_not_planned(ephemeris_and_peer):
+    # a fixed position where the antenna stands: the plan holds it at once (STOPPED);
+    # on_source waits for both axes following and both encoders within the tolerance
+    node, peer, ex = ephemeris_and_peer
+    statuses = []
+    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+    src_pub = source_publisher_at_rest(node, peer, ex)
+    src_pub.publish(Source(name='park', frame=Source.FRAME_AZEL, az_rad=0.1, el_rad=0.7))
+    assert spin_until(ex, lambda: any(s.name == 'park' and s.accepted for s in statuses),
+                      10.0)
+    assert spin_until(ex, lambda: statuses[-1].state == SourceStatus.STATE_STOPPED, 5.0)
+    assert not statuses[-1].on_source          # standby: planned there, not following
+    status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+    remote = AxisStatus.MODE_REMOTE_POSITION
+    tol = node.tracker.params.on_source_tolerance_rad
+    cmd = node.tracker.command(node._now_s())      # (0.1, 0.7): the fixed position
+
+    def read_back(d_el_rad, mode=remote):
+        n = len(statuses)
+        status_pub.publish(AntennaStatus(
+            az_mode=mode, el_mode=mode, position_stamp=node.get_clock().now().to_msg(),
+            az_position_rad=cmd.az_rad, el_position_rad=cmd.el_rad + d_el_rad))
+        spin_until(ex, lambda: len(statuses) > n, 2.0)
+        return statuses[n:]
+
+    # switched to remote position where it stands: re-planned there, judged next time
+    assert not any(s.on_source for s in read_back(0.0))
+    # (the re-plan holds from a moment ahead: slewing, then holding again)
+    assert spin_until(ex, lambda: statuses[-1].state == SourceStatus.STATE_STOPPED, 5.0)
+    assert [s.on_source for s in read_back(2.0 * tol)] == []     # off source: no change
+    news = read_back(0.5 * tol)
+    assert [s.on_source for s in news] == [True] and news[0].name == 'park'
+    assert [s.on_source for s in read_back(0.9 * tol)] == []     # still on: no status
+    assert [s.on_source for s in read_back(1.5 * tol)] == [False]
+    assert [s.on_source for s in read_back(0.0)] == [True]
+    # an axis leaving remote position takes the antenna off source
+    assert [s.on_source for s in read_back(0.0, AxisStatus.MODE_STANDBY)] == [False]

@@ -515,3 +515,70 @@ def test_a_restart_in_the_last_minute_of_a_pass_leaves_the_track_alone():
     assert not st.accepted and 'pass ends' in st.reason
     assert tr._plan.t_end == t_end
     assert [tr.command(t) for t in (t1, t_end + 10.0)] == held
+
+
+def test_on_source_watch_judges_every_reading_against_the_tolerance():
+    from vla_ephemeris.tracker import OnSourceWatch
+    tol = math.radians(30.0 / 3600.0)
+    w = OnSourceWatch(tol)
+    plan, other = object(), object()
+    cmd = (1.0, 0.5)
+    assert not w.on_source(plan) and not w.on_source(None)
+    # (planned, following, d_az, d_el) -> on source
+    table = [((True, True, 0.9, -0.9), True), ((True, True, 1.1, 0.0), False),
+             ((True, True, 0.0, -1.1), False), ((False, True, 0.0, 0.0), False),
+             ((True, False, 0.0, 0.0), False), ((True, True, math.nan, 0.0), False),
+             ((True, True, 0.0, 0.0), True)]
+    before = False
+    for (planned, following, d_az, d_el), on in table:
+        changed = w.observe(plan, planned, following, cmd,
+                            (cmd[0] + d_az * tol, cmd[1] + d_el * tol))
+        assert w.on_source(plan) is on and changed == (on != before)
+        before = on
+    # a new plan starts off source until a reading under it is judged
+    assert w.on_source(plan) and not w.on_source(other)
+    assert w.observe(other, True, True, cmd, cmd) is True      # other was off: now on
+    assert w.on_source(other) and not w.on_source(plan)
+    assert not w.observe(None, True, True, cmd, cmd) and not w.on_source(None)
+    for bad in (0.0, -tol, math.nan, math.inf):
+        with pytest.raises(ValueError):
+            OnSourceWatch(bad)
+
+
+def test_planned_on_source_follows_the_plan_and_a_new_plan_is_a_new_key():
+    tr = Tracker()
+    t0 = 1.8e9
+    assert tr.plan_key is None and not tr.planned_on_source(t0)
+    st = tr.set_source(SourceSpec(name='park', frame=FRAME_AZEL, az_rad=0.2, el_rad=0.8),
+                       t0, 0.1, 0.7)
+    assert st.accepted
+    first = tr.plan_key
+    assert not tr.planned_on_source(t0 + 1.0)            # still slewing there
+    assert tr.planned_on_source(t0 + st.acquisition_time_s + 1.0)    # holding it
+    tr.set_source(SourceSpec(name='park2', frame=FRAME_AZEL, az_rad=0.2, el_rad=0.9), t0,
+                  0.1, 0.7)
+    assert tr.plan_key is not first
+
+
+def test_hold_axes_puts_the_named_axes_at_rest_and_leaves_the_other():
+    from vla_ephemeris.tracker import PointingSample, hold_axes
+    s = PointingSample(5.0, 1.0, 0.5, 1e-3, -2e-3, 1e-5, -1e-5)
+    assert hold_axes(s, (None, None)) == s
+    assert hold_axes(s, (0.9, None)) == PointingSample(5.0, 0.9, 0.5, 0.0, -2e-3, 0.0, -1e-5)
+    assert hold_axes(s, (None, 0.4)) == PointingSample(5.0, 1.0, 0.4, 1e-3, 0.0, 1e-5, 0.0)
+    assert hold_axes(s, (0.9, 0.4)) == PointingSample(5.0, 0.9, 0.4, 0.0, 0.0, 0.0, 0.0)
+
+
+def test_a_plan_that_starts_ahead_is_slewing_before_it_not_waiting_for_a_rise():
+    tr = Tracker()
+    lat = tr.params.site_lat_rad
+    up = SourceSpec('up', FRAME_HADEC, ha_rad=-0.3, dec_rad=lat, epoch_unix_s=T0)
+    st = tr.set_source(up, T0 + 2.0, 0.0, 0.9)      # planned from 2 s ahead
+    assert st.accepted
+    early = tr.status(T0)
+    assert early.state == STATE_SLEWING and 'rise' not in early.reason
+    # a source that is down is waiting for its rise, whenever its plan starts
+    down = SourceSpec('down', FRAME_HADEC, ha_rad=math.pi, dec_rad=-0.2, epoch_unix_s=T0)
+    st = tr.set_source(down, T0 + 2.0, 0.0, 0.9)
+    assert st.accepted and tr.status(T0 + 3.0).state == STATE_UNREACHABLE
+    assert 'waiting for rise' in tr.status(T0 + 3.0).reason

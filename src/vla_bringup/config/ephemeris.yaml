@@ -36,6 +36,8 @@
     rise_search_s: 86400.0           # [s] look one day ahead for a rise
     replan_tolerance_rad: 0.00872664625997165  # [rad] 0.5 deg: new source starts from
                                                # the command if the encoders agree
+    on_source_tolerance_rad: 0.0001454441043328608  # [rad] 30 arcsec: source_status on_source
+                                               # when both encoders are this near the command
     # Sun avoidance (vla_ephemeris.sun): a source or slew within this angle of the Sun is
     # refused with the reason, a track that enters it later is accepted with a warning.
     sun_avoidance_deg: 0.0           # [deg] 0 = off: the VLA observes the Sun

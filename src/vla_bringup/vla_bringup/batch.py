@@ -28,7 +28,7 @@ tracker plan per distinct source, start and offset.
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Dict, List, Optional, Sequence
 
 import numpy as np
@@ -36,7 +36,7 @@ import numpy as np
 from vla_ephemeris.pointing_model import NO_MODEL, PointingModel
 from vla_ephemeris.sky_track import SkyTrack
 from vla_ephemeris.source import FRAME_AZEL, SourceSpec
-from vla_ephemeris.tracker import STATE_TRACKING, Tracker, TrackerParams
+from vla_ephemeris.tracker import OnSourceWatch, STATE_TRACKING, Tracker, TrackerParams
 from vla_plant.kernel import R_ANGLE, R_BRAKE, R_CUR0, R_CUR1, R_LIMITED, R_LOW0, R_LOW1, \
     R_OVL0, R_OVL1, R_POWER, R_STOW, R_TACH, R_UP0, R_UP1
 from vla_plant.drive_guard import DriveGuard
@@ -155,6 +155,7 @@ class _Stream:
     acquired_s: Optional[float]
     statuses: list = field(default_factory=list)   # TrackStatus at the start, on source
     deliver: Dict[int, int] = field(default_factory=dict)   # loop sample k -> command j
+    on_source_tolerance_rad: float = TrackerParams().on_source_tolerance_rad
 
 
 def delivery_samples(n_steps: int, rate_hz: float, pointing_hz: float) -> Dict[int, int]:
@@ -201,7 +202,8 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
             acquired_s = deliver[ks[j]] / config.pointing_hz
             statuses.append(st)
             break
-    return _Stream(az0, el0, commands, acquired_s, statuses, deliver)
+    return _Stream(az0, el0, commands, acquired_s, statuses, deliver,
+                   tracker.params.on_source_tolerance_rad)
 
 
 class _Run:
@@ -252,6 +254,12 @@ class _Run:
         i_power, i_brake, i_stow, i_ovl0, i_ovl1 = R_POWER, R_BRAKE, R_STOW, R_OVL0, R_OVL1
         bag = self.bag
         pending = list(self.stream.statuses)      # source statuses still to write
+        # on_source as the ephemeris measures it (OnSourceWatch), at the supervisor's
+        # once-a-second read-back: the encoders against the command in force, extrapolated
+        # to the sample; the plan's part is the stream's acquisition (its TRACKING)
+        watch = OnSourceWatch(self.stream.on_source_tolerance_rad)
+        acquired_s = self.stream.acquired_s
+        written, in_force = [None], [None]
 
         def judge(a, s, t_s):
             brake = s[i_brake] != 0.0
@@ -293,6 +301,7 @@ class _Run:
                 point_el(t_cmd, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
                 if bag is not None:
                     bag.pointing(config.start_unix_s + t_cmd, config.source.name, cmd)
+                in_force[0] = (t_cmd, cmd)
             guard.published(round(t_s * 1e9))    # the sample both servos answer
             drive_az, rec_az, r_az = axis(readings[0], step_az, t_s)
             drive_el, rec_el, r_el = axis(readings[1], step_el, t_s)
@@ -306,7 +315,21 @@ class _Run:
                 bag.sample(t_s, readings, (r_az, r_el), (servo_az, servo_el),
                            plant.truth())
                 while pending and pending[0].stamp_unix_s <= config.start_unix_s + t_s:
-                    bag.source_status(pending.pop(0))
+                    written[0] = pending.pop(0)
+                    bag.source_status(written[0])
+                if k % word_every == 0 and in_force[0] is not None:
+                    t_cmd, c = in_force[0]
+                    dt = t_s - t_cmd
+                    command = (c.az_rad + (c.az_rate_rad_s + 0.5 * c.az_accel_rad_s2 * dt) * dt,
+                               c.el_rad + (c.el_rate_rad_s + 0.5 * c.el_accel_rad_s2 * dt) * dt)
+                    following = (machine.mode('az') == machine.mode('el')
+                                 == MODE_REMOTE_POSITION)
+                    if watch.observe(self.stream, acquired_s is not None and t_s >= acquired_s,
+                                     following, command,
+                                     (readings[0][i_angle], readings[1][i_angle])):
+                        written[0] = replace(written[0], stamp_unix_s=config.start_unix_s + t_s,
+                                             on_source=watch.on_source(self.stream))
+                        bag.source_status(written[0])
             return drive_az, drive_el
 
         return tick

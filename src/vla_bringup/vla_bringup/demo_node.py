@@ -18,6 +18,7 @@ from rclpy.parameter import Parameter
 
 from vla_bringup.demo import SETTLE_S, summarise
 from vla_bringup.qos import COMMAND, LATCHED, TELEMETRY
+from vla_common.spin import subscribed_by
 from vla_interfaces.msg import AntennaStatus, AxisStatus, Source, SourceStatus
 from vla_interfaces.srv import SetMode
 
@@ -125,9 +126,13 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
         return DemoResult(False, f'demo: FAILED: {why}' + (f'; exited: {dead}' if dead else ''))
 
     try:
-        both_standby = (lambda: standing_by(node.antenna, node.servo_mode))
-        if not spin_until(executor, lambda: both_standby() or graph.dead(), 60.0):
-            return fail('both axes did not reach standby within 60 s')
+        # the source is published once: wait until discovery has matched the ephemeris'
+        # subscription too, or it is lost
+        ready = (lambda: standing_by(node.antenna, node.servo_mode)
+                 and subscribed_by(node, node.source_pub, 'ephemeris'))
+        if not spin_until(executor, lambda: ready() or graph.dead(), 60.0):
+            return fail('both axes did not reach standby (or no ephemeris subscribed to '
+                        'the source) within 60 s')
         if graph.dead():
             return fail('a node exited during start-up')
         log.append('demo: both axes in standby')
@@ -154,11 +159,15 @@ def run_client(graph, namespace: str, ha_rad: float, dec_rad: float, track_s: fl
         log.append('demo: both axes in remote position')
         t0 = time.monotonic()
         tracking = SourceStatus.STATE_TRACKING
+        # on source: the plan tracking, both servos on the stream (not shaping toward it)
+        # and the ephemeris' measured on_source (the encoders within its tolerance)
         if not spin_until(executor, lambda: node.source_status.state == tracking
+                          and node.source_status.on_source
                           and all(node.on_command.values()), timeout_s):
             return fail(f'not on source after {timeout_s:.0f} s (state '
-                        f'{node.source_status.state}: {node.source_status.reason}; on the '
-                        f'command: {node.on_command})')
+                        f'{node.source_status.state}: {node.source_status.reason}; '
+                        f'on_source {node.source_status.on_source}; on the command: '
+                        f'{node.on_command})')
         log.append(f'demo: on source after {time.monotonic() - t0:.1f} s; settling '
                    f'{SETTLE_S:.0f} s, then tracking {track_s:.0f} s')
         _wait_clock(executor, node, SETTLE_S, graph)

@@ -15,11 +15,10 @@ import math
 import re
 from typing import Dict, List, Optional, Sequence, Tuple
 
-# SourceStatus.STATE_TRACKING, STATE_STOPPED and AxisStatus.MODE_REMOTE_POSITION
-# (vla_interfaces; the core needs no ROS import; test_ephemeris_array checks they agree)
-STATE_TRACKING = 2
-STATE_STOPPED = 6                 # a fixed az/el position held: on it
-ON_SOURCE_STATES = (STATE_TRACKING, STATE_STOPPED)
+from .tracker import ON_SOURCE_STATES, STATE_STOPPED, STATE_TRACKING  # noqa: F401
+
+# AxisStatus.MODE_REMOTE_POSITION and the SourceStatus states (vla_interfaces; the core
+# needs no ROS import; test_ephemeris_array checks they agree)
 MODE_STANDBY = 3
 MODE_REMOTE_POSITION = 6
 NO_STATE = 255                    # no source_status heard yet

@@ -35,6 +35,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 from vla_common.spin import run_node
 from vla_common.stamps import stamp_s
+from vla_common.units import ARCSEC_RAD as _ARCSEC
 from vla_interfaces.msg import (AntennaStatus, AxisStatus, PointingCommand, PointingSample,
                                 Source, SourceStatus)
 from std_srvs.srv import Trigger
@@ -44,11 +45,20 @@ from . import qos
 from .horizon import HorizonMask
 from .pointing_model import NO_MODEL, PointingModel
 from .source import SourceSpec
-from .tracker import Tracker, TrackerParams
+from .tracker import ON_SOURCE_STATES, OnSourceWatch, Tracker, TrackerParams, hold_axes
 
 _DEG = math.pi / 180.0
 # antenna_status comes at 1 Hz: a read-back older than 3 periods is not the present position
 POSITION_MAX_AGE_S = 3.0
+# A re-plan for axes that began to follow starts this far ahead (the last plan's time on
+# this node's clock, in sim time too, times the factor, within the bounds [s]): it is in
+# force by then, so the held axes set out on it from rest instead of chasing it. At least
+# the time a servo's reference takes to settle on the hold after the brakes release (the
+# axis lurches in a gust, and the shaper starts from its rate: 0.9-1.1 s in the demo).
+RESTART_LATENCY_FACTOR = 1.2
+RESTART_LATENCY_MIN_S = 1.2
+RESTART_LATENCY_MAX_S = 10.0
+RESTART_TRIES = 3           # planned again while a plan came in force after its start
 # why a source is refused before any antenna position came (callers may wait and retry)
 NO_POSITION_REASON = 'no antenna position yet (antenna_status)'
 
@@ -94,6 +104,9 @@ _FLOAT_PARAMS = {
                       604800.0, False),
     'replan_tolerance_rad': (0.5 * _DEG, '[rad] a new source starts from the present command '
                              'if the encoders are within this of it', 0.0, 0.5, False),
+    'on_source_tolerance_rad': (30.0 * _ARCSEC, '[rad] source_status on_source: both '
+                                'encoders within this of the command (and the plan '
+                                'tracking, both axes following)', 1e-6, 0.01, False),
     'sun_avoidance_deg': (0.0, '[deg] refuse a source or a slew within this angle of the '
                           'Sun, warn of a track that enters it; 0 = off (the VLA observes the '
                           'Sun)', 0.0, 45.0, False),
@@ -104,7 +117,7 @@ _CORE_FROM_NODE = ('dut1_s', 'pressure_hpa', 'temperature_c', 'relative_humidity
                    'wavelength_um', 'az_min_rad', 'az_max_rad', 'el_min_rad', 'el_max_rad',
                    'limit_margin_rad', 'az_v_max_rad_s', 'el_v_max_rad_s', 'az_a_max_rad_s2',
                    'el_a_max_rad_s2', 'keyhole_fraction', 'plan_step_s', 'plan_horizon_s',
-                   'rise_search_s', 'replan_tolerance_rad')
+                   'rise_search_s', 'replan_tolerance_rad', 'on_source_tolerance_rad')
 
 
 def tracker_params_from(values):
@@ -169,6 +182,7 @@ def status_to_msg(st):
     m.pointing_model = st.pointing_model
     m.pointing_terms = [n for n, _ in st.pointing_terms_rad]
     m.pointing_terms_rad = [float(v) for _, v in st.pointing_terms_rad]
+    m.on_source = bool(st.on_source)
     return m
 
 
@@ -235,7 +249,10 @@ class EphemerisNode(Node):
         self._local_authority = False  # the supervisor says the local unit holds command
         self._following = (False, False)  # (az, el) in remote position, remote authority
         self._restart_axes = (False, False)   # axes that began to follow, not yet re-planned
+        self._hold = (None, None)     # (az, el) [rad] streamed at rest until that re-plan
+        self._plan_latency_s = 0.0    # [s] of this node's clock the last plan took
         self._last_state = None
+        self._watch = OnSourceWatch(self.tracker.params.on_source_tolerance_rad)
         self.cmd_pub = self.create_publisher(PointingCommand, 'pointing_command', qos.COMMAND)
         self.status_pub = self.create_publisher(SourceStatus, 'source_status', qos.LATCHED)
         self.rejected_pub = self.create_publisher(SourceStatus, 'source_rejected', qos.COMMAND)
@@ -249,7 +266,7 @@ class EphemerisNode(Node):
         self.create_service(Trigger, 'reload_pointing_model', self._on_reload_model)
         period = 1.0 / self.get_parameter('rate_hz').value
         self.timer = self.create_timer(period, self._on_timer)
-        self.status_pub.publish(status_to_msg(self.tracker.status(self._now_s())))
+        self.status_pub.publish(self._status_msg(self.tracker.status(self._now_s())))
 
     # -- parameters
     def _values(self, overrides=None):
@@ -269,6 +286,7 @@ class EphemerisNode(Node):
         except (ValueError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         self.tracker.update_params(new)   # applies to the next source
+        self._watch.tolerance_rad = new.on_source_tolerance_rad    # to the next reading
         if model is not None:
             self._apply_model(model)
         return SetParametersResult(successful=True)
@@ -279,7 +297,7 @@ class EphemerisNode(Node):
             self.tracker.set_pointing_model(model, t)
             st = self.tracker.status(t)
         self.get_logger().info(f'pointing model now {model.describe()}')
-        self.status_pub.publish(status_to_msg(st))
+        self.status_pub.publish(self._status_msg(st))
 
     def _on_reload_model(self, request, response):
         path = self.get_parameter('pointing_model_file').value
@@ -315,28 +333,59 @@ class EphemerisNode(Node):
                           for mode in (msg.az_mode, msg.el_mode))
         newly = tuple(now and not before for now, before in zip(following, self._following))
         self._following = following
+        # (an axis that begins to follow is re-planned first: the next read-back judges)
+        judged = t > 0.0 and not any(newly)
+        if judged and self._observe(t, msg.az_position_rad, msg.el_position_rad, following):
+            self.status_pub.publish(self._status_msg(self.tracker.status(self._now_s())))
         if any(newly):
             # merged while waiting, as sources are: a flapping mode queues one re-plan
+            p = self.tracker.params
+            at = ((msg.az_position_rad, p.az_min_rad, p.az_max_rad),
+                  (msg.el_position_rad, p.el_min_rad, p.el_max_rad))
             with self._pending_lock:
                 queued = any(self._restart_axes)
                 self._restart_axes = tuple(a or b for a, b in zip(self._restart_axes, newly))
+                # until its re-plan an axis is held where it stands (inside the travel the
+                # commands keep), not sent after the old plan
+                self._hold = tuple(
+                    min(max(x, lo + p.limit_margin_rad), hi - p.limit_margin_rad)
+                    if n and math.isfinite(x) else h
+                    for n, h, (x, lo, hi) in zip(newly, self._hold, at))
             if not queued:
                 self._planner.submit(self._restart)
+
+    def _observe(self, t_s, az_rad, el_rad, following):
+        """Judge the read-back stamped ``t_s`` against the command then (OnSourceWatch);
+        return True if on_source changed."""
+        key = self.tracker.plan_key
+        c = self.tracker.command(t_s) if key is not None else None
+        command = (c.az_rad, c.el_rad) if c is not None else (math.nan, math.nan)
+        return self._watch.observe(key, key is not None and self.tracker.planned_on_source(t_s),
+                                   all(following), command, (az_rad, el_rad))
+
+    def _status_msg(self, st):
+        """SourceStatus of ``st`` with the measured on_source of the plan in force."""
+        return status_to_msg(replace(st, on_source=st.state in ON_SOURCE_STATES
+                                     and self._watch.on_source(self.tracker.plan_key)))
 
     def _restart(self):
         """Worker thread: re-plan the source in force for the axes that began to follow
         the stream, from where they stand (``Tracker.restart``).
 
-        The plan starts now, from the read-back sent with the mode change: later than the
-        axes set out, which allows for an axis that sets out late (released from its
-        brakes in a gust, its shaped reference starts with a rate away from the plan for
-        about a second). An axis ahead of its plan meets it at once (its shaper
-        accelerates less); one behind a slew planned at the acceleration limit catches up
-        only once the plan brakes (the demo under load: 96 arcsec behind at the planned
-        acquisition, made up 5 s later; planned from the change, 180-210 arcsec).
+        From the switch until this re-plan is in force the timer streams those axes at
+        rest where they stood (``hold_axes``), and the re-plan starts from there, at rest,
+        a moment ahead of now (``RESTART_LATENCY_*``: the time the last plan took), so it
+        is in force before the axes set out on it; one that came in force later is
+        planned again, further ahead. Started at the switch instead, the axes chased a
+        plan already under way at the shaper's own acceleration and could not catch it
+        before it braked (the demo: 224-855 arcsec behind at the planned acquisition,
+        on source 6-13 s after the plan said tracking; now within the next read-back).
+        The cost is the wait: a source moving fast in azimuth is acquired later by about
+        twice that (sim time multiplies it by the real-time factor).
         """
         with self._pending_lock:
             newly, self._restart_axes = self._restart_axes, (False, False)
+            hold = self._hold
         axes = ' and '.join(a for a, n in zip(('az', 'el'), newly) if n)
         try:
             with self._plan_lock:     # now and the position once the lock is held
@@ -349,16 +398,37 @@ class EphemerisNode(Node):
                             f'position is unknown: {self.tracker.source_name!r} not '
                             're-planned')
                     return
-                st = self.tracker.restart(t, *position, *sensed[3:], newly)
+                # a held axis starts at rest where it is held, once the plan is in force
+                start = [(h, 0.0) if n and h is not None else (x, w)
+                         for n, h, x, w in zip(newly, hold, position, sensed[3:])]
+                for tries in range(1, RESTART_TRIES + 1):
+                    t_start = t + min(max(RESTART_LATENCY_FACTOR * self._plan_latency_s,
+                                          RESTART_LATENCY_MIN_S), RESTART_LATENCY_MAX_S)
+                    st = self.tracker.restart(t_start, start[0][0], start[1][0],
+                                              start[0][1], start[1][1], newly)
+                    now = self._now_s()
+                    self._plan_latency_s = now - t
+                    if st is None or not st.accepted or now <= t_start:
+                        break
+                    t = now           # in force after its start: plan again, further ahead
+                how = (f'{tries} plans, ' if tries > 1 else '') + (
+                    f'setting out {t_start - now:+.2f} s from now')
+                if st is not None and st.accepted:    # (its status now, not at its start)
+                    st = self.tracker.status(self._now_s())
         except Exception as exc:    # the worker never dies silently
             self.get_logger().error(f're-planning for {axes} failed: {exc}')
             return
+        finally:
+            with self._pending_lock:     # released, unless a later switch queued another
+                self._hold = tuple(None if n and not q else h for n, q, h in zip(
+                    newly, self._restart_axes, self._hold))
         if st is None:
             return
         if st.accepted:
             self.get_logger().info(f'{axes} began to follow the pointing stream: {st.name!r} '
-                                   f're-planned from where the antenna stands ({st.reason})')
-            self.status_pub.publish(status_to_msg(st))
+                                   f're-planned from where the antenna stands ({how}; '
+                                   f'{st.reason})')
+            self.status_pub.publish(self._status_msg(st))
             self._last_state = st.state
         else:
             self.get_logger().warning(f'{axes} began to follow the pointing stream; '
@@ -395,16 +465,17 @@ class EphemerisNode(Node):
                 az, el = position
             with self._plan_lock:
                 st = self.tracker.set_source(spec, t, az, el)
+                self._plan_latency_s = self._now_s() - t
         except Exception as exc:   # a callback never crashes the executor
             st = replace(self.tracker.status(t), name=getattr(msg, 'name', ''),
                          accepted=False, reason=f'internal error: {exc}')
         if st.accepted:
             self.get_logger().info(f'source {st.name!r} accepted: {st.reason}')
-            self.status_pub.publish(status_to_msg(st))
+            self.status_pub.publish(self._status_msg(st))
             self._last_state = st.state
         else:
             self.get_logger().warning(f'source {st.name!r} rejected: {st.reason}')
-            self.rejected_pub.publish(status_to_msg(st))
+            self.rejected_pub.publish(self._status_msg(st))
         return st
 
     def _on_source(self, msg):
@@ -440,7 +511,7 @@ class EphemerisNode(Node):
         st = self._handle(request.source)
         response.success = bool(st.accepted)
         response.message = st.reason
-        response.status = status_to_msg(st)
+        response.status = self._status_msg(st)
         return response
 
     # -- the 20 Hz loop
@@ -454,6 +525,9 @@ class EphemerisNode(Node):
             cur, ahead = self.tracker.command_and_lookahead(t, span, n)
             if cur is None:
                 return
+            hold = self._hold
+            if hold != (None, None):
+                cur, ahead = hold_axes(cur, hold), [hold_axes(s, hold) for s in ahead]
             self.cmd_pub.publish(pointing_command_msg(t, self.tracker.source_name, cur, ahead))
             if self.tracker.limit_clips > self._clips_reported:
                 self.get_logger().error(
@@ -463,7 +537,7 @@ class EphemerisNode(Node):
             st = self.tracker.status(t)
             if st.state != self._last_state:
                 self._last_state = st.state
-                self.status_pub.publish(status_to_msg(st))
+                self.status_pub.publish(self._status_msg(st))
         except Exception as exc:   # never crash the executor; keep the last command stream
             self.get_logger().error(f'command cycle failed: {exc}', throttle_duration_sec=5.0)
 

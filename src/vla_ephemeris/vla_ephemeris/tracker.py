@@ -41,6 +41,7 @@ from .sky_track import SkyTrack
 from .source import FRAME_AZEL, FRAME_HADEC, FRAME_RADEC_J2000, FRAMES, SourceSpec
 from .sun import position_refusal, sun_check
 from .wrap import Branch, sky_direction
+from vla_common.units import ARCSEC_RAD as _ARCSEC
 
 # (re-exported: the tracker's users import the source and sky track from here too)
 __all__ = ['FRAME_AZEL', 'FRAME_HADEC', 'FRAME_RADEC_J2000', 'FRAMES', 'NO_MODEL',
@@ -54,9 +55,51 @@ STATE_UNREACHABLE = 3
 STATE_KEYHOLE = 4
 STATE_SET = 5
 STATE_STOPPED = 6
+# the plan's states in which the antenna should be on its source (following or holding)
+ON_SOURCE_STATES = (STATE_TRACKING, STATE_STOPPED)
 
 _DEG = math.pi / 180.0
 _DEG_PER_MIN = _DEG / 60.0
+
+
+class OnSourceWatch:
+    """Whether the antenna is on its source, measured rather than planned.
+
+    A plan says when the antenna should be tracking; an axis switched to remote position
+    late, or held back by its reference shaper or by wind, is not there yet. This watch
+    takes the antenna's measured axis angles (the supervisor's read-back, once a second and
+    on every change) and calls the antenna on source while the plan is in TRACKING or
+    STOPPED, both axes follow the stream (remote position, remote authority), and both
+    encoders are within ``tolerance_rad`` of the command at the reading's stamp. It is
+    re-judged at every reading (not latched), and a new plan starts off source.
+    """
+
+    def __init__(self, tolerance_rad: float):
+        """Build off source, with ``tolerance_rad`` [rad] per axis."""
+        if not (math.isfinite(tolerance_rad) and tolerance_rad > 0.0):
+            raise ValueError(f'tolerance_rad={tolerance_rad!r} must be positive')
+        self.tolerance_rad = float(tolerance_rad)
+        self._key = None
+        self._on = False
+
+    def on_source(self, key) -> bool:
+        """On source under the plan ``key`` (a plan not yet judged is not)."""
+        return self._on and key is not None and key is self._key
+
+    def observe(self, key, planned_on: bool, following: bool, command_rad, measured_rad
+                ) -> bool:
+        """Judge one reading; return True if :meth:`on_source` for ``key`` changed.
+
+        ``key``: the plan in force (Tracker.plan_key); ``planned_on``: the plan is on source
+        at the reading's stamp; ``following``: both axes follow the stream;
+        ``command_rad``, ``measured_rad``: (az, el) [rad] commanded at the stamp and read.
+        """
+        before = self.on_source(key)
+        self._key = key
+        self._on = bool(key is not None and planned_on and following and all(
+            math.isfinite(c) and math.isfinite(m) and abs(c - m) <= self.tolerance_rad
+            for c, m in zip(command_rad, measured_rad)))
+        return self._on != before
 
 
 @dataclass(frozen=True)
@@ -87,6 +130,7 @@ class TrackerParams:
     plan_horizon_s: float = 43200.0              # [s] longest track planned at once
     rise_search_s: float = 86400.0               # [s] how far ahead to look for a rise
     replan_tolerance_rad: float = 0.5 * _DEG     # [rad] re-plan from the command if within
+    on_source_tolerance_rad: float = 30.0 * _ARCSEC   # [rad] on source: encoders this near
     sun_avoidance_rad: float = 0.0               # [rad] keep-out radius about the Sun; 0 = off
     horizon_mask: HorizonMask = HorizonMask()    # minimum elevation per azimuth (none)
 
@@ -110,6 +154,7 @@ class TrackerParams:
         chk('plan_horizon_s', 60.0, 7 * 86400.0)
         chk('rise_search_s', 0.0, 7 * 86400.0)
         chk('replan_tolerance_rad', 0.0, 0.5)
+        chk('on_source_tolerance_rad', 1e-6, 0.01)
         chk('sun_avoidance_rad', 0.0, 0.25 * math.pi)
         chk('dut1_s', -1.0, 1.0)
         if not 2 * math.pi <= self.az_max_rad - self.az_min_rad <= 4 * math.pi:
@@ -147,6 +192,7 @@ class TrackStatus:
     keyhole_end_s: float = math.nan
     pointing_model: str = ''          # version of the model applied ('' none)
     pointing_terms_rad: tuple = ()    # its non-zero terms, (name, value [rad]) pairs
+    on_source: bool = False           # measured (OnSourceWatch), not planned
 
 
 @dataclass(frozen=True)
@@ -160,6 +206,19 @@ class PointingSample:
     el_rate_rad_s: float
     az_accel_rad_s2: float
     el_accel_rad_s2: float
+
+
+def hold_axes(sample, hold):
+    """``sample`` with each axis that ``hold`` names ((az or None, el or None) [rad]) at
+    rest at that angle: what the ephemeris streams to an axis between its switch to
+    remote position and its re-plan, so the servo holds where it stands instead of setting
+    out after the old plan (which the new one then starts behind)."""
+    az, el = hold
+    if az is not None:
+        sample = replace(sample, az_rad=az, az_rate_rad_s=0.0, az_accel_rad_s2=0.0)
+    if el is not None:
+        sample = replace(sample, el_rad=el, el_rate_rad_s=0.0, el_accel_rad_s2=0.0)
+    return sample
 
 
 class Tracker:
@@ -355,6 +414,17 @@ class Tracker:
         self._plan = stop_plan(spec, t_unix_s, self.command(t_unix_s), self._lim)
 
     @property
+    def plan_key(self):
+        """The plan in force (None when idle): a new plan is a new object, so an
+        OnSourceWatch keyed on it starts off source."""
+        return self._plan
+
+    def planned_on_source(self, t_unix_s):
+        """Whether the plan has the antenna following its source or holding its position
+        at ``t_unix_s`` [s] (TRACKING or STOPPED); where it is, OnSourceWatch measures."""
+        return self._plan is not None and self._state(t_unix_s) in ON_SOURCE_STATES
+
+    @property
     def source_name(self):
         """Name of the current source ('' when idle)."""
         return self._plan.spec.name if self._plan else ''
@@ -432,15 +502,23 @@ class Tracker:
         pl = self._plan
         words = {STATE_SLEWING: 'slewing to acquire', STATE_TRACKING: 'tracking',
                  STATE_UNREACHABLE: ('below the elevation limit; waiting for rise'
-                                     if t < pl.t_rise else
+                                     if self._before_rise(t) else
                                      'unwinding the cable wrap (az travel limit): off source'),
                  STATE_KEYHOLE: 'in the zenith keyhole: off source, re-acquiring',
                  STATE_SET: 'track ended (source set or duration reached); holding',
                  STATE_STOPPED: 'holding a fixed position'}
         text = words.get(state, '')
-        if state == STATE_UNREACHABLE and t < pl.t_rise:
+        if state == STATE_UNREACHABLE and self._before_rise(t):
             text += f' in {pl.t_rise - t:.0f} s'
         return text + (f'; {pl.note}' if pl.note else '')
+
+    def _before_rise(self, t):
+        """Waiting for the source to rise at ``t``: before the plan's rise, which is later
+        than the plan's start (a plan that starts ahead, a restart, holds until then with
+        its source up: slewing, not waiting)."""
+        pl = self._plan
+        return (pl.sky is not None and t < pl.t_rise
+                and pl.t_rise > float(pl.sky.t[0]))
 
     def _state(self, t):
         pl = self._plan
@@ -452,7 +530,7 @@ class Tracker:
         if all(isinstance(k, FollowPiece) for k in kinds):
             return STATE_TRACKING
         if t < pl.t_acquired:
-            return STATE_UNREACHABLE if t < pl.t_rise else STATE_SLEWING
+            return STATE_UNREACHABLE if self._before_rise(t) else STATE_SLEWING
         kind = 'keyhole'
         for gap in pl.gaps:
             if gap.t_end_s <= t:

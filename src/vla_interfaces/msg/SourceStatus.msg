@@ -5,7 +5,7 @@
 
 uint8 STATE_IDLE = 0         # no source
 uint8 STATE_SLEWING = 1      # moving to acquire the source
-uint8 STATE_TRACKING = 2     # on source
+uint8 STATE_TRACKING = 2     # following the source (planned; on_source says it is there)
 uint8 STATE_UNREACHABLE = 3  # the source cannot be followed now (below limit, outside travel)
 uint8 STATE_KEYHOLE = 4      # inside a window where the required rate exceeds the drive
 uint8 STATE_SET = 5          # the source has set below the elevation limit / track ended
@@ -25,3 +25,5 @@ float64 keyhole_end_s        # [s] from header.stamp to its end (NaN: none)
 string pointing_model        # version of the pointing model applied to the commands ('' none)
 string[] pointing_terms      # its non-zero TPOINT terms (vla_ephemeris.pointing_model) ...
 float64[] pointing_terms_rad # ... and their values [rad]
+bool on_source               # measured: TRACKING or STOPPED, both axes following the stream, both
+                             # encoders within on_source_tolerance_rad of the command (1 Hz)
