@@ -250,11 +250,14 @@ def test_a_source_beside_the_sun_is_refused_once_the_radius_is_set(ephemeris_and
 
 
 def test_an_axis_switched_to_remote_position_restarts_the_slew_where_it_stands(
-        ephemeris_and_peer):
+        ephemeris_and_peer, monkeypatch):
     # CI (the demo's test): the source came in standby, remote position later; the slew
     # planned at the source ran on without the antenna, which was still 432 arcsec behind
     # it 10 s after the planned acquisition (here, 1.6 s late under load: 640 arcsec at
     # the planned acquisition)
+    from vla_ephemeris import ephemeris_node
+    # the re-plan sets out 5 s ahead: room for a slow machine before it moves
+    monkeypatch.setattr(ephemeris_node, 'RESTART_LATENCY_MIN_S', 5.0)
     node, peer, ex = ephemeris_and_peer
     commands, statuses = [], []
     peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
@@ -337,3 +340,41 @@ def test_on_source_is_measured_from_the_read_back_not_planned(ephemeris_and_peer
     assert [s.on_source for s in read_back(0.0)] == [True]
     # an axis leaving remote position takes the antenna off source
     assert [s.on_source for s in read_back(0.0, AxisStatus.MODE_STANDBY)] == [False]
+
+
+def test_an_axis_switched_while_the_other_follows_leaves_the_other_on_its_plan(
+        ephemeris_and_peer):
+    # a re-plan that set out ahead would command the following axis to its start, at rest,
+    # until then (review finding): with another axis following it starts now
+    node, peer, ex = ephemeris_and_peer
+    commands, statuses = [], []
+    peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
+                             qos.COMMAND)
+    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+    src_pub = source_publisher_at_rest(node, peer, ex)
+    src_pub.publish(Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5,
+                           dec_rad=0.53))
+    assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
+                      10.0)
+    status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+    remote, standby = AxisStatus.MODE_REMOTE_POSITION, AxisStatus.MODE_STANDBY
+    status_pub.publish(AntennaStatus(
+        az_mode=remote, el_mode=standby, position_stamp=node.get_clock().now().to_msg(),
+        az_position_rad=0.1, el_position_rad=0.7))
+    # az held, then set out on its re-plan
+    assert spin_until(ex, lambda: len(commands) > 2
+                      and abs(commands[-1].current.az_rate_rad_s) > 1e-5, 15.0)
+    n = len(commands)
+    az_now = commands[-1].current.az_rad
+    status_pub.publish(AntennaStatus(
+        az_mode=remote, el_mode=remote, position_stamp=node.get_clock().now().to_msg(),
+        az_position_rad=az_now, el_position_rad=0.7))
+    n_status = len(statuses)
+    assert spin_until(ex, lambda: len(statuses) > n_status, 5.0)
+    assert spin_until(ex, lambda: len(commands) > n + 20, 5.0)
+    az = [(c.current.az_rad, c.current.az_rate_rad_s) for c in commands[n - 1:]]
+    # az keeps moving, continuously: never held at rest, no step beyond its rate
+    assert all(abs(w) > 1e-5 for _, w in az)
+    a_max = node.tracker.params.az_a_max_rad_s2
+    for (x0, w0), (x1, w1) in zip(az, az[1:]):
+        assert abs(w1 - w0) < a_max * 0.2 + 1e-9

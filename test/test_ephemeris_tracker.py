@@ -540,6 +540,9 @@ def test_on_source_watch_judges_every_reading_against_the_tolerance():
     assert w.observe(other, True, True, cmd, cmd) is True      # other was off: now on
     assert w.on_source(other) and not w.on_source(plan)
     assert not w.observe(None, True, True, cmd, cmd) and not w.on_source(None)
+    w.observe(plan, True, True, cmd, cmd)
+    w.reset()                   # the commands changed (a pointing model): judge again
+    assert not w.on_source(plan)
     for bad in (0.0, -tol, math.nan, math.inf):
         with pytest.raises(ValueError):
             OnSourceWatch(bad)
@@ -582,3 +585,16 @@ def test_a_plan_that_starts_ahead_is_slewing_before_it_not_waiting_for_a_rise():
     st = tr.set_source(down, T0 + 2.0, 0.0, 0.9)
     assert st.accepted and tr.status(T0 + 3.0).state == STATE_UNREACHABLE
     assert 'waiting for rise' in tr.status(T0 + 3.0).reason
+
+
+def test_a_status_moved_later_moves_its_relative_times():
+    from vla_ephemeris.tracker import TrackStatus
+    st = TrackStatus(100.0, acquisition_time_s=3.0, time_to_set_s=50.0, keyhole_start_s=20.0,
+                     keyhole_end_s=30.0)
+    m = st.moved_to(105.0)
+    assert (m.stamp_unix_s, m.acquisition_time_s, m.time_to_set_s, m.keyhole_start_s,
+            m.keyhole_end_s) == (105.0, 0.0, 45.0, 15.0, 25.0)
+    assert math.isinf(TrackStatus(0.0).moved_to(1.0).time_to_set_s)
+    assert math.isnan(TrackStatus(0.0).moved_to(1.0).keyhole_start_s)
+    with pytest.raises(ValueError):
+        st.moved_to(99.0)

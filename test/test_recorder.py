@@ -375,7 +375,17 @@ def test_live_messages_are_stamped_at_their_receipt_in_order(ros_context, tmp_pa
         got = [(m.log_time, d.interlocks) for _, ch, m, d in make_reader(
             fh, decoder_factories=[DecoderFactory()]).iter_decoded_messages(log_time_order=False)
             if ch.topic.endswith('servo_status')]
-    assert [i for _, i in got] == list(range(40))           # written in the order sent
+    if take_period_s:
+        assert [i for _, i in got] == list(range(40))       # written in the order sent
+    else:
+        # a callback a message: across topics in the executor's order, which takes two
+        # messages ready at once in its own order (CI: 30 before 29 under load); each
+        # topic in the order sent, and the log times never step back in the file
+        assert sorted(i for _, i in got) == list(range(40))
+        for parity in (0, 1):
+            mine = [i for _, i in got if i % 2 == parity]
+            assert mine == sorted(mine)
+        assert [t for t, _ in got] == sorted(t for t, _ in got)
     for (log_ns, i) in got:
         assert sent[i] <= log_ns <= taken_by
 

@@ -156,6 +156,7 @@ class _Stream:
     statuses: list = field(default_factory=list)   # TrackStatus at the start, on source
     deliver: Dict[int, int] = field(default_factory=dict)   # loop sample k -> command j
     on_source_tolerance_rad: float = TrackerParams().on_source_tolerance_rad
+    planned_on: Dict[int, bool] = field(default_factory=dict)   # read-back k -> plan on source
 
 
 def delivery_samples(n_steps: int, rate_hz: float, pointing_hz: float) -> Dict[int, int]:
@@ -202,8 +203,19 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
             acquired_s = deliver[ks[j]] / config.pointing_hz
             statuses.append(st)
             break
+    # the plan's part of on_source at each once-a-second read-back (keyholes, unwinds and
+    # the end of the track are off source whatever the encoders say)
+    every = read_back_every(config)
+    planned_on = {k: tracker.planned_on_source(config.start_unix_s + k / config.rate_hz)
+                  for k in range(0, n_steps, every)}
     return _Stream(az0, el0, commands, acquired_s, statuses, deliver,
-                   tracker.params.on_source_tolerance_rad)
+                   tracker.params.on_source_tolerance_rad, planned_on)
+
+
+def read_back_every(config: BatchConfig) -> int:
+    """Loop samples between the supervisor's word to the servos and its read-back to the
+    ephemeris (antenna_status: once a second)."""
+    return max(1, int(round(config.rate_hz)))
 
 
 class _Run:
@@ -243,7 +255,7 @@ class _Run:
         machine = sup.machine
         sup_sample, sup_tick = sup.sample, sup.tick
         # the supervisor's word (antenna_status: on a change and once a second)
-        word_every = max(1, int(round(config.rate_hz)))
+        word_every = read_back_every(config)
         words = (servo_az.set_mode, servo_el.set_mode)
         asked = [False]
         point_az, point_el = servo_az.pointing, servo_el.pointing
@@ -258,7 +270,7 @@ class _Run:
         # once-a-second read-back: the encoders against the command in force, extrapolated
         # to the sample; the plan's part is the stream's acquisition (its TRACKING)
         watch = OnSourceWatch(self.stream.on_source_tolerance_rad)
-        acquired_s = self.stream.acquired_s
+        planned_on = self.stream.planned_on
         written, in_force = [None], [None]
 
         def judge(a, s, t_s):
@@ -324,10 +336,9 @@ class _Run:
                                c.el_rad + (c.el_rate_rad_s + 0.5 * c.el_accel_rad_s2 * dt) * dt)
                     following = (machine.mode('az') == machine.mode('el')
                                  == MODE_REMOTE_POSITION)
-                    if watch.observe(self.stream, acquired_s is not None and t_s >= acquired_s,
-                                     following, command,
+                    if watch.observe(self.stream, planned_on.get(k, False), following, command,
                                      (readings[0][i_angle], readings[1][i_angle])):
-                        written[0] = replace(written[0], stamp_unix_s=config.start_unix_s + t_s,
+                        written[0] = replace(written[0].moved_to(config.start_unix_s + t_s),
                                              on_source=watch.on_source(self.stream))
                         bag.source_status(written[0])
             return drive_az, drive_el

@@ -95,10 +95,12 @@ def share_sim_clock(node: Node, owner: Optional[Node]) -> Optional[Node]:
 def subscribed_by(node: Node, publisher, node_name: str) -> bool:
     """Whether discovery has matched ``publisher`` (of ``node``) with a subscription of a
     node named ``node_name`` (in any namespace). A message published once before that is
-    lost to it; a count of subscriptions does not tell (a recorder subscribes to every
-    topic)."""
-    return any(i.node_name == node_name
-               for i in node.get_subscriptions_info_by_topic(publisher.topic_name))
+    lost to it. A count of matched subscriptions alone does not tell (a recorder subscribes
+    to every topic), nor the graph alone (it can list a subscription before its match):
+    both must agree."""
+    infos = node.get_subscriptions_info_by_topic(publisher.topic_name)
+    return (any(i.node_name == node_name for i in infos)
+            and publisher.get_subscription_count() >= len(infos))
 
 
 def start_error_text(exc: BaseException) -> str:

@@ -295,6 +295,7 @@ class EphemerisNode(Node):
         t = self._now_s()
         with self._plan_lock:
             self.tracker.set_pointing_model(model, t)
+            self._watch.reset()       # the commands step by the model's change: judge again
             st = self.tracker.status(t)
         self.get_logger().info(f'pointing model now {model.describe()}')
         self.status_pub.publish(self._status_msg(st))
@@ -398,22 +399,32 @@ class EphemerisNode(Node):
                             f'position is unknown: {self.tracker.source_name!r} not '
                             're-planned')
                     return
-                # a held axis starts at rest where it is held, once the plan is in force
-                start = [(h, 0.0) if n and h is not None else (x, w)
-                         for n, h, x, w in zip(newly, hold, position, sensed[3:])]
+                # Ahead only while no other axis follows the old plan: a new plan starting
+                # ahead commands its start (at rest) until then, which would stop that axis.
+                others = any(f and not n for f, n in zip(self._following, newly))
+                accepted = None
                 for tries in range(1, RESTART_TRIES + 1):
-                    t_start = t + min(max(RESTART_LATENCY_FACTOR * self._plan_latency_s,
-                                          RESTART_LATENCY_MIN_S), RESTART_LATENCY_MAX_S)
+                    lead = 0.0 if others else min(max(
+                        RESTART_LATENCY_FACTOR * self._plan_latency_s, RESTART_LATENCY_MIN_S),
+                        RESTART_LATENCY_MAX_S)
+                    t_start = t + lead
+                    # a held axis starts at rest where it is held; the others from where
+                    # they will be at the start
+                    moved = self._position(t_start) or position
+                    start = [(h, 0.0) if n and h is not None else (x, w)
+                             for n, h, x, w in zip(newly, hold, moved, sensed[3:])]
                     st = self.tracker.restart(t_start, start[0][0], start[1][0],
                                               start[0][1], start[1][1], newly)
                     now = self._now_s()
                     self._plan_latency_s = now - t
-                    if st is None or not st.accepted or now <= t_start:
+                    if st is not None and st.accepted:
+                        accepted = st
+                    if st is None or not st.accepted or now <= t_start or not lead:
                         break
                     t = now           # in force after its start: plan again, further ahead
                 how = (f'{tries} plans, ' if tries > 1 else '') + (
                     f'setting out {t_start - now:+.2f} s from now')
-                if st is not None and st.accepted:    # (its status now, not at its start)
+                if accepted is not None:    # a plan is in force: its status now
                     st = self.tracker.status(self._now_s())
         except Exception as exc:    # the worker never dies silently
             self.get_logger().error(f're-planning for {axes} failed: {exc}')
@@ -464,8 +475,9 @@ class EphemerisNode(Node):
             else:
                 az, el = position
             with self._plan_lock:
+                t_plan = self._now_s()
                 st = self.tracker.set_source(spec, t, az, el)
-                self._plan_latency_s = self._now_s() - t
+                self._plan_latency_s = self._now_s() - t_plan
         except Exception as exc:   # a callback never crashes the executor
             st = replace(self.tracker.status(t), name=getattr(msg, 'name', ''),
                          accepted=False, reason=f'internal error: {exc}')
@@ -522,10 +534,12 @@ class EphemerisNode(Node):
         try:
             n = self.get_parameter('lookahead_n').value
             span = self.get_parameter('lookahead_s').value
+            # the hold first: the worker installs a re-plan before it releases the hold,
+            # so a released hold always goes with the new plan
+            hold = self._hold
             cur, ahead = self.tracker.command_and_lookahead(t, span, n)
             if cur is None:
                 return
-            hold = self._hold
             if hold != (None, None):
                 cur, ahead = hold_axes(cur, hold), [hold_axes(s, hold) for s in ahead]
             self.cmd_pub.publish(pointing_command_msg(t, self.tracker.source_name, cur, ahead))

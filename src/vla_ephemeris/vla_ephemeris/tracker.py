@@ -79,12 +79,16 @@ class OnSourceWatch:
         if not (math.isfinite(tolerance_rad) and tolerance_rad > 0.0):
             raise ValueError(f'tolerance_rad={tolerance_rad!r} must be positive')
         self.tolerance_rad = float(tolerance_rad)
-        self._key = None
-        self._on = False
+        self.reset()
+
+    def reset(self) -> None:
+        """Off source until the next reading is judged (the commands changed)."""
+        self._judged = (None, False)     # (plan key, on source): one object, read whole
 
     def on_source(self, key) -> bool:
         """On source under the plan ``key`` (a plan not yet judged is not)."""
-        return self._on and key is not None and key is self._key
+        judged_key, on = self._judged
+        return on and key is not None and key is judged_key
 
     def observe(self, key, planned_on: bool, following: bool, command_rad, measured_rad
                 ) -> bool:
@@ -95,11 +99,11 @@ class OnSourceWatch:
         ``command_rad``, ``measured_rad``: (az, el) [rad] commanded at the stamp and read.
         """
         before = self.on_source(key)
-        self._key = key
-        self._on = bool(key is not None and planned_on and following and all(
+        on = bool(key is not None and planned_on and following and all(
             math.isfinite(c) and math.isfinite(m) and abs(c - m) <= self.tolerance_rad
             for c, m in zip(command_rad, measured_rad)))
-        return self._on != before
+        self._judged = (key, on)
+        return on != before
 
 
 @dataclass(frozen=True)
@@ -193,6 +197,19 @@ class TrackStatus:
     pointing_model: str = ''          # version of the model applied ('' none)
     pointing_terms_rad: tuple = ()    # its non-zero terms, (name, value [rad]) pairs
     on_source: bool = False           # measured (OnSourceWatch), not planned
+
+    def moved_to(self, t_unix_s):
+        """The same status stamped ``t_unix_s`` [s] (not before its stamp): its times,
+        relative to the stamp, moved with it (acquisition and set not below 0)."""
+        dt = t_unix_s - self.stamp_unix_s
+        if not dt >= 0.0:
+            raise ValueError(f'cannot move a status stamped {self.stamp_unix_s} back to '
+                             f'{t_unix_s}')
+        return replace(self, stamp_unix_s=t_unix_s,
+                       acquisition_time_s=max(self.acquisition_time_s - dt, 0.0),
+                       time_to_set_s=max(self.time_to_set_s - dt, 0.0),
+                       keyhole_start_s=self.keyhole_start_s - dt,
+                       keyhole_end_s=self.keyhole_end_s - dt)
 
 
 @dataclass(frozen=True)
