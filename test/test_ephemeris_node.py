@@ -44,6 +44,21 @@ def source_publisher_at_rest(node, peer, ex):
     return src_pub
 
 
+def slewing_to_3c286_in_standby(node, peer, ex):
+    """Give ``node`` 3C286 with the antenna at rest in standby; return the lists that
+    collect its pointing commands and source statuses, once it accepted the source."""
+    commands, statuses = [], []
+    peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
+                             qos.COMMAND)
+    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+    src_pub = source_publisher_at_rest(node, peer, ex)
+    src_pub.publish(Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5,
+                           dec_rad=0.53))
+    assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
+                      10.0)
+    return commands, statuses
+
+
 def test_node_accepts_rejects_and_streams(ephemeris_and_peer, caplog):
     from rcl_interfaces.msg import Log
     caplog.set_level(logging.DEBUG)
@@ -259,15 +274,7 @@ def test_an_axis_switched_to_remote_position_restarts_the_slew_where_it_stands(
     # the re-plan sets out 5 s ahead: room for a slow machine before it moves
     monkeypatch.setattr(ephemeris_node, 'RESTART_LATENCY_MIN_S', 5.0)
     node, peer, ex = ephemeris_and_peer
-    commands, statuses = [], []
-    peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
-                             qos.COMMAND)
-    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
-    src_pub = source_publisher_at_rest(node, peer, ex)
-    src_pub.publish(Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5,
-                           dec_rad=0.53))
-    assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
-                      10.0)
+    commands, statuses = slewing_to_3c286_in_standby(node, peer, ex)
     wait_s = 3.0
     spin_until(ex, lambda: False, wait_s)
     # the planned slew has left the standing antenna: rate A t, A = 15 deg/min^2
@@ -347,15 +354,7 @@ def test_an_axis_switched_while_the_other_follows_leaves_the_other_on_its_plan(
     # a re-plan that set out ahead would command the following axis to its start, at rest,
     # until then (review finding): with another axis following it starts now
     node, peer, ex = ephemeris_and_peer
-    commands, statuses = [], []
-    peer.create_subscription(PointingCommand, 'pointing_command', commands.append,
-                             qos.COMMAND)
-    peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
-    src_pub = source_publisher_at_rest(node, peer, ex)
-    src_pub.publish(Source(name='3C286', frame=Source.FRAME_HADEC, ha_rad=-0.5,
-                           dec_rad=0.53))
-    assert spin_until(ex, lambda: any(s.name == '3C286' and s.accepted for s in statuses),
-                      10.0)
+    commands, statuses = slewing_to_3c286_in_standby(node, peer, ex)
     status_pub = peer.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
     remote, standby = AxisStatus.MODE_REMOTE_POSITION, AxisStatus.MODE_STANDBY
     status_pub.publish(AntennaStatus(
