@@ -156,7 +156,8 @@ class _Stream:
     statuses: list = field(default_factory=list)   # TrackStatus at the start, on source
     deliver: Dict[int, int] = field(default_factory=dict)   # loop sample k -> command j
     on_source_tolerance_rad: float = TrackerParams().on_source_tolerance_rad
-    planned_on: Dict[int, bool] = field(default_factory=dict)   # read-back k -> plan on source
+    # read-back sample k -> (the plan on source then, the command then: PointingSample)
+    read_backs: Dict[int, tuple] = field(default_factory=dict)
 
 
 def delivery_samples(n_steps: int, rate_hz: float, pointing_hz: float) -> Dict[int, int]:
@@ -203,13 +204,15 @@ def _command_stream(config: BatchConfig, tracker_params: Optional[TrackerParams]
             acquired_s = deliver[ks[j]] / config.pointing_hz
             statuses.append(st)
             break
-    # the plan's part of on_source at each once-a-second read-back (keyholes, unwinds and
-    # the end of the track are off source whatever the encoders say)
-    every = read_back_every(config)
-    planned_on = {k: tracker.planned_on_source(config.start_unix_s + k / config.rate_hz)
-                  for k in range(0, n_steps, every)}
+    # what the ephemeris judges on_source against at each once-a-second read-back: the
+    # plan's state (keyholes, unwinds and the end of the track are off source whatever the
+    # encoders say) and the command at the read-back's stamp
+    reads = list(range(0, n_steps, read_back_every(config)))
+    t_reads = [config.start_unix_s + k / config.rate_hz for k in reads]
+    read_backs = {k: (tracker.planned_on_source(t), c) for k, t, c in zip(
+        reads, t_reads, tracker.samples(np.array(t_reads)) if reads else [])}
     return _Stream(az0, el0, commands, acquired_s, statuses, deliver,
-                   tracker.params.on_source_tolerance_rad, planned_on)
+                   tracker.params.on_source_tolerance_rad, read_backs)
 
 
 def read_back_every(config: BatchConfig) -> int:
@@ -267,11 +270,10 @@ class _Run:
         bag = self.bag
         pending = list(self.stream.statuses)      # source statuses still to write
         # on_source as the ephemeris measures it (OnSourceWatch), at the supervisor's
-        # once-a-second read-back: the encoders against the command in force, extrapolated
-        # to the sample; the plan's part is the stream's acquisition (its TRACKING)
+        # once-a-second read-back: the encoders against the command at its stamp
         watch = OnSourceWatch(self.stream.on_source_tolerance_rad)
-        planned_on = self.stream.planned_on
-        written, in_force = [None], [None]
+        read_backs = self.stream.read_backs
+        written = [None]
 
         def judge(a, s, t_s):
             brake = s[i_brake] != 0.0
@@ -313,7 +315,6 @@ class _Run:
                 point_el(t_cmd, cmd.el_rad, cmd.el_rate_rad_s, cmd.el_accel_rad_s2)
                 if bag is not None:
                     bag.pointing(config.start_unix_s + t_cmd, config.source.name, cmd)
-                in_force[0] = (t_cmd, cmd)
             guard.published(round(t_s * 1e9))    # the sample both servos answer
             drive_az, rec_az, r_az = axis(readings[0], step_az, t_s)
             drive_el, rec_el, r_el = axis(readings[1], step_el, t_s)
@@ -329,14 +330,12 @@ class _Run:
                 while pending and pending[0].stamp_unix_s <= config.start_unix_s + t_s:
                     written[0] = pending.pop(0)
                     bag.source_status(written[0])
-                if k % word_every == 0 and in_force[0] is not None:
-                    t_cmd, c = in_force[0]
-                    dt = t_s - t_cmd
-                    command = (c.az_rad + (c.az_rate_rad_s + 0.5 * c.az_accel_rad_s2 * dt) * dt,
-                               c.el_rad + (c.el_rate_rad_s + 0.5 * c.el_accel_rad_s2 * dt) * dt)
+                read_back = read_backs.get(k)
+                if read_back is not None:
+                    planned, c = read_back
                     following = (machine.mode('az') == machine.mode('el')
                                  == MODE_REMOTE_POSITION)
-                    if watch.observe(self.stream, planned_on.get(k, False), following, command,
+                    if watch.observe(self.stream, planned, following, (c.az_rad, c.el_rad),
                                      (readings[0][i_angle], readings[1][i_angle])):
                         written[0] = replace(written[0].moved_to(config.start_unix_s + t_s),
                                              on_source=watch.on_source(self.stream))

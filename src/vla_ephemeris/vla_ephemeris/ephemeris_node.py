@@ -43,6 +43,7 @@ from vla_interfaces.srv import SetSource
 
 from . import qos
 from .horizon import HorizonMask
+from .planner import travel_limits
 from .pointing_model import NO_MODEL, PointingModel
 from .source import SourceSpec
 from .tracker import ON_SOURCE_STATES, OnSourceWatch, Tracker, TrackerParams, hold_axes
@@ -340,18 +341,17 @@ class EphemerisNode(Node):
             self.status_pub.publish(self._status_msg(self.tracker.status(self._now_s())))
         if any(newly):
             # merged while waiting, as sources are: a flapping mode queues one re-plan
-            p = self.tracker.params
-            at = ((msg.az_position_rad, p.az_min_rad, p.az_max_rad),
-                  (msg.el_position_rad, p.el_min_rad, p.el_max_rad))
+            lim = travel_limits(self.tracker.params)
+            at = (msg.az_position_rad, msg.el_position_rad)
             with self._pending_lock:
                 queued = any(self._restart_axes)
                 self._restart_axes = tuple(a or b for a, b in zip(self._restart_axes, newly))
                 # until its re-plan an axis is held where it stands (inside the travel the
                 # commands keep), not sent after the old plan
                 self._hold = tuple(
-                    min(max(x, lo + p.limit_margin_rad), hi - p.limit_margin_rad)
+                    min(max(x, lim.travel(i)[0]), lim.travel(i)[1])
                     if n and math.isfinite(x) else h
-                    for n, h, (x, lo, hi) in zip(newly, self._hold, at))
+                    for i, (n, h, x) in enumerate(zip(newly, self._hold, at)))
             if not queued:
                 self._planner.submit(self._restart)
 
