@@ -204,3 +204,24 @@ def test_subscribed_by_names_the_node_not_a_count(ros_context):
         for node in (client, recorder, ephemeris):
             ex.remove_node(node)
             node.destroy_node()
+
+
+def test_interval_clock_is_steady_live_and_the_node_clock_in_sim_time(ros_context):
+    import time
+
+    from rclpy.clock import ClockType
+    from rclpy.parameter import Parameter
+
+    from vla_common.spin import interval_clock
+
+    live = rclpy.create_node('live', context=ros_context)
+    sim = rclpy.create_node('sim', context=ros_context,
+                            parameter_overrides=[Parameter('use_sim_time', value=True)])
+    try:
+        clock = interval_clock(live)
+        assert clock.clock_type == ClockType.STEADY_TIME
+        assert abs(clock.now().nanoseconds * 1e-9 - time.monotonic()) < 0.5
+        assert interval_clock(sim) is sim.get_clock()
+    finally:
+        live.destroy_node()
+        sim.destroy_node()

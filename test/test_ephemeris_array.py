@@ -352,3 +352,44 @@ def test_a_subarray_stow_keeps_each_antennas_answer():
     assert not core.antennas['/ea01'].last_accepted       # a stow is not a source
     with pytest.raises(ValueError, match='known: A'):
         core.answers('B', {})
+
+
+def test_the_heartbeat_keeps_its_period_whatever_the_system_clock_does(ros_context):
+    """The node's ROS clock stepped back 120 s (set through rclpy's time override; there
+    it also stands still): the heartbeat goes on at its period. On the ROS clock its timer
+    stalled for the step's length, and every antenna stowed for lost contact after T2."""
+    import time
+
+    import rclpy
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from rclpy.time import Time
+    from std_msgs.msg import Header
+    from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
+
+    from vla_ephemeris.array_node import ArrayControllerNode
+
+    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+        Parameter('subarrays', value=['A=/ea01']), Parameter('heartbeat_period_s', value=0.1)])
+    probe = rclpy.create_node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        beats = []
+        probe.create_subscription(Header, HEARTBEAT_TOPIC,
+                                  lambda m: beats.append(time.monotonic()), HEARTBEAT_QOS)
+        assert spin_until(ex, lambda: len(beats) >= 2, 5.0)
+        clock = node.get_clock()
+        back = clock.now().nanoseconds - 120_000_000_000
+        clock._set_ros_time_is_active(True)
+        clock.set_ros_time_override(Time(nanoseconds=back))
+        n0, t0 = len(beats), time.monotonic()
+        spin_until(ex, lambda: False, 1.0)
+        assert len(beats) - n0 >= 8                       # 0.1 s period over 1 s
+        assert max(b - a for a, b in zip([t0] + beats[n0:], beats[n0:])) < 0.3
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        node.destroy_node()

@@ -184,3 +184,59 @@ def test_the_design_notes_are_one_concise_warning(ros_context):
         assert any(level == 'debug' and 'PM' in text for level, text in said)
     finally:
         servo.destroy_node()
+
+
+def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_context):
+    """The contact watch (T1 1 s, T2 2 s here) across steps of the node's ROS clock (what a
+    step of the system clock is to it: set here through rclpy's time override): 120 s
+    forward is no lost contact, and after 120 s back the contact is lost after T2 of real
+    time, not 120 s later."""
+    import time
+
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.time import Time
+    from std_msgs.msg import Header
+    from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
+    from vla_interfaces.msg import Anemometer, AntennaStatus
+
+    from vla_servo import qos
+    from vla_servo.supervisor_node import SupervisorNode
+
+    sup = SupervisorNode(context=ros_context, parameter_overrides=[
+        Parameter('heartbeat_hold_s', value=1.0), Parameter('heartbeat_stow_s', value=2.0)])
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (sup, probe):
+        ex.add_node(n)
+    try:
+        status = []
+        probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
+        beat = probe.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
+        wind = probe.create_publisher(Anemometer, 'anemometer', qos.STATUS)
+        assert spin_until(ex, lambda: (beat.publish(Header()), bool(status) and
+                                       status[-1].contact == AntennaStatus.CONTACT_OK)[1], 5.0)
+
+        def step_ros_clock(by_s):
+            clock = sup.get_clock()
+            now_ns = clock.now().nanoseconds
+            clock._set_ros_time_is_active(True)     # what the TimeSource does in sim time
+            clock.set_ros_time_override(Time(nanoseconds=now_ns + int(by_s * 1e9)))
+
+        beat.publish(Header())
+        t_beat = time.monotonic()
+        spin_until(ex, lambda: False, 0.2)
+        step_ros_clock(120.0)
+        wind.publish(Anemometer(mean_speed_m_s=1.0, gust_speed_m_s=2.0))   # an update
+        spin_until(ex, lambda: False, 0.5)
+        assert status[-1].contact == AntennaStatus.CONTACT_OK
+        assert status[-1].heartbeat_age_s < 1.0
+
+        step_ros_clock(-240.0)            # 120 s behind where it was
+        assert spin_until(ex, lambda: status[-1].contact == AntennaStatus.CONTACT_LOST, 5.0)
+        assert 1.9 < time.monotonic() - t_beat < 3.0    # T2 after the last heartbeat
+    finally:
+        for n in (sup, probe):
+            ex.remove_node(n)
+            n.destroy_node()

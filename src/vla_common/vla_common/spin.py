@@ -20,6 +20,7 @@ import threading
 from typing import Callable, Optional, Sequence
 
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -90,6 +91,21 @@ def share_sim_clock(node: Node, owner: Optional[Node]) -> Optional[Node]:
     source.detach_node()                  # destroys the node's own /clock subscription
     owner._time_source.attach_clock(node.get_clock())
     return owner
+
+
+def interval_clock(node: Node) -> Clock:
+    """The clock on which ``node`` measures how long things last: its own clock in sim
+    time, else the steady (monotonic) clock.
+
+    On the ROS clock a step of the system clock (NTP or PTP setting it) is elapsed time:
+    a step forward meets every hold at once (a wind resume hold, a contact timeout) and a
+    step back stalls the node's timers and holds, and keeps a lost contact young, for its
+    length. Stamps stay on the ROS clock; only durations move to this one. Chosen when
+    called, by ``use_sim_time`` then.
+    """
+    if node.get_parameter('use_sim_time').value:
+        return node.get_clock()
+    return Clock(clock_type=ClockType.STEADY_TIME)
 
 
 def subscribed_by(node: Node, publisher, node_name: str) -> bool:

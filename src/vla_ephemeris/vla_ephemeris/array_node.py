@@ -44,7 +44,7 @@ from vla_interfaces.msg import (AntennaStatus, ArrayAntenna, ArrayStatus, AxisSt
 from vla_interfaces.srv import SetMode, SetSource, SetStow, SetSubarraySource, SetSubarrayStow
 
 from vla_common.heartbeat import HEARTBEAT_PERIOD_S, HEARTBEAT_QOS, HEARTBEAT_TOPIC
-from vla_common.spin import run_node
+from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import stamp_s
 from vla_ephemeris import qos
 from vla_ephemeris.array import ArrayCore, parse_subarrays
@@ -112,11 +112,16 @@ class ArrayControllerNode(Node):
             self.create_subscription(Source, f'array/{name}/source',
                                      lambda m, name=name: self._on_source_topic(name, m),
                                      qos.COMMAND)
-        self.create_timer(value('status_period_s').value, self._publish_status)
+        # the timers on the steady clock live: a step of the system clock back would stall
+        # the heartbeat for its length and stow every antenna (lost contact); the antennas'
+        # reports are still judged by their stamps on the ROS clock
+        beat_clock = interval_clock(self)
+        self.create_timer(value('status_period_s').value, self._publish_status,
+                          clock=beat_clock)
         period = value('heartbeat_period_s').value
         if period > 0.0:
             self.pub_heartbeat = self.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
-            self.create_timer(period, self._heartbeat)
+            self.create_timer(period, self._heartbeat, clock=beat_clock)
         self._publish_status()
 
     def _now_s(self) -> float:

@@ -26,7 +26,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Header
 from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
-from vla_common.spin import run_node
+from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import stamp_s
 from vla_interfaces.msg import Anemometer, AntennaStatus, AxisSensors, DriveEnable
 from vla_interfaces.srv import CommandAuthority, SetMode, SetOverride, SetStow
@@ -126,6 +126,8 @@ class SupervisorNode(Node):
         self.mparams = ModeParams(**kw)
         self.stow_params = StowParams(**{f.name: float(self.get_parameter(f.name).value)
                                          for f in fields(StowParams)})
+        # holds, timeouts and hold-offs on the steady clock live (vla_common.spin.interval_clock)
+        self._interval_clock = interval_clock(self)
         self.core = Supervisor(self.mparams, self.get_parameter('servo_timeout_s').value,
                                self._now(), self.stow_params)
         self.machine = self.core.machine
@@ -156,12 +158,13 @@ class SupervisorNode(Node):
                                 lambda q, r, who=requester: self._on_authority(q, r, who))
             self.create_service(SetStow, f'{prefix}set_stow',
                                 lambda q, r, who=requester: self._on_stow(q, r, who))
-        self.create_timer(0.05, self._on_timer)
+        self.create_timer(0.05, self._on_timer, clock=self._interval_clock)
         self.get_logger().info(self.machine.message)
         self._publish(force=True)
 
     def _now(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        """[s] the core's time: receipt times and holds (not stamps)."""
+        return self._interval_clock.now().nanoseconds * 1e-9
 
     # ---- inputs ---------------------------------------------------------------------
     def _on_sensors(self, axis: str, m: AxisSensors) -> None:
