@@ -240,3 +240,69 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
         for n in (sup, probe):
             ex.remove_node(n)
             n.destroy_node()
+
+
+def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(ros_context):
+    """The el servo in local rate, its supervisor last heard now (antenna_status_timeout_s
+    1.5 s), its ROS clock stepped 120 s forward (through rclpy's time override): it stays
+    operating; stepped back 120 s, it finds the silent supervisor 1.5 s after its last
+    antenna_status, not 120 s later."""
+    import time
+
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.time import Time
+    from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus
+
+    from vla_servo import qos
+    from vla_servo.servo_node import ServoNode
+
+    servo = ServoNode(axis='el', context=ros_context, parameter_overrides=[
+        Parameter('antenna_status_timeout_s', value=1.5)])
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (servo, probe):
+        ex.add_node(n)
+    try:
+        status = []
+        probe.create_subscription(AxisStatus, 'el/servo_status', status.append, qos.STATUS)
+        mode_pub = probe.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
+        sensors = probe.create_publisher(AxisSensors, 'el/sensors', qos.SENSORS)
+
+        def sample():
+            m = AxisSensors(axis=1, encoder_angle_rad=math.radians(45.0),
+                            drive_power_on=True)
+            m.header.stamp = probe.get_clock().now().to_msg()
+            sensors.publish(m)
+        probe.create_timer(0.02, sample)
+
+        def heard():
+            mode_pub.publish(AntennaStatus(az_mode=AxisStatus.MODE_STANDBY,
+                                           el_mode=AxisStatus.MODE_LOCAL_RATE))
+            return time.monotonic()
+        t_heard = heard()
+        assert spin_until(ex, lambda: status and status[-1].mode == AxisStatus.MODE_LOCAL_RATE,
+                          5.0)
+
+        def step_ros_clock(by_s):
+            clock = servo.get_clock()
+            now_ns = clock.now().nanoseconds
+            clock._set_ros_time_is_active(True)     # what the TimeSource does in sim time
+            clock.set_ros_time_override(Time(nanoseconds=now_ns + int(by_s * 1e9)))
+
+        t_heard = heard()
+        spin_until(ex, lambda: False, 0.2)          # taken before the step
+        step_ros_clock(120.0)
+        spin_until(ex, lambda: False, 0.5)
+        assert status[-1].mode == AxisStatus.MODE_LOCAL_RATE
+
+        t_heard = heard()
+        spin_until(ex, lambda: False, 0.2)
+        step_ros_clock(-240.0)
+        assert spin_until(ex, lambda: status[-1].mode == AxisStatus.MODE_PRE_STANDBY, 5.0)
+        assert 1.4 < time.monotonic() - t_heard < 2.5
+    finally:
+        ex.shutdown()
+        for n in (servo, probe):
+            n.destroy_node()

@@ -19,7 +19,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
                                 SetParametersResult)
 import rclpy
 from rclpy.node import Node
-from vla_common.spin import run_node
+from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import stamp_s
 from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCommand,
                                 GreeReading, LocalCommand, PointingCommand)
@@ -171,6 +171,7 @@ class ServoNode(Node):
 
         self.params = self._params_from_ros()
         self._check(self.params)
+        self._interval_clock = interval_clock(self)
         self.core = AxisServo(self.params, AxisServoConfig(**{
             name: self.get_parameter(name).value for name in (
                 'command_timeout_s', 'local_command_timeout_s', 'antenna_status_timeout_s',
@@ -273,7 +274,9 @@ class ServoNode(Node):
 
     # ---- inputs ---------------------------------------------------------------------
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        """[s] receipt times (the supervisor's silence, a local command's age), on the
+        steady clock live (vla_common.spin.interval_clock); the loop runs on the stamps."""
+        return self._interval_clock.now().nanoseconds * 1e-9
 
     def _on_antenna(self, msg: AntennaStatus) -> None:
         az = self.axis == 'az'
