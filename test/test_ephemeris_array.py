@@ -72,9 +72,9 @@ def _core():
     return ArrayCore(parse_subarrays(['A=/ea01,/ea02', 'B=/ea03']), stale_after_s=3.0)
 
 
-def _tracking(core, ns, t):
+def _tracking(core, ns, t, on_source=True):
     core.antenna_status(ns, t, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
-    core.source_status(ns, t, '3C286', STATE_TRACKING, True, '', 3600.0)
+    core.source_status(ns, t, '3C286', STATE_TRACKING, True, '', 3600.0, on_source)
 
 
 def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
@@ -88,19 +88,30 @@ def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
     assert not core.subarray_on_source('B', 0.6)   # B is its own
     assert core.antennas['/ea01'].time_to_set_s(100.0) == pytest.approx(3500.0)
     # a fixed az/el position held is on it, too
-    core.source_status('/ea03', 1.0, 'park', STATE_STOPPED, True, '', math.inf)
+    core.source_status('/ea03', 1.0, 'park', STATE_STOPPED, True, '', math.inf, True)
     core.antenna_status('/ea03', 1.0, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
     assert core.subarray_on_source('B', 1.0)
     assert core.antennas['/ea03'].time_to_set_s(1.0) == math.inf
-    # a servo that still shapes its reference (a slew under way) is not on source yet
-    shaped = {'error_rad': '0.0', 'mode': '6', 'reference_shaped': 'True'}
-    assert core.servo_diagnostic('ea03/el_drive', shaped)
-    assert not core.subarray_on_source('B', 1.1)
-    core.servo_diagnostic('ea03/el_drive', {**shaped, 'reference_shaped': 'False'})
-    assert core.subarray_on_source('B', 1.2)
-    # a diagnostics from before the servo took remote position does not count
-    core.servo_diagnostic('ea03/el_drive', {**shaped, 'mode': '3', 'reference_shaped': 'False'})
-    assert not core.subarray_on_source('B', 1.3)
+
+
+# the antenna's own word (SourceStatus.on_source) and both axes in remote position by its
+# antenna_status; a refused source leaves the flag of the track in force
+_ON = [((measured, az_mode, accepted),
+        (measured != accepted) and az_mode == MODE_REMOTE_POSITION)
+       for measured in (False, True) for az_mode in (MODE_STANDBY, MODE_REMOTE_POSITION)
+       for accepted in (False, True)]
+
+
+@pytest.mark.parametrize('case, on', _ON)
+def test_an_antenna_is_on_source_by_its_own_measure_with_both_axes_remote(case, on):
+    measured, az_mode, accepted = case
+    core = _core()
+    core.antenna_status('/ea03', 1.0, az_mode, MODE_REMOTE_POSITION, 0, 0, '')
+    core.source_status('/ea03', 1.0, 'park', STATE_TRACKING, True, '', math.inf, measured)
+    # a second status saying the opposite: taken if it was accepted, not if refused
+    core.source_status('/ea03', 1.1, 'next', STATE_TRACKING, accepted, '', math.inf,
+                       not measured)
+    assert core.subarray_on_source('B', 1.2) == on
 
 
 def test_reports_count_from_their_stamps_so_a_stalled_controllers_backlog_is_not_fresh():
@@ -131,14 +142,9 @@ def test_reports_count_from_their_stamps_so_a_stalled_controllers_backlog_is_not
     v = core.antennas['/ea01']
     assert (v.az_mode, v.el_mode, v.stow_state) == (2, 2, 2) and v.responding(thaw + 0.3, 3.0)
     assert not core.servo_diagnostic('ea01/el_drive', ok, 0.5)     # older than the last
-    # fresh reports bring it back; a servo diagnostics older than stale_after_s does not
-    # settle the axis, however its text reads
+    # fresh reports bring it back
     for ns in ('/ea01', '/ea02'):
         _tracking(core, ns, thaw + 40.0)
-    assert not core.subarray_on_source('A', thaw + 40.0)
-    for ns in ('/ea01', '/ea02'):
-        core.servo_diagnostic(ns[1:] + '/az_drive', ok, thaw + 39.5)
-        core.servo_diagnostic(ns[1:] + '/el_drive', ok, thaw + 39.5)
     assert core.subarray_on_source('A', thaw + 40.0)
     # a stamp after the receipt (another host's clock a little ahead) counts as the receipt
     assert core.antenna_status('/ea02', thaw + 41.0, MODE_REMOTE_POSITION,
@@ -173,14 +179,13 @@ def test_after_a_backward_step_of_the_clock_the_reports_after_it_count():
 
 
 def test_a_diagnostics_stamped_a_little_ahead_counts_as_received_now():
-    # another host's clock 5 ms ahead: the report is taken at its receipt, and settles
+    # another host's clock 5 ms ahead: the report is taken at its receipt
     core = _core()
     ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
-    for ns in ('/ea01', '/ea02'):
-        _tracking(core, ns, 1000.0)
-        for axis in ('az', 'el'):
-            assert core.servo_diagnostic(f'{ns[1:]}/{axis}_drive', ok, 1000.005, 1000.0)
-    assert core.subarray_on_source('A', 1000.0)
+    for axis in ('az', 'el'):
+        assert core.servo_diagnostic(f'ea01/{axis}_drive', ok, 1000.005, 1000.0)
+        assert getattr(core.antennas['/ea01'], f'{axis}_diag_s') == 1000.0
+    assert not core.servo_diagnostic('ea01/az_drive', ok, 999.999, 1000.0)   # older
 
 
 @pytest.mark.parametrize('change, off', [
@@ -243,7 +248,7 @@ def _stub_antenna(context, ns, refuse):
         if ok:
             src_pub.publish(SourceStatus(name=request.source.name, accepted=True,
                                          state=SourceStatus.STATE_TRACKING,
-                                         time_to_set_s=1800.0))
+                                         time_to_set_s=1800.0, on_source=True))
         return response
     node.create_service(SetSource, 'set_source', set_source)
     node.create_timer(0.2, lambda: ant_pub.publish(AntennaStatus(

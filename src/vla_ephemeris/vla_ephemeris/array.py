@@ -5,9 +5,10 @@ Pure (no rclpy): ``vla_ephemeris.array_node`` wires it to each antenna's latched
 ``antenna_status`` and ``source_status`` and its ``set_source`` service. An antenna is
 known by its graph namespace (``/ea01``). An antenna that refuses a source, or does not
 answer, or falls silent, is reported as such and holds up no other: a subarray is on
-source when every one of its antennas is, and each antenna's state is its own. An antenna
-whose servo still shapes its reference (a slew after a resume or a far source) is not on
-source yet.
+source when every one of its antennas is, and each antenna's state is its own. Whether an
+antenna is on source is its own judgement (its ephemeris' SourceStatus.on_source: both
+encoders measured within its tolerance of the command, ``OnSourceWatch``), so a slew still
+under way, after a resume or to a far source, is not on source yet.
 """
 
 from dataclasses import dataclass, field
@@ -15,7 +16,7 @@ import math
 import re
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from .tracker import ON_SOURCE_STATES, STATE_STOPPED, STATE_TRACKING  # noqa: F401
+from .tracker import STATE_STOPPED, STATE_TRACKING  # noqa: F401  (re-exported)
 
 # AxisStatus.MODE_REMOTE_POSITION and the SourceStatus states (vla_interfaces; the core
 # needs no ROS import; test_ephemeris_array checks they agree)
@@ -95,14 +96,11 @@ class AntennaView:
     stow_release_allowed: bool = False
     resume_tried_s: float = -math.inf     # [s] the last resume attempt
     reengage: bool = False                # released: remote position once in standby
+    # its ephemeris' SourceStatus.on_source for the track in force: both encoders measured
+    # within its tolerance of the command (vla_ephemeris.tracker.OnSourceWatch)
+    measured_on_source: bool = False
     az_error_rad: float = math.nan        # [rad] the servos' last reported tracking error
     el_error_rad: float = math.nan
-    # its servos' references shaped, off the command (a slew under way: not on source), and
-    # the mode each servo ran in at that diagnostics (None: no servo diagnostics heard)
-    az_shaped: bool = False
-    el_shaped: bool = False
-    az_diag_mode: Optional[int] = None
-    el_diag_mode: Optional[int] = None
     az_diag_s: float = math.nan           # [s] when that diagnostics was sampled (NaN: unknown)
     el_diag_s: float = math.nan
 
@@ -112,27 +110,13 @@ class AntennaView:
         return 0.0 <= now_s - self.heard_s <= stale_after_s
 
     def on_source(self, now_s: float, stale_after_s: float) -> bool:
-        """Responding, tracking its source (or holding its fixed position), both axes in
-        remote position, and neither servo's reference shaped (a slew under way, as its
-        last /diagnostics said)."""
+        """Responding, its ephemeris says on source (measured: the antenna's own rule), and
+        both axes in remote position by its antenna_status (fresher than a source_status,
+        which a stopped ephemeris no longer sends)."""
         return (self.responding(now_s, stale_after_s)
-                and self.source_state in ON_SOURCE_STATES
+                and self.measured_on_source
                 and self.az_mode == MODE_REMOTE_POSITION
-                and self.el_mode == MODE_REMOTE_POSITION
-                and self._settled('az', now_s, stale_after_s)
-                and self._settled('el', now_s, stale_after_s))
-
-    def _settled(self, axis: str, now_s: float, stale_after_s: float) -> bool:
-        """The axis' servo in remote position and not shaping, by its last diagnostics, if
-        that was sampled within ``stale_after_s`` (an antenna without servo diagnostics is
-        judged by its modes alone). A diagnostics sampled before the servo took remote
-        position does not count: the shaper engages at the servo's first sample in the
-        mode, so a slew then under way says so."""
-        mode = getattr(self, f'{axis}_diag_mode')
-        sampled = getattr(self, f'{axis}_diag_s')
-        return mode is None or (mode == MODE_REMOTE_POSITION
-                                and not getattr(self, f'{axis}_shaped')
-                                and not (now_s - sampled > stale_after_s or now_s < sampled))
+                and self.el_mode == MODE_REMOTE_POSITION)
 
     def time_to_set_s(self, now_s: float) -> float:
         """[s] until its source sets (inf: never; NaN: no source)."""
@@ -223,11 +207,13 @@ class ArrayCore:
         return True
 
     def source_status(self, ns: str, now_s: float, name: str, state: int, accepted: bool,
-                      reason: str, time_to_set_s: float) -> None:
-        """A source_status of ``ns`` received at ``now_s`` [s]: the track in force."""
+                      reason: str, time_to_set_s: float, on_source: bool = False) -> None:
+        """A source_status of ``ns`` received at ``now_s`` [s]: the track in force, and
+        whether the antenna measured itself on it (``on_source``)."""
         v = self.antennas[ns]
         if accepted:
             v.source, v.source_state = name, int(state)
+            v.measured_on_source = bool(on_source)
             v.set_at_s = math.nan if math.isnan(time_to_set_s) else now_s + time_to_set_s
         if reason:
             v.message = reason
@@ -280,7 +266,7 @@ class ArrayCore:
                          sampled_s: float = math.nan, now_s: float = math.inf) -> bool:
         """A servo's /diagnostics status (``hardware_id`` ``ea01/az_drive``, its key-value
         pairs, sampled at ``sampled_s`` [s]: its stamp, NaN unknown; received at ``now_s``):
-        take its ``error_rad``, ``reference_shaped`` and ``mode`` for that antenna and axis;
+        take its ``error_rad`` for that antenna and axis;
         return True if taken (another antenna's, the supervisor's, a malformed one or one
         sampled before the last taken (``replaces``): False, nothing changes)."""
         antenna, _, part = hardware_id.rpartition('/')
@@ -290,7 +276,6 @@ class ArrayCore:
             return False
         try:
             error = float(values['error_rad'])
-            mode = int(values.get('mode', NO_STATE))
         except ValueError:
             return False
         if math.isfinite(sampled_s):      # a clock a little ahead: counts as the receipt
@@ -299,8 +284,6 @@ class ArrayCore:
             return False
         setattr(v, f'{axis}_diag_s', float(sampled_s))
         setattr(v, f'{axis}_error_rad', error)
-        setattr(v, f'{axis}_shaped', values.get('reference_shaped') == 'True')
-        setattr(v, f'{axis}_diag_mode', mode)
         return True
 
     def released(self, ns: str) -> None:

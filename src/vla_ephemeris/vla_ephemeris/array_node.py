@@ -159,7 +159,7 @@ class ArrayControllerNode(Node):
 
     def _on_source_status(self, ns: str, m: SourceStatus) -> None:
         self.core.source_status(ns, self._now_s(), m.name, m.state, m.accepted, m.reason,
-                                m.time_to_set_s)
+                                m.time_to_set_s, m.on_source)
         self._events()
 
     def _events(self) -> None:

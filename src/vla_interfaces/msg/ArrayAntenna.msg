@@ -7,7 +7,7 @@ string subarray              # the subarray it belongs to
 bool responding              # an antenna_status (1 Hz and on change) within stale_after_s
 string source                # name of the track in force ('' none)
 uint8 source_state           # SourceStatus.STATE_*
-bool on_source               # responding, tracking (or holding its fixed az/el), both
+bool on_source               # responding, its SourceStatus.on_source (measured), both
                              # axes in remote position
 uint8 az_mode                # AxisStatus.MODE_*
 uint8 el_mode
