@@ -129,3 +129,42 @@ def test_truth_stamps_stepping_back_with_the_clock_restart_the_emulator(ros_cont
         ex.shutdown()
         node.destroy_node()
         peer.destroy_node()
+
+
+def test_a_stopped_truth_faults_whatever_the_system_clock_does(ros_context):
+    """The GREE node's ROS clock stepped back 120 s (through rclpy's time override; there it
+    also stands still) and the truth stops: FAULT after stale_timeout_s of real time. On the
+    ROS clock its fault timer stalled, and the last NULLED reading stood."""
+    import time
+
+    from rclpy.time import Time
+
+    node, peer, ex, pub, got = _gree_and_peer(ros_context,
+                                              Parameter('stale_timeout_s', value=0.3))
+    state = {'t': 100.0}
+
+    def send():
+        state['t'] += 0.02
+        msg = PlantTruth()
+        msg.header.stamp.sec = int(state['t'])
+        msg.header.stamp.nanosec = int(round((state['t'] % 1.0) * 1e9)) % 1_000_000_000
+        msg.el_boresight_rad = 0.7
+        pub.publish(msg)
+
+    timer = peer.create_timer(0.02, send)
+    try:
+        assert spin_until(ex, lambda: sum(r.status == GreeReading.STATUS_NULLED
+                                          for r in got) >= 5, 10.0)
+        clock = node.get_clock()
+        back = clock.now().nanoseconds - 120_000_000_000
+        clock._set_ros_time_is_active(True)
+        clock.set_ros_time_override(Time(nanoseconds=back))
+        peer.destroy_timer(timer)
+        n, t0 = len(got), time.monotonic()
+        assert spin_until(ex, lambda: any(r.status == GreeReading.STATUS_FAULT
+                                          for r in got[n:]), 3.0)
+        assert time.monotonic() - t0 < 1.0
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+        peer.destroy_node()

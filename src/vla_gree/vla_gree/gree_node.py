@@ -6,7 +6,8 @@ most ``model.dt_internal_s``, inputs sampled at ``model.dt_sample_s``, the eleva
 interpolated; emulator.py); publishes ``gree/reading``
 (GreeReading) after every step, so at the plant's truth rate (50 Hz) and on its clock, and
 STATUS_FAULT readings at 10 Hz while the truth is older than ``stale_timeout_s`` (or never
-arrived).  Model parameters are ``model.<group>.<field>``
+arrived; the age on the steady clock live, so that a step of the system clock neither
+faults a fresh stream nor hides a stopped one).  Model parameters are ``model.<group>.<field>``
 (the fields of vla_gree.params, SI units in their names) and are read-only.
 """
 
@@ -17,7 +18,7 @@ from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescr
 from rclpy.node import Node
 from rclpy.duration import Duration
 from rclpy.time import Time
-from vla_common.spin import run_node
+from vla_common.spin import interval_clock, run_node
 from vla_interfaces.msg import GreeReading, PlantTruth
 
 from vla_gree.emulator import GreeEmulator, GreeStatus
@@ -83,14 +84,18 @@ class GreeNode(Node):
                                      seed=int(self.get_parameter('seed').value))
         self.stale_timeout_s = float(self.get_parameter('stale_timeout_s').value)
         self.add_on_set_parameters_callback(self._on_set)
+        # the truth's age on the steady clock live (vla_common.spin.interval_clock): a step of
+        # the system clock neither faults a fresh truth stream nor hides a stopped one
+        self._interval_clock = interval_clock(self)
         self._last_truth_wall = None
         self._last_stamp_ns = None     # integer ns: exact sample intervals (cache keys)
-        self._next_status_log = self.get_clock().now()
+        self._next_status_log = self._interval_clock.now()
         self.pub = self.create_publisher(GreeReading, 'gree/reading', READING)
         self.sub = self.create_subscription(PlantTruth, 'plant/truth', self._on_truth, TRUTH)
         # Readings follow the truth samples (no timer per reading); this timer only notices
         # a truth stream that stopped.
-        self.timer = self.create_timer(FAULT_PERIOD_S, self._on_timer)
+        self.timer = self.create_timer(FAULT_PERIOD_S, self._on_timer,
+                                       clock=self._interval_clock)
 
     def _on_set(self, params):
         for p in params:
@@ -135,12 +140,12 @@ class GreeNode(Node):
                                     throttle_duration_sec=5.0)
             self.emulator.reset(el, rate, acc, time_s=t)
         self._last_stamp_ns = t_ns
-        self._last_truth_wall = self.get_clock().now()
+        self._last_truth_wall = self._interval_clock.now()
         self._publish(self._last_truth_wall, msg.header.stamp)
 
     def _on_timer(self):
         """Publish a FAULT reading while the truth is stale (or never came)."""
-        now = self.get_clock().now()
+        now = self._interval_clock.now()
         if self._stale(now):
             self._publish(now)
 
@@ -150,7 +155,7 @@ class GreeNode(Node):
 
     def _publish(self, now, stamp=None):
         """Publish the latest reading (stamped ``stamp``: its truth sample's; by default the
-        emulator's time), FAULT when the truth is stale."""
+        emulator's time), FAULT when the truth is stale at ``now`` (the interval clock)."""
         out = GreeReading()
         r = self.emulator.reading
         stale = self._stale(now)
@@ -162,7 +167,7 @@ class GreeNode(Node):
             out.null_error_rad = r.null_error_rad
             out.motor_torque_n_m = r.motor_torque_n_m
         else:
-            out.header.stamp = now.to_msg()
+            out.header.stamp = self.get_clock().now().to_msg()
             out.elevation_rad = math.nan
         out.status = GreeReading.STATUS_FAULT if stale else int(r.status)
         if not stale and r.status != GreeStatus.NULLED and now >= self._next_status_log:
