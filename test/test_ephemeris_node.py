@@ -377,3 +377,25 @@ def test_an_axis_switched_while_the_other_follows_leaves_the_other_on_its_plan(
     a_max = node.tracker.params.az_a_max_rad_s2
     for (x0, w0), (x1, w1) in zip(az, az[1:]):
         assert abs(w1 - w0) < a_max * 0.2 + 1e-9
+
+
+def test_the_pointing_stream_goes_on_across_a_step_of_the_system_clock(ephemeris_and_peer):
+    """The node's ROS clock stepped back 120 s (through rclpy's time override; there it
+    also stands still): the 20 Hz stream goes on, each command stamped at the ROS time
+    now. On the ROS clock the timer stalled for the step's length (the servos then hold,
+    their command stale)."""
+    from rclpy.time import Time
+
+    node, peer, ex = ephemeris_and_peer
+    commands, _ = slewing_to_3c286_in_standby(node, peer, ex)
+    assert spin_until(ex, lambda: len(commands) >= 3, 5.0)
+    clock = node.get_clock()
+    back = clock.now().nanoseconds - 120_000_000_000
+    clock._set_ros_time_is_active(True)
+    clock.set_ros_time_override(Time(nanoseconds=back))
+    n = len(commands)
+    spin_until(ex, lambda: False, 0.5)
+    after = commands[n + 1:]          # (one may have been on its way before the step)
+    assert len(after) >= 6
+    assert all(abs(c.header.stamp.sec * 1_000_000_000 + c.header.stamp.nanosec - back)
+               < 1000 for c in after)

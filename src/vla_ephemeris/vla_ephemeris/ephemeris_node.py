@@ -33,7 +33,7 @@ from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.node import Node
-from vla_common.spin import run_node
+from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import stamp_s
 from vla_common.units import ARCSEC_RAD as _ARCSEC
 from vla_interfaces.msg import (AntennaStatus, AxisStatus, PointingCommand, PointingSample,
@@ -266,7 +266,9 @@ class EphemerisNode(Node):
         self.create_service(SetSource, 'set_source', self._on_set_source)
         self.create_service(Trigger, 'reload_pointing_model', self._on_reload_model)
         period = 1.0 / self.get_parameter('rate_hz').value
-        self.timer = self.create_timer(period, self._on_timer)
+        # ticks on the steady clock live (interval_clock), each commanding for the ROS time
+        # now: a step of the system clock back stalled a ROS-clock timer for its length
+        self.timer = self.create_timer(period, self._on_timer, clock=interval_clock(self))
         self.status_pub.publish(self._status_msg(self.tracker.status(self._now_s())))
 
     # -- parameters
