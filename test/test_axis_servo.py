@@ -196,3 +196,24 @@ def test_a_stream_that_goes_stale_is_held_where_the_axis_can_stop():
         r = s.step(t, t, x + v * t, v, False, False, False, (0.0, 0.0))
     assert r.stale and not s.follows_command(r)
     assert s.reference._hold == pytest.approx(stop + v * (0.5 + 2 * DT), abs=v * 2 * DT)
+
+
+@pytest.mark.parametrize('step_s', [0.13, 2.0, 30.0, -30.0])
+def test_a_step_of_the_stamps_clock_is_no_time_for_the_loop(step_s):
+    """Tracking at 10 deg/min when the plant's system clock steps (its sample stamps and
+    the pointing stamps together; the receipts and the antenna do not): the reference moves
+    no faster than the slew limit (20 deg/min) through it. Timed by the raw stamps, the
+    first sample after a 2 s step moved it 1212 arcsec at once (the shaper integrating the
+    step), and the rate command by 163 arcsec/s."""
+    s = _servo()
+    v, x = 0.5 * RATE_LIMIT, 1.0
+    refs = []
+    for k in range(300):
+        now = k * DT
+        t = now + (step_s if k >= 100 else 0.0)
+        s.set_mode(MODE_REMOTE_POSITION, False, now)
+        s.pointing(t, x + v * t, v, 0.0)
+        r = s.step(t, now, x + v * now, v, False, False, False, (0.0, 0.0))
+        assert r.fault == ''
+        refs.append(r.reference_rad)
+    assert max(abs(b - a) for a, b in zip(refs, refs[1:])) <= RATE_LIMIT * DT * 1.001

@@ -66,3 +66,37 @@ def test_brakes_set_by_the_watchdog_of_a_dead_servo_are_not_a_feedback_fault():
         assert check.update(t, True, False, (True, True), servo_alive=False) == 0
     assert check.update(3 * GRACE, True, False, (True, True), servo_alive=True) == 0
     assert check.update(4 * GRACE, True, False, (True, True)) == md.INTERLOCK_DRIVE_FEEDBACK
+
+
+@pytest.mark.parametrize('step_s', [-30.0, 0.6])
+def test_a_step_of_the_plants_clock_neither_hides_nor_makes_a_feedback_fault(step_s):
+    """Through the supervisor core, the plant's sample stamps stepping (its system clock
+    set; the receipts, 20 ms apart, do not). Back 30 s: a drive powered in pre-standby is
+    found after the grace time of samples (on the raw stamps it was hidden for 30 s). Forward
+    0.6 s: brakes read set for 60 ms in an operating mode are no fault (on the raw stamps
+    the mismatch lasted the step)."""
+    from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
+
+    sup = Supervisor(md.ModeParams(startup_hold_s=0.0), SERVO_TIMEOUT_S, 0.0)
+    dt, powered_fault = 0.02, step_s < 0.0
+
+    def sample(k, power, brakes):
+        now = k * dt
+        stamp = now + (step_s if k >= 10 else 0.0)
+        sup.sample('az', now, stamp, stamp, 0.0, (0.0, 0.0), (False, False), (False, False),
+                   (False, False), False, 1.0, power, brakes)
+
+    for k in range(5):
+        sample(k, False, (True, True))
+    if not powered_fault:
+        d = sup.machine.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE,
+                                     5 * dt)
+        assert d.success, d.message
+    # operating: released, then the brakes read set from 40 ms before the step to 20 ms
+    # after it; or (the fault) powered while not operating, throughout
+    n = int(GRACE / dt) + 3
+    for k in range(5, 10 + n):
+        sample(k, powered_fault, (True, True) if powered_fault or 8 <= k <= 10 else
+               (False, False))
+    found = bool(sup.machine.interlocks('az') & md.INTERLOCK_DRIVE_FEEDBACK)
+    assert found == powered_fault, sup.feedback['az'].reason

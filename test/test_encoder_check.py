@@ -5,6 +5,7 @@ reset by power off."""
 import math
 
 import numpy as np
+import pytest
 
 from vla_servo import modes as md
 from vla_servo.supervisor import SERVO_TIMEOUT_S, Supervisor
@@ -96,3 +97,20 @@ def test_the_supervisor_drops_the_axis_and_only_power_off_clears_the_latch():
     assert m.request_mode(md.AXIS_AZ, md.MODE_POWER_OFF, md.REQUESTER_REMOTE, t).success
     _sample(sup, t, 1.0, 0.0)
     assert not m.interlocks('az') & md.INTERLOCK_ENCODER_TACH
+
+
+@pytest.mark.parametrize('step_s', [0.1, 0.3, 0.45, -30.0])
+def test_a_step_of_the_plants_clock_is_no_encoder_fault(step_s):
+    """The axis moving at 0.25 deg/s when the plant's sample stamps step (the receipts do
+    not): the tach integral is taken over the samples' time, not the step. Over the raw
+    stamps a forward step inside the window latched ENCODER_TACH (the tach integrated over
+    the step against 20 ms of encoder travel) and dropped the axis."""
+    sup = Supervisor(P, SERVO_TIMEOUT_S, 0.0)
+    v = math.radians(0.25)
+    for k in range(100):
+        now = k * DT
+        stamp = now + (step_s if k >= 50 else 0.0)
+        sup.sample('az', now, stamp, stamp, v, (0.0, 0.0), (False, False), (False, False),
+                   (False, False), False, 1.0 + v * now, True, (False, False))
+    assert not sup.machine.interlocks('az') & md.INTERLOCK_ENCODER_TACH
+    assert sup.encoder_check['az'].reason == ''

@@ -1,4 +1,5 @@
-"""Message stamps as seconds: one conversion for every node."""
+"""Message stamps as seconds: one conversion for every node, and the time between two
+samples of a stream stamped on another clock (``sample_interval``)."""
 
 
 def stamp_s(stamp) -> float:
@@ -9,3 +10,27 @@ def stamp_s(stamp) -> float:
 def stamp_ns(stamp) -> int:
     """[ns] of a builtin_interfaces/Time, exact (for comparing stamps with each other)."""
     return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+# [s] how far a sensor stream's stamps may run ahead of their receipts between two samples:
+# latency varies (a sample delayed, the next on time, or one lost between them); a step of
+# the stamps' clock forward (NTP or PTP setting the system clock: ntpd steps at 128 ms) is
+# more
+STAMP_AHEAD_TOLERANCE_S = 0.05
+
+
+def sample_interval(stamp_dt_s: float, receipt_dt_s: float, nominal_s: float,
+                    tolerance_s: float = STAMP_AHEAD_TOLERANCE_S) -> float:
+    """[s] the time between two samples of a stream stamped on another node's clock: the
+    stamps' interval ``stamp_dt_s``, unless it is not positive (their clock stepped back) or
+    runs ahead of the receipts' interval ``receipt_dt_s`` (on the receiver's steady clock)
+    by more than ``tolerance_s`` (it stepped forward): then ``nominal_s``, the stream's
+    period. A stamp interval behind the receipts' (a gap, a stalled sender) is kept.
+
+    The sender's stamps follow its system clock, which NTP or PTP may set; the time between
+    two samples did not change with it. A loop or a check timed by the raw interval took a
+    step as elapsed time: a servo sample integrating the step (the reference lurching by
+    rate x step), a tach integral over the step against 20 ms of encoder travel."""
+    if not stamp_dt_s > 0.0 or stamp_dt_s > receipt_dt_s + tolerance_s:
+        return nominal_s
+    return stamp_dt_s

@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import math
 from typing import NamedTuple, Optional
 
+from vla_common.stamps import sample_interval
+
 from vla_servo.axis_loop import (AxisLoop, AxisLoopOutput, AxisLoopParams,
                                  MODE_LOCAL_POSITION, MODE_LOCAL_RATE, MODE_POWER_OFF,
                                  MODE_PRE_STANDBY, MODE_REMOTE_POSITION, MODE_STOW,
@@ -179,7 +181,8 @@ class AxisServo:
         self._local_target: Optional[float] = None  # [rad] local position target
         self._local_hold: Optional[float] = None    # [rad] position held in local position
         self._stow_rad = math.nan                   # [rad] the stow target (NaN: hold)
-        self._t_prev: Optional[float] = None
+        self._t_prev: Optional[float] = None     # the last sample's stamp and receipt [s]
+        self._now_prev: Optional[float] = None
 
     # ---- inputs -------------------------------------------------------------------------
     def set_mode(self, mode: int, override: bool, now_s: float,
@@ -285,10 +288,10 @@ class AxisServo:
         and ``fault`` says why.
         """
         p = self.params
-        dt = t_s - self._t_prev if self._t_prev is not None else p.position_period_s
-        if not dt > 0.0:
-            dt = p.position_period_s
-        self._t_prev = t_s
+        # the stamps step with the plant's system clock; the time between samples does not
+        dt = (p.position_period_s if self._t_prev is None else
+              sample_interval(t_s - self._t_prev, now_s - self._now_prev, p.position_period_s))
+        self._t_prev, self._now_prev = t_s, now_s
         if not math.isfinite(encoder_rad):
             pos = math.nan
             if self.interpolator is not None:

@@ -18,6 +18,9 @@ the interlock monitors of both axes (``InterlockMonitor``) and their drive-feedb
 import math
 from typing import Dict, List, Optional, Sequence, Tuple
 
+from vla_common.stamps import sample_interval
+
+from vla_servo.axis_loop import AxisLoopParams
 from vla_servo.modes import (AXES, DriveFeedbackCheck, EncoderTachCheck,
                              INTERLOCK_DRIVE_FEEDBACK, INTERLOCK_ENCODER_TACH,
                              INTERLOCK_SENSOR_STALE, InterlockMonitor, Lasting,
@@ -26,6 +29,7 @@ from vla_servo.modes import (AXES, DriveFeedbackCheck, EncoderTachCheck,
 from vla_servo.stow import CAUSE_OPERATOR, PIN_WITHDRAW, StowCore, StowParams
 
 SERVO_TIMEOUT_S = 0.5    # [s] default: a drive command answering a sample older is no servo
+SENSOR_PERIOD_S = AxisLoopParams.position_period_s   # [s] the drive's sensor samples
 
 
 class Supervisor:
@@ -60,6 +64,10 @@ class Supervisor:
         self.events: List[str] = []      # what to log (errors), drained by the caller
         self.stow = StowCore(stow_params)
         self._sensed = {a: (math.nan, math.nan) for a in AXES}   # (encoder, tach)
+        # per axis (stamp, receipt, sample time) of the last sample: the sample time runs by
+        # the stamps' intervals but not across a step of their clock (sample_interval)
+        self._timeline: Dict[str, Optional[Tuple[float, float, float]]] = {
+            a: None for a in AXES}
 
     def sample(self, axis: str, now_s: float, stamp_s: float, drive_command_stamp_s: float,
                tach_rate_rad_s: float, motor_current_a: Sequence[float],
@@ -70,23 +78,33 @@ class Supervisor:
         """Take one axis sensor sample (stamped ``stamp_s``, received at ``now_s``); return
         True if the state changed. ``drive_command_stamp_s`` <= 0: no command yet.
         ``servo_mode``: the mode the servo's last command carried, as the drive reports it
-        (None: not reported, not checked)."""
+        (None: not reported, not checked).
+
+        The checks that time the drive's own samples (the drive feedback's and the servo's
+        grace, the encoder against the tach) run on the sample time: the stamps'
+        intervals, except across a step of the plant's system clock (``sample_interval``:
+        forward, a short mismatch lasted the step, a tach integral spanned it; back, a
+        fault hid for its length)."""
+        last = self._timeline[axis]
+        t_sample = stamp_s if last is None else last[2] + sample_interval(
+            stamp_s - last[0], now_s - last[1], SENSOR_PERIOD_S)
+        self._timeline[axis] = (stamp_s, now_s, t_sample)
         self._last_sample[axis] = now_s
         self._quiet_ticks[axis] = 0
         self._sensed[axis] = (encoder_rad, tach_rate_rad_s)
         self.stow.sensed(axis, bool(stow_pin_engaged))
         alive = (drive_command_stamp_s > 0.0
                  and stamp_s - drive_command_stamp_s <= self.servo_timeout_s)
-        self.servo_alive[axis] = alive and self._follows(axis, stamp_s, servo_mode)
+        self.servo_alive[axis] = alive and self._follows(axis, t_sample, servo_mode)
         fb = self.feedback[axis]
-        fb_bits = fb.update(stamp_s, self.machine.drive_enabled(axis), drive_power_on,
+        fb_bits = fb.update(t_sample, self.machine.drive_enabled(axis), drive_power_on,
                             brake_set, self.servo_alive[axis])
         if fb_bits and not self.machine.interlocks(axis) & INTERLOCK_DRIVE_FEEDBACK:
             self.events.append(f'{axis} drive feedback: {fb.reason}')
         enc = self.encoder_check[axis]
         if self.machine.mode(axis) == MODE_POWER_OFF:
             enc.clear()                  # power off is the operator's reset of the latch
-        enc_bits = enc.update(stamp_s, encoder_rad, tach_rate_rad_s)
+        enc_bits = enc.update(t_sample, encoder_rad, tach_rate_rad_s)
         if enc_bits and not self.machine.interlocks(axis) & INTERLOCK_ENCODER_TACH:
             self.events.append(f'{axis} encoder check: {enc.reason}')
         self._bits[axis] = fb_bits | enc_bits | self.monitors[axis].update(
