@@ -68,7 +68,34 @@ def test_a_gap_or_a_bad_sample_restarts_the_window():
     assert check.update(5.0 + 0.4, 0.0, V) == 0
     assert check.update(5.0 + 0.5, 0.0, V) == md.INTERLOCK_ENCODER_TACH
     check = md.EncoderTachCheck(P)
-    assert check.update(0.0, math.nan, 0.0) == 0 and check.update(0.02, 0.0, math.inf) == 0
+    assert check.update(0.0, 0.0, math.inf) == 0 and check.update(0.02, 0.0, math.nan) == 0
+
+
+@pytest.mark.parametrize('reading', [math.nan, math.inf, -math.inf])
+def test_an_encoder_without_a_reading_latches_at_once(reading):
+    check = md.EncoderTachCheck(P)
+    assert check.update(0.0, 1.0, 0.0) == 0
+    assert check.update(0.02, reading, 0.0) == md.INTERLOCK_ENCODER_TACH
+    assert 'no position' in check.reason
+    assert check.update(0.04, 1.0, 0.0) == md.INTERLOCK_ENCODER_TACH      # latched
+    check.clear()
+    assert check.update(0.06, 1.0, 0.0) == 0
+
+
+def test_a_lost_encoder_drops_the_axis_and_its_drive_stays_braked():
+    # review finding: with the encoder NaN the axis stayed in remote position, its servo
+    # asking for the brakes released and setting them at every other sample
+    sup = Supervisor(P, SERVO_TIMEOUT_S, 0.0)
+    t = 0.0
+    for _ in range(5):
+        _sample(sup, t, 1.0, 0.0)
+        t += DT
+    m = sup.machine
+    assert m.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE, t).success
+    _sample(sup, t, math.nan, 0.0)
+    assert m.mode('az') == md.MODE_PRE_STANDBY and not m.drive_enabled('az')
+    assert not m.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE,
+                              t + DT).success
 
 
 def _sample(sup, t, encoder, tach, mode_hint=None):

@@ -15,7 +15,8 @@ Where each acts:
   current, the spring-set brakes engage);
 - in the reading (:class:`SensorFaults`): ``encoder:stuck`` (the count freezes),
   ``encoder:jump`` (an offset of ``value`` deg), ``encoder:noisy`` (Gaussian noise of
-  ``value`` deg rms), ``current:full_scale`` (both motor currents read the sensors' full
+  ``value`` deg rms), ``encoder:lost`` (no reading: the angle reads NaN, the word and
+  the overlap bits 0), ``current:full_scale`` (both motor currents read the sensors' full
   scale, twice the current limit);
 - in the motors' thermal model: ``motor:hot`` (both windings at the steady heat of
   ``value`` per-unit heating, by default 2.25, that of 150 % current held: past the
@@ -44,9 +45,10 @@ class FaultKind(NamedTuple):
 
 
 FAULT_KINDS: Dict[str, FaultKind] = {
-    'encoder': FaultKind(('ok', 'stuck', 'jump', 'noisy'), ('jump', 'noisy'), 'deg',
+    'encoder': FaultKind(('ok', 'stuck', 'jump', 'noisy', 'lost'), ('jump', 'noisy'), 'deg',
                          'stuck: the count freezes; jump: an offset of value deg; noisy: '
-                         'noise of value deg rms'),
+                         'noise of value deg rms; lost: no reading (the angle NaN, the '
+                         'word 0)'),
     'tach': FaultKind(('ok', 'lost'), (), '', 'lost: the tachometer signal reads zero'),
     'current': FaultKind(('ok', 'full_scale'), (), '',
                          'full_scale: both motor currents read twice the current limit'),
@@ -161,7 +163,9 @@ class SensorFaults:
         fault = self._encoder.get(k)
         if fault is not None:
             mode, value = fault
-            if mode == 'stuck':
+            if mode == 'lost':
+                row[K.R_COUNTS], row[K.R_ANGLE], row[K.R_OVERLAP] = 0, math.nan, 0
+            elif mode == 'stuck':
                 held = self._held.setdefault(k, (row[K.R_COUNTS], row[K.R_ANGLE],
                                                  row[K.R_OVERLAP]))
                 row[K.R_COUNTS], row[K.R_ANGLE], row[K.R_OVERLAP] = held

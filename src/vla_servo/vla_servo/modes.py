@@ -287,7 +287,10 @@ class EncoderTachCheck:
     it; a sample that breaks this latches INTERLOCK_ENCODER_TACH until :meth:`clear` (the
     supervisor clears it when the axis is powered off): a stuck encoder does not look
     healthy again because the axis stopped. A gap longer than the window, or a non-finite
-    sample, restarts the window (the sensor-stale and overspeed interlocks cover those).
+    tach, restarts the window (the sensor-stale and overspeed interlocks cover those). A
+    non-finite encoder is the encoder failed: latched at once (nothing else judges the
+    axis without its position; the servo, refusing the sample, set the brakes and asked
+    for them released again at every other sample).
     """
 
     def __init__(self, params: ModeParams):
@@ -313,7 +316,10 @@ class EncoderTachCheck:
         if self._last is not None and not 0.0 < t_s - self._last[0] <= window_s:
             self._window.clear()          # a gap: this sample starts a new window
             self._last = None
-        if not (math.isfinite(encoder_rad) and math.isfinite(tach_rate_rad_s)):
+        if not math.isfinite(encoder_rad):
+            self.reason = f'encoder reading {encoder_rad!r}: no position'
+            return INTERLOCK_ENCODER_TACH
+        if not math.isfinite(tach_rate_rad_s):
             self._window.clear()
             self._last = None
             return 0
