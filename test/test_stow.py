@@ -57,6 +57,21 @@ def test_bad_stow_parameters_are_refused_by_name(change, word):
         sw.StowParams(**{'heartbeat_hold_s': 10.0, **change})
 
 
+@pytest.mark.parametrize('axis, deg, taken', [
+    ('el', 130.0, False), ('el', 2.0, False), ('az', 100.0 * 180.0 / math.pi, False),
+    ('az', -271.0, False), ('el', 124.9, True), ('el', 90.0, True), ('az', -269.9, True),
+    ('az', math.nan, True)])
+def test_a_stow_position_past_the_travel_is_refused_at_start(axis, deg, taken):
+    # review finding: el 130 deg was taken, and a stow then never ended (the servo holds
+    # where it is for a target past the travel; every request refused 'stowing')
+    stow = sw.StowParams(**{f'{axis}_stow_rad': math.radians(deg)})
+    if taken:
+        Supervisor(md.ModeParams(), SERVO_TIMEOUT_S, 0.0, stow)
+    else:
+        with pytest.raises(ValueError, match=f'{axis}_stow_rad=.*outside the {axis} travel'):
+            Supervisor(md.ModeParams(), SERVO_TIMEOUT_S, 0.0, stow)
+
+
 def test_the_wind_watch_holds_off_and_has_hysteresis():
     w = sw.WindWatch(FAST)
     hi, mid, lo = (9.5, 10.0), (8.0, 10.0), (5.0, 8.0)    # mean, gust [m/s]

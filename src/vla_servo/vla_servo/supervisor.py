@@ -50,6 +50,15 @@ class Supervisor:
         """Build powered as ``params.power_on_at_start`` says, with no sample seen."""
         if not (math.isfinite(servo_timeout_s) and servo_timeout_s > 0.0):
             raise ValueError(f'servo_timeout_s={servo_timeout_s!r} must be finite and > 0')
+        for a in AXES:      # the servo holds where it is for a target past the travel
+            x = stow_params.stow_rad(a)
+            lo, hi = (getattr(params, f'{a}_lower_limit_rad'),
+                      getattr(params, f'{a}_upper_limit_rad'))
+            if math.isfinite(x) and not lo <= x <= hi:
+                raise ValueError(
+                    f'{a}_stow_rad={x!r} ({math.degrees(x):.2f} deg) is outside the {a} travel '
+                    f'[{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg: a stow there never '
+                    'ends (NaN: brake where it stands)')
         self.params = params
         self.servo_timeout_s = servo_timeout_s
         self.machine = ModeMachine(params, t_s)
