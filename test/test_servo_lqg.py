@@ -172,12 +172,19 @@ def test_bad_lqg_parameters_are_refused(bad):
         lqg.design(AxisLoopParams.for_axis('az', **bad))
 
 
-def test_check_design_refuses_an_unstable_lqg_and_warns_on_another_plant():
-    with pytest.warns(UserWarning) as caught:
-        lqg.check_design(_params('az', lqg_torque_weight=1.0, lqg_rate_weight=0.0,
-                                 lqg_rate_step_weight=0.0, lqg_current_noise_a=0.01))
-    assert any('unstable on the geared plant' in str(w.message) for w in caught)
-    assert lqg.check_design(_params('az'))['flexible'].stable
+@pytest.mark.parametrize('change, plant', [
+    (dict(lqg_torque_weight=1.0, lqg_rate_weight=0.0, lqg_rate_step_weight=0.0,
+          lqg_current_noise_a=0.01), 'geared'),          # (and the rigid)
+    (dict(lqg_current_noise_a=1e-9), 'rigid'),     # review finding: was taken, oscillated
+])
+def test_check_design_refuses_an_lqg_unstable_on_any_plant(change, plant):
+    with pytest.raises(ValueError, match=f'unstable on .*the {plant} plant'):
+        lqg.check_design(_params('az', **change))
+
+
+@pytest.mark.parametrize('axis', ['az', 'el'])
+def test_the_default_lqg_is_stable_on_every_plant(axis):
+    assert all(f.stable for f in lqg.check_design(_params(axis)).values())
 
 
 def test_in_the_batch_the_lqg_halves_the_memo_loops_excess_at_its_torque():

@@ -42,7 +42,6 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 import math
 from typing import List, Optional, Tuple
-import warnings
 
 import numpy as np
 from scipy.linalg import expm, solve_discrete_are, solve_discrete_lyapunov
@@ -317,25 +316,22 @@ def figures(d: LqgDesign, fidelity: str = 'flexible',
 
 
 def check_design(p: AxisLoopParams) -> dict:
-    """Check the LQG of ``p`` on each plant fidelity: refuse one unstable on its own design
-    model (flexible), warn where it is unstable on another; return the figures by
-    fidelity.
+    """Check the LQG of ``p`` on each plant fidelity, as the memo's loop is checked
+    (``design.check_stable``): refuse one unstable on any; return the figures by fidelity.
 
     Raises
     ------
     ValueError
-        If the closed loop is unstable on the flexible plant (the message gives the
-        spectral radius).
+        If the closed loop is unstable on a fidelity (the message names it and gives the
+        spectral radius). A warning only, as before, let a run-time change make the
+        antenna oscillate on the rigid or geared plant (review finding).
     """
     d = design(p)
     out = {fid: figures(d, fid) for fid in FIDELITIES}
-    if not out['flexible'].stable:
-        raise ValueError(f'{p.axis} LQG is unstable on its flexible design model (spectral '
-                         f'radius {out["flexible"].spectral_radius:.3f}): refused')
-    for fid, f in out.items():
-        if not f.stable:
-            warnings.warn(f'{p.axis} LQG is unstable on the {fid} plant (spectral radius '
-                          f'{f.spectral_radius:.3f})', UserWarning, stacklevel=2)
+    bad = [f'the {fid} plant{" (its design model)" if fid == "flexible" else ""} (spectral '
+           f'radius {f.spectral_radius:.3f})' for fid, f in out.items() if not f.stable]
+    if bad:
+        raise ValueError(f'{p.axis} LQG is unstable on {" and ".join(bad)}: refused')
     return out
 
 
