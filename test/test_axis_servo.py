@@ -217,3 +217,45 @@ def test_a_step_of_the_stamps_clock_is_no_time_for_the_loop(step_s):
         assert r.fault == ''
         refs.append(r.reference_rad)
     assert max(abs(b - a) for a, b in zip(refs, refs[1:])) <= RATE_LIMIT * DT * 1.001
+
+
+@pytest.mark.parametrize('name, value, taken', [
+    ('command_timeout_s', 2.0, True), ('command_timeout_s', 2.5, False),
+    ('command_timeout_s', 60.0, False), ('local_command_timeout_s', 2.0, True),
+    ('local_command_timeout_s', 60.0, False), ('antenna_status_timeout_s', 10.0, True),
+    ('antenna_status_timeout_s', 60.0, False), ('command_timeout_s', 0.0, False),
+    ('local_command_timeout_s', math.nan, False)])
+def test_a_guards_timeout_past_its_range_is_refused(name, value, taken):
+    # review finding: 60 s was taken at run time; one local rate command then moved az 15 deg
+    if taken:
+        assert getattr(AxisServoConfig(**{name: value}), name) == value
+    else:
+        with pytest.raises(ValueError, match=name):
+            AxisServoConfig(**{name: value})
+    if name == 'command_timeout_s':
+        s = _servo()
+        if taken:
+            s.set_command_timeout(value)
+            assert s.reference.timeout_s == value
+        else:
+            with pytest.raises(ValueError, match=name):
+                s.set_command_timeout(value)
+            assert s.reference.timeout_s == 0.5
+
+
+def test_a_local_rate_command_runs_no_longer_than_the_longest_deadman():
+    # one 10 deg/min command from rest with the deadman at its most (2 s): the rate ramps at
+    # the local acceleration limit while the command is fresh, so it never exceeds that
+    # limit x 2 s (0.5 deg/min; with 60 s it reached the 10 deg/min commanded)
+    hi = 2.0
+    p = AxisLoopParams.for_axis('az')
+    s = _servo(local_command_timeout_s=hi)
+    v = 0.5 * RATE_LIMIT
+    rates = []
+    for k in range(int(4.0 / DT)):
+        s.set_mode(MODE_LOCAL_RATE, False, k * DT)
+        if k == 0:
+            assert s.local_rate(0.0, v) == ''
+        rates.append(s.step(k * DT, k * DT, 1.0, 0.0, False, False, False,
+                            (0.0, 0.0)).loop.rate_command_rad_s)
+    assert 0.0 < max(rates) <= p.local_rate_accel_rad_s2 * (hi + 2 * DT)

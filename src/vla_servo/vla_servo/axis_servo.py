@@ -54,6 +54,20 @@ def shaper_limits(p: AxisLoopParams, smoothed: bool = False) -> ShaperLimits:
                         p.upper_limit_rad - p.soft_limit_margin_rad, n)
 
 
+# [s] each guard's timeout, (least, most): a longer one let a stale remote stream be
+# extrapolated, a local rate command run, an operating axis go on without its supervisor,
+# that much longer (at the 20 deg/min slew limit 2 s is 0.67 deg; 60 s was taken at run
+# time, and one local rate command moved the axis 15 deg: review finding)
+TIMEOUT_RANGES_S = {'command_timeout_s': (0.05, 2.0), 'local_command_timeout_s': (0.05, 2.0),
+                    'antenna_status_timeout_s': (1.5, 10.0)}
+
+
+def _check_timeout(name: str, value: float) -> None:
+    lo, hi = TIMEOUT_RANGES_S[name]
+    if not (math.isfinite(value) and lo <= value <= hi):
+        raise ValueError(f'{name}={value!r} must be in [{lo}, {hi}] s')
+
+
 @dataclass(frozen=True)
 class AxisServoConfig:
     """Timeouts and the position source of one axis servo (node parameters of the same name).
@@ -86,15 +100,15 @@ class AxisServoConfig:
     encoder_interpolation: bool = True
 
     def __post_init__(self):
-        """Refuse non-positive or non-finite times and an encoder of fewer than 8 or more
-        than 32 bits (the source is checked by the blender)."""
+        """Refuse a timeout outside ``TIMEOUT_RANGES_S``, a non-positive or non-finite
+        blend time and an encoder of fewer than 8 or more than 32 bits (the source is
+        checked by the blender)."""
         if not (isinstance(self.encoder_bits, int) and 8 <= self.encoder_bits <= 32):
             raise ValueError(f'encoder_bits={self.encoder_bits!r} must be an integer in [8, 32]')
-        for name in ('command_timeout_s', 'local_command_timeout_s',
-                     'antenna_status_timeout_s', 'blend_tau_s'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f'{name}={value!r} must be finite and > 0')
+        for name in TIMEOUT_RANGES_S:
+            _check_timeout(name, getattr(self, name))
+        if not (math.isfinite(self.blend_tau_s) and self.blend_tau_s > 0.0):
+            raise ValueError(f'blend_tau_s={self.blend_tau_s!r} must be finite and > 0')
 
 
 class AxisServoOutput(NamedTuple):
@@ -270,9 +284,8 @@ class AxisServo:
         return self.shaper.shaping or self.local_shaper.shaping
 
     def set_command_timeout(self, timeout_s: float) -> None:
-        """Change the remote command's stale timeout [s]."""
-        if not (math.isfinite(timeout_s) and timeout_s > 0.0):
-            raise ValueError(f'command_timeout_s={timeout_s!r} must be finite and > 0')
+        """Change the remote command's stale timeout [s] (within ``TIMEOUT_RANGES_S``)."""
+        _check_timeout('command_timeout_s', timeout_s)
         self.reference.timeout_s = float(timeout_s)
 
     # ---- the sample ---------------------------------------------------------------------

@@ -26,7 +26,7 @@ from vla_interfaces.msg import (AntennaStatus, AxisSensors, AxisStatus, DriveCom
 
 from vla_servo import qos
 from vla_servo.axis_loop import AxisLoopParams, MODE_REMOTE_POSITION
-from vla_servo.axis_servo import AxisServo, AxisServoConfig
+from vla_servo.axis_servo import TIMEOUT_RANGES_S, AxisServo, AxisServoConfig
 from vla_servo.diagnostics import diagnostic_hardware_id
 
 # name: (description with unit, min, max); all from AxisLoopParams (see its comments).
@@ -158,16 +158,17 @@ class ServoNode(Node):
         self.declare_parameter('encoder_interpolation', True, ParameterDescriptor(
             description='interpolate the encoder between counts by the tachometer '
             '(true | false; false: the raw counts, as the memo)', read_only=True))
-        self.declare_parameter('command_timeout_s', 0.5, ParameterDescriptor(
-            description='remote command older than this [s] is stale: hold position',
-            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
-        self.declare_parameter('local_command_timeout_s', 1.0, ParameterDescriptor(
-            description='local rate command older than this [s] counts as zero',
-            floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
-        self.declare_parameter('antenna_status_timeout_s', 3.0, ParameterDescriptor(
-            description='no antenna_status (1 Hz + on change) for this long [s]: the '
-            'supervisor is gone, brakes set', read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=1.5, to_value=60.0)]))
+        for name, text, read_only in (
+                ('command_timeout_s', 'remote command older than this [s] is stale: hold '
+                 'position', False),
+                ('local_command_timeout_s', 'local rate command older than this [s] counts '
+                 'as zero', False),
+                ('antenna_status_timeout_s', 'no antenna_status (1 Hz + on change) for this '
+                 'long [s]: the supervisor is gone, brakes set', True)):
+            lo, hi = TIMEOUT_RANGES_S[name]
+            self.declare_parameter(name, getattr(AxisServoConfig, name), ParameterDescriptor(
+                description=text, read_only=read_only,
+                floating_point_range=[FloatingPointRange(from_value=lo, to_value=hi)]))
 
         self.params = self._params_from_ros()
         self._check(self.params)
