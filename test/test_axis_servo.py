@@ -259,3 +259,15 @@ def test_a_local_rate_command_runs_no_longer_than_the_longest_deadman():
         rates.append(s.step(k * DT, k * DT, 1.0, 0.0, False, False, False,
                             (0.0, 0.0)).loop.rate_command_rad_s)
     assert 0.0 < max(rates) <= p.local_rate_accel_rad_s2 * (hi + 2 * DT)
+
+
+@pytest.mark.parametrize('age_s, taken', [
+    (math.nan, True), (0.0, True), (0.9, True), (-0.9, True), (1.1, False), (-1.1, False),
+    (-1.8e9, False), (3600.0, False)])
+def test_a_local_command_is_taken_only_within_its_deadman_of_its_stamp(age_s, taken):
+    # review finding: a stale-stamped (or a 1970 or far-future) command drove the axis
+    s = _servo(local_command_timeout_s=1.0)
+    why = s.local_stamp_refusal(age_s)
+    assert (why == '') == taken
+    if not taken:
+        assert 'local command refused' in why and 'local_command_timeout_s' in why

@@ -123,17 +123,23 @@ def test_an_elevation_local_command_leaves_azimuth_still(ros_context):
         mode.publish(AntennaStatus(az_mode=AxisStatus.MODE_LOCAL_POSITION,
                                    el_mode=AxisStatus.MODE_LOCAL_POSITION))
         assert spin_until(ex, lambda: status and status[-1].command_rad == 1.0, 5.0)
+        stale = LocalCommand(axis=LocalCommand.AXIS_AZ, command=LocalCommand.COMMAND_POSITION,
+                             position_rad=0.0)
+        stale.header.stamp.sec = probe.get_clock().now().to_msg().sec - 5    # delayed 5 s
         for msg in (LocalCommand(axis=LocalCommand.AXIS_EL, command=LocalCommand.COMMAND_POSITION,
                                  position_rad=0.0),
                     LocalCommand(command=LocalCommand.COMMAND_POSITION),    # no axis: refused
-                    LocalCommand(axis=LocalCommand.AXIS_AZ)):               # no command kind
+                    LocalCommand(axis=LocalCommand.AXIS_AZ),                # no command kind
+                    stale):
             local.publish(msg)
         n = len(status)
         assert spin_until(ex, lambda: len(status) > n + 25, 5.0)
         assert all(s.command_rad == 1.0 for s in status)
-        # the same command addressed to azimuth moves it (shaped: toward 0.5 rad)
-        local.publish(LocalCommand(axis=LocalCommand.AXIS_AZ,
-                                   command=LocalCommand.COMMAND_POSITION, position_rad=0.5))
+        # the same command addressed to azimuth, stamped now, moves it (shaped: toward 0.5)
+        fresh = LocalCommand(axis=LocalCommand.AXIS_AZ, command=LocalCommand.COMMAND_POSITION,
+                             position_rad=0.5)
+        fresh.header.stamp = probe.get_clock().now().to_msg()
+        local.publish(fresh)
         assert spin_until(ex, lambda: status[-1].command_rad < 1.0 - 1e-6, 5.0)
     finally:
         ex.shutdown()

@@ -10,7 +10,8 @@ uint8 COMMAND_NONE = 0
 uint8 COMMAND_RATE = 1               # rate_rad_s: used in MODE_LOCAL_RATE
 uint8 COMMAND_POSITION = 2           # position_rad: used in MODE_LOCAL_POSITION
 
-std_msgs/Header header
+std_msgs/Header header               # stamp 0: taken as now; else its age must be within
+                                     # +-local_command_timeout_s (a delayed command is refused)
 uint8 axis                           # AXIS_AZ or AXIS_EL
 uint8 command                        # COMMAND_RATE or COMMAND_POSITION
 float64 rate_rad_s                   # [rad/s] |rate| <= 20 deg/min

@@ -234,6 +234,17 @@ class AxisServo:
             return f'{self.axis} pointing command refused: {exc}'
         return ''
 
+    def local_stamp_refusal(self, age_s: float) -> str:
+        """Why a local command ``age_s`` [s] old by its stamp (negative: stamped ahead) is
+        refused ('' if taken): one older, or further ahead, than
+        ``local_command_timeout_s`` is a delayed or replayed command, or from a clock far
+        off. NaN (no stamp) is taken."""
+        timeout = self.config.local_command_timeout_s
+        if math.isnan(age_s) or abs(age_s) <= timeout:
+            return ''
+        return (f'{self.axis} local command refused: stamped {age_s:+.2f} s from now (its '
+                f'age must be within +-{timeout:g} s, local_command_timeout_s)')
+
     def local_rate(self, now_s: float, rate_rad_s: float) -> str:
         """Take a local rate command for this axis (used in local rate); return the refusal."""
         p = self.params

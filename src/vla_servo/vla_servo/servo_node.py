@@ -301,15 +301,20 @@ class ServoNode(Node):
             why = f'local command refused: axis {msg.axis} is not AXIS_AZ (1) or AXIS_EL (2)'
         elif msg.axis != self._local_axis:
             return                   # the other axis' command
-        elif msg.command == LocalCommand.COMMAND_RATE:
-            why = self.core.local_rate(self._now_s(), msg.rate_rad_s)
-        elif msg.command == LocalCommand.COMMAND_POSITION:
-            why = self.core.local_position(msg.position_rad)
         else:
-            why = (f'{self.axis} local command refused: command {msg.command} is not '
-                   'COMMAND_RATE (1) or COMMAND_POSITION (2)')
+            stamp = stamp_s(msg.header.stamp)     # 0: unstamped (taken as now)
+            age = math.nan if stamp == 0.0 else self.get_clock().now().nanoseconds * 1e-9 - stamp
+            why = self.core.local_stamp_refusal(age) or self._take_local(msg)
         if why:
             self.get_logger().warning(why, throttle_duration_sec=1.0)
+
+    def _take_local(self, msg: LocalCommand) -> str:
+        if msg.command == LocalCommand.COMMAND_RATE:
+            return self.core.local_rate(self._now_s(), msg.rate_rad_s)
+        if msg.command == LocalCommand.COMMAND_POSITION:
+            return self.core.local_position(msg.position_rad)
+        return (f'{self.axis} local command refused: command {msg.command} is not '
+                'COMMAND_RATE (1) or COMMAND_POSITION (2)')
 
     def _on_gree(self, msg: GreeReading) -> None:
         t = stamp_s(msg.header.stamp)
