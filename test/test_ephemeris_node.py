@@ -165,9 +165,13 @@ def test_parameter_changes_are_validated(ros_context):
         assert node.tracker.params.keyhole_fraction == pytest.approx(0.8)
         res = node.set_parameters([Parameter('site_lat_deg', value=10.0)])
         assert not res[0].successful                       # read-only
-        # Travel narrower than 360 deg is refused by the core with the reason.
-        res = node.set_parameters([Parameter('az_max_rad', value=1.0)])
-        assert not res[0].successful and 'az' in res[0].reason
+        # the mount's travel, rates and margin are read-only (review finding: a wider one
+        # was taken at run time, planning past what the servos take)
+        for name, value in (('az_max_rad', 1.0), ('el_min_rad', 0.0), ('az_v_max_rad_s', 1.0),
+                            ('el_a_max_rad_s2', 1.0), ('limit_margin_rad', 0.0)):
+            res = node.set_parameters([Parameter(name, value=value)])
+            assert not res[0].successful and 'read-only' in res[0].reason, res[0].reason
+        assert node.tracker.params.el_min_rad == pytest.approx(math.radians(5.0))
         # the horizon mask: pairs at increasing azimuth, else refused with the reason
         res = node.set_parameters([Parameter('horizon_mask_deg', value=[90.0, 20.0, 10.0])])
         assert not res[0].successful and 'pairs' in res[0].reason

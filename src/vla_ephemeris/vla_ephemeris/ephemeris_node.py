@@ -64,7 +64,10 @@ RESTART_TRIES = 3           # planned again while a plan came in force after its
 NO_POSITION_REASON = 'no antenna position yet (antenna_status)'
 
 # name: (default, unit/description, lo, hi, read_only). *_deg are user-edge inputs
-# converted once to radians for the core.
+# converted once to radians for the core. The mount's travel, rates and margin are
+# read-only: a run-time change could only plan past what the servos take (review finding:
+# el_min_rad 0 and 1 rad/s were taken, and a source at el 1 deg reported slewing while
+# the servos refused its samples).
 _FLOAT_PARAMS = {
     'site_lat_deg': (34.0784, '[deg] geodetic latitude, north positive (VLA)', -89.9, 89.9,
                      True),
@@ -80,23 +83,23 @@ _FLOAT_PARAMS = {
     'wavelength_um': (1.0e6, '[um] observing wavelength; > 100 um = radio refraction', 0.1,
                       1.0e9, False),
     'az_min_rad': (-270.0 * _DEG, '[rad] azimuth travel lower limit, az 0 = north (spec '
-                   '3.2.1.4)', -2 * math.pi, math.pi, False),
+                   '3.2.1.4)', -2 * math.pi, math.pi, True),
     'az_max_rad': (270.0 * _DEG, '[rad] azimuth travel upper limit (spec 3.2.1.4)', 0.0,
-                   3 * math.pi, False),
+                   3 * math.pi, True),
     'el_min_rad': (5.0 * _DEG, '[rad] elevation travel lower limit (spec 3.2.1.6)', 0.0,
-                   0.5 * math.pi, False),
+                   0.5 * math.pi, True),
     'el_max_rad': (125.0 * _DEG, '[rad] elevation travel upper limit (spec 3.2.1.6)',
-                   0.5 * math.pi, math.pi, False),
+                   0.5 * math.pi, math.pi, True),
     'limit_margin_rad': (0.1 * _DEG, '[rad] commands stay this far inside travel', 0.0, 0.1,
-                         False),
+                         True),
     'az_v_max_rad_s': (20.0 * _DEG / 60.0, '[rad/s] azimuth velocity limit (spec 3.2.7.1: '
-                       '20 deg/min)', 1e-6, 1.0, False),
+                       '20 deg/min)', 1e-6, 1.0, True),
     'el_v_max_rad_s': (20.0 * _DEG / 60.0, '[rad/s] elevation velocity limit (spec 3.2.7.1)',
-                       1e-6, 1.0, False),
+                       1e-6, 1.0, True),
     'az_a_max_rad_s2': (15.0 * _DEG / 3600.0, '[rad/s^2] azimuth acceleration limit (spec '
-                        '3.2.7.1: 15 deg/min^2)', 1e-7, 1.0, False),
+                        '3.2.7.1: 15 deg/min^2)', 1e-7, 1.0, True),
     'el_a_max_rad_s2': (15.0 * _DEG / 3600.0, '[rad/s^2] elevation acceleration limit (spec '
-                        '3.2.7.1)', 1e-7, 1.0, False),
+                        '3.2.7.1)', 1e-7, 1.0, True),
     'keyhole_fraction': (0.9, '[1] share of the rate/acceleration limits a followed track '
                          'may use; beyond it is the zenith keyhole', 0.1, 1.0, False),
     'plan_step_s': (5.0, '[s] plan grid step', 0.1, 60.0, False),
