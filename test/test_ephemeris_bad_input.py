@@ -46,3 +46,27 @@ def test_a_source_needs_a_name(name):
     st = tracker.set_source(SourceSpec(name, FRAME_HADEC, ha_rad=-0.3, dec_rad=LAT), T0,
                             0.5, 0.8)
     assert not st.accepted and 'needs a name' in st.reason
+
+
+@pytest.mark.parametrize('name, word', [
+    ('x' * 5_000_000, 'at most 64'), ('x' * 65, 'at most 64'),
+    ('\x00\n\x1b[31mred', 'control characters'), ('3C286\n', 'control characters')])
+def test_a_huge_or_unprintable_name_is_refused_and_shown_short(name, word):
+    # review finding: a 5 MB name was taken (into every 20 Hz pointing command) and logged
+    from vla_ephemeris.tracker import SOURCE_NAME_MAX_CHARS
+
+    tracker = Tracker()
+    assert tracker.set_source(spec_from_msg(_msg(), T0), T0, 0.5, 0.8).accepted
+    st = tracker.set_source(SourceSpec(name, FRAME_HADEC, ha_rad=-0.3, dec_rad=LAT), T0,
+                            0.5, 0.8)
+    assert not st.accepted and word in st.reason
+    assert len(st.name) <= SOURCE_NAME_MAX_CHARS and st.name.isprintable()
+    assert len(st.reason) < 300
+    assert tracker.source_name == 'src'             # the track in force goes on
+
+
+@pytest.mark.parametrize('name', ['3C286', 'J1331+3030', 'PKS B1934-638', 'x' * 64, 'Sgr A*'])
+def test_a_catalogue_name_is_taken_as_it_is(name):
+    st = Tracker().set_source(SourceSpec(name, FRAME_HADEC, ha_rad=-0.3, dec_rad=LAT), T0,
+                              0.5, 0.8)
+    assert st.accepted and st.name == name

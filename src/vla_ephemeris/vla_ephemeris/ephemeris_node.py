@@ -46,7 +46,8 @@ from .horizon import HorizonMask
 from .planner import travel_limits
 from .pointing_model import NO_MODEL, PointingModel
 from .source import SourceSpec
-from .tracker import ON_SOURCE_STATES, OnSourceWatch, Tracker, TrackerParams, hold_axes
+from .tracker import (ON_SOURCE_STATES, OnSourceWatch, Tracker, TrackerParams, hold_axes,
+                      shown_name)
 
 _DEG = math.pi / 180.0
 # antenna_status comes at 1 Hz: a read-back older than 3 periods is not the present position
@@ -466,14 +467,15 @@ class EphemerisNode(Node):
         try:
             spec = spec_from_msg(msg, t)
             if t <= 0.0:
-                return replace(self.tracker.status(t), name=spec.name, accepted=False,
-                               reason='clock not started (use_sim_time without /clock yet)')
+                return replace(self.tracker.status(t), name=shown_name(spec.name),
+                               accepted=False, reason='clock not started (use_sim_time '
+                               'without /clock yet)')
             position = self._position(t)
             if position is None:
                 cmd = self.tracker.command(t)
                 if cmd is None:
                     st = self.tracker.status(t)
-                    st = replace(st, name=spec.name, accepted=False,
+                    st = replace(st, name=shown_name(spec.name), accepted=False,
                                  reason=NO_POSITION_REASON)
                     return st
                 az, el = cmd.az_rad, cmd.el_rad
@@ -484,7 +486,7 @@ class EphemerisNode(Node):
                 st = self.tracker.set_source(spec, t, az, el)
                 self._plan_latency_s = self._now_s() - t_plan
         except Exception as exc:   # a callback never crashes the executor
-            st = replace(self.tracker.status(t), name=getattr(msg, 'name', ''),
+            st = replace(self.tracker.status(t), name=shown_name(getattr(msg, 'name', '')),
                          accepted=False, reason=f'internal error: {exc}')
         if st.accepted:
             self.get_logger().info(f'source {st.name!r} accepted: {st.reason}')

@@ -106,6 +106,21 @@ class OnSourceWatch:
         return on != before
 
 
+# a catalogue name fits (J1331+3030, PKS B1934-638); the name travels in every
+# PointingCommand at 20 Hz and every status (review finding: a 5 MB name was taken)
+SOURCE_NAME_MAX_CHARS = 64
+
+
+def shown_name(name) -> str:
+    """``name`` as a status or a log line may carry it: a valid name as it is, a longer one
+    cut to SOURCE_NAME_MAX_CHARS (ending '...'), control characters escaped."""
+    full = name if isinstance(name, str) else repr(name)
+    text = full if full.isprintable() else (
+        full[:4 * SOURCE_NAME_MAX_CHARS].encode('unicode_escape').decode('ascii'))
+    return text if len(text) <= SOURCE_NAME_MAX_CHARS else (
+        text[:SOURCE_NAME_MAX_CHARS - 3] + '...')
+
+
 @dataclass(frozen=True)
 class TrackerParams:
     """Ephemeris parameters (SI, radians; the node converts the *_deg user inputs)."""
@@ -282,7 +297,14 @@ class Tracker:
         """Return None if ``spec`` is acceptable, else the reason in words."""
         p = self.params
         if not isinstance(spec.name, str) or not spec.name.strip():
-            return f'name {spec.name!r} is empty: a source needs a name (status and bags)'
+            return (f'name {shown_name(spec.name)!r} is empty: a source needs a name (status '
+                    'and bags)')
+        if len(spec.name) > SOURCE_NAME_MAX_CHARS:
+            return (f'name of {len(spec.name)} characters ({shown_name(spec.name)!r}): at most '
+                    f'{SOURCE_NAME_MAX_CHARS} (it goes into every pointing command and status)')
+        if not spec.name.isprintable():
+            return (f'name {shown_name(spec.name)!r} has control characters: printable text '
+                    'only')
         if not isinstance(spec.frame, int) or spec.frame not in FRAMES:
             return (f'unknown frame {spec.frame!r} (expected 0 HADEC, 1 RADEC_J2000, '
                     '2 AZEL)')
@@ -375,7 +397,7 @@ class Tracker:
                 plan, reason = None, f'planning failed: {exc}'
         if plan is None:
             cur = self.status(t_unix_s)
-            return replace(cur, name=spec.name, accepted=False, reason=reason)
+            return replace(cur, name=shown_name(spec.name), accepted=False, reason=reason)
         self._plan = plan
         return self.status(t_unix_s)
 
