@@ -67,6 +67,8 @@ def test_supervisor_and_servo(ros_context):
 
         r = _call(ex, set_mode, SetMode.Request(axis=2, mode=99, requester=0))
         assert not r.success and 'unknown mode' in r.message
+        r = _call(ex, set_mode, SetMode.Request(axis=2, mode=3, requester=9))
+        assert not r.success and r.message.startswith('unknown requester 9: 0 (the central')
         r = _call(ex, set_mode, SetMode.Request(axis=2, mode=AxisStatus.MODE_REMOTE_POSITION,
                                                 requester=0))
         assert not r.success and 'pre-standby' in r.message and 'stale' in r.message

@@ -211,11 +211,13 @@ class SupervisorNode(Node):
         """Why a request's requester field disagrees with its endpoint ('' if it agrees)."""
         if req.requester == endpoint_requester:
             return ''
+        if req.requester not in REQUESTER_NAMES:
+            return (f'unknown requester {req.requester}: 0 (the central computer, on the '
+                    'un-prefixed services) or 1 (the local control unit, on local/)')
         where = 'local/' if req.requester == REQUESTER_LOCAL else 'the un-prefixed '
         return (f'requester {req.requester} on the endpoint of the '
                 f'{REQUESTER_NAMES[endpoint_requester]}: the '
-                f'{REQUESTER_NAMES.get(req.requester, "unknown requester")} uses '
-                f'{where}services')
+                f'{REQUESTER_NAMES[req.requester]} uses {where}services')
 
     def _on_set_mode(self, req, resp, requester):
         why = '' if req.mode == MODE_EMERGENCY_OFF else self._wrong_endpoint(req, requester)
