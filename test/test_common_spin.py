@@ -222,6 +222,12 @@ def test_interval_clock_is_steady_live_and_the_node_clock_in_sim_time(ros_contex
         assert clock.clock_type == ClockType.STEADY_TIME
         assert abs(clock.now().nanoseconds * 1e-9 - time.monotonic()) < 0.5
         assert interval_clock(sim) is sim.get_clock()
+        # the clock chosen stays: a change of use_sim_time is refused, a same value taken
+        res = live.set_parameters([Parameter('use_sim_time', value=True)])[0]
+        assert not res.successful and 'restart the node' in res.reason
+        assert live.set_parameters([Parameter('use_sim_time', value=False)])[0].successful
+        assert not sim.set_parameters([Parameter('use_sim_time', value=False)])[0].successful
+        assert sim.get_parameter('use_sim_time').value
     finally:
         live.destroy_node()
         sim.destroy_node()

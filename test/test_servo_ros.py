@@ -308,3 +308,38 @@ def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(r
         ex.shutdown()
         for n in (servo, probe):
             n.destroy_node()
+
+
+def test_in_sim_time_the_start_up_hold_runs_from_the_first_clock(ros_context):
+    """Built before the first /clock (its time 0), the supervisor's 2 s start-up hold was
+    over at the first sample near 1e3 s of sim time (review finding): it runs from the
+    first clock instead."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+
+    from vla_servo import modes as md
+    from vla_servo.supervisor_node import SupervisorNode
+
+    sup = SupervisorNode(context=ros_context, parameter_overrides=[
+        Parameter('use_sim_time', value=True)])
+    probe = Node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (sup, probe):
+        ex.add_node(n)
+    try:
+        pub = probe.create_publisher(Clock, '/clock', 10)
+        first = Clock()
+        first.clock.sec = 1000
+        assert spin_until(ex, lambda: (pub.publish(first), sup._now() > 0.0)[1], 5.0)
+        m, quiet = sup.machine, {'az': 0, 'el': 0}
+        alive = {'az': True, 'el': True}
+        m.update(1001.9, quiet, servo_ok=alive)
+        assert m.mode('az') == md.MODE_PRE_STANDBY          # still in its hold
+        m.update(1002.1, quiet, servo_ok=alive)
+        assert m.mode('az') == md.MODE_STANDBY
+    finally:
+        ex.shutdown()
+        for n in (sup, probe):
+            n.destroy_node()

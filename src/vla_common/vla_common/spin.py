@@ -20,6 +20,7 @@ import threading
 from typing import Callable, Optional, Sequence
 
 import rclpy
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -101,11 +102,21 @@ def interval_clock(node: Node) -> Clock:
     a step forward meets every hold at once (a wind resume hold, a contact timeout) and a
     step back stalls the node's timers and holds, and keeps a lost contact young, for its
     length. Stamps stay on the ROS clock; only durations move to this one. Chosen when
-    called, by ``use_sim_time`` then.
+    called, by ``use_sim_time`` then; a later change of ``use_sim_time`` on ``node`` is
+    refused with the reason (its timers and holds would stay on the clock chosen).
     """
-    if node.get_parameter('use_sim_time').value:
-        return node.get_clock()
-    return Clock(clock_type=ClockType.STEADY_TIME)
+    sim = bool(node.get_parameter('use_sim_time').value)
+
+    def fixed(params):
+        for p in params:
+            if p.name == 'use_sim_time' and bool(p.value) != sim:
+                return SetParametersResult(
+                    successful=False, reason=f'use_sim_time is {sim} from the start of '
+                    f'{node.get_name()}: its timers and holds run on that clock (restart the '
+                    'node to change it)')
+        return SetParametersResult(successful=True)
+    node.add_on_set_parameters_callback(fixed)
+    return node.get_clock() if sim else Clock(clock_type=ClockType.STEADY_TIME)
 
 
 def subscribed_by(node: Node, publisher, node_name: str) -> bool:

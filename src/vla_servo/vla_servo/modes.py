@@ -443,6 +443,13 @@ class ModeMachine:
         self.message = (f'power on: pre-standby for the {self.params.startup_hold_s:g} s '
                         'start-up hold')
 
+    def clock_started(self, t_s: float) -> None:
+        """The clock this machine runs on started at ``t_s`` [s] after the machine was
+        built (sim time: the first /clock): a start-up hold in force runs from there (from
+        the build, at time 0, it was over at once)."""
+        if self.power_on and math.isfinite(self._hold_until):
+            self._hold_until = t_s + self.params.startup_hold_s
+
     def _refuse(self, why: str) -> Decision:
         return Decision(False, why)
 

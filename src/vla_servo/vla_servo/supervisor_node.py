@@ -128,9 +128,11 @@ class SupervisorNode(Node):
                                          for f in fields(StowParams)})
         # holds, timeouts and hold-offs on the steady clock live (vla_common.spin.interval_clock)
         self._interval_clock = interval_clock(self)
+        self._clock_pending = False
         self.core = Supervisor(self.mparams, self.get_parameter('servo_timeout_s').value,
                                self._now(), self.stow_params)
         self.machine = self.core.machine
+        self._clock_pending = self._now() <= 0.0     # sim time before its first /clock
         self._sensed = {a: None for a in AXES}        # (stamp msg, encoder, tach) read-back
         self._ticks = 0
         self._enable_sent = None
@@ -163,8 +165,13 @@ class SupervisorNode(Node):
         self._publish(force=True)
 
     def _now(self) -> float:
-        """[s] the core's time: receipt times and holds (not stamps)."""
-        return self._interval_clock.now().nanoseconds * 1e-9
+        """[s] the core's time: receipt times and holds (not stamps). The first time after
+        sim time started, the start-up hold is started again from it."""
+        t = self._interval_clock.now().nanoseconds * 1e-9
+        if self._clock_pending and t > 0.0:
+            self._clock_pending = False
+            self.machine.clock_started(t)
+        return t
 
     # ---- inputs ---------------------------------------------------------------------
     def _on_sensors(self, axis: str, m: AxisSensors) -> None:
