@@ -116,7 +116,18 @@ def interval_clock(node: Node) -> Clock:
                     'node to change it)')
         return SetParametersResult(successful=True)
     node.add_on_set_parameters_callback(fixed)
-    return node.get_clock() if sim else Clock(clock_type=ClockType.STEADY_TIME)
+    return node.get_clock() if sim else _steady_clock()
+
+
+_STEADY: list = []
+
+
+def _steady_clock() -> Clock:
+    """One steady Clock for the process: the EventsExecutor keeps a clock manager (and a
+    thread) per clock that has timers, so the nodes of a composed antenna share this one."""
+    if not _STEADY:
+        _STEADY.append(Clock(clock_type=ClockType.STEADY_TIME))
+    return _STEADY[0]
 
 
 def subscribed_by(node: Node, publisher, node_name: str) -> bool:
