@@ -23,6 +23,19 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 from vla_bringup.demo_node import spin_until  # noqa: E402,F401
 
 
+def step_ros_clock(node, by_s: float) -> int:
+    """Step ``node``'s ROS clock by ``by_s`` [s] from now, as a step of the system clock is
+    to it (through rclpy's time override, what the TimeSource does in sim time; the clock
+    then stands there); return the new time [ns]."""
+    from rclpy.time import Time
+
+    clock = node.get_clock()
+    to_ns = clock.now().nanoseconds + int(by_s * 1e9)
+    clock._set_ros_time_is_active(True)
+    clock.set_ros_time_override(Time(nanoseconds=to_ns))
+    return to_ns
+
+
 @pytest.fixture
 def ros_context():
     """Yield an initialised rclpy Context; shut it down afterwards."""

@@ -86,12 +86,8 @@ def test_a_lost_encoder_drops_the_axis_and_its_drive_stays_braked():
     # review finding: with the encoder NaN the axis stayed in remote position, its servo
     # asking for the brakes released and setting them at every other sample
     sup = Supervisor(P, SERVO_TIMEOUT_S, 0.0)
-    t = 0.0
-    for _ in range(5):
-        _sample(sup, t, 1.0, 0.0)
-        t += DT
+    t = _in_remote_position(sup)
     m = sup.machine
-    assert m.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE, t).success
     _sample(sup, t, math.nan, 0.0)
     assert m.mode('az') == md.MODE_PRE_STANDBY and not m.drive_enabled('az')
     assert not m.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE,
@@ -103,14 +99,21 @@ def _sample(sup, t, encoder, tach, mode_hint=None):
                       (False, False), False, encoder, True, (False, False))
 
 
-def test_the_supervisor_drops_the_axis_and_only_power_off_clears_the_latch():
-    sup = Supervisor(P, SERVO_TIMEOUT_S, 0.0)
+def _in_remote_position(sup) -> float:
+    """Five samples at rest at 1.0 rad, then az in remote position; return the time."""
     t = 0.0
     for _ in range(5):
         _sample(sup, t, 1.0, 0.0)
         t += DT
+    assert sup.machine.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE,
+                                    t).success
+    return t
+
+
+def test_the_supervisor_drops_the_axis_and_only_power_off_clears_the_latch():
+    sup = Supervisor(P, SERVO_TIMEOUT_S, 0.0)
+    t = _in_remote_position(sup)
     m = sup.machine
-    assert m.request_mode(md.AXIS_AZ, md.MODE_REMOTE_POSITION, md.REQUESTER_REMOTE, t).success
     for _ in range(40):                       # encoder stuck, the tach says 20 deg/min
         _sample(sup, t, 1.0, V)
         t += DT

@@ -366,10 +366,9 @@ def test_the_heartbeat_keeps_its_period_whatever_the_system_clock_does(ros_conte
     import time
 
     import rclpy
-    from conftest import spin_until
+    from conftest import spin_until, step_ros_clock
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from rclpy.time import Time
     from std_msgs.msg import Header
     from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
 
@@ -386,10 +385,7 @@ def test_the_heartbeat_keeps_its_period_whatever_the_system_clock_does(ros_conte
         probe.create_subscription(Header, HEARTBEAT_TOPIC,
                                   lambda m: beats.append(time.monotonic()), HEARTBEAT_QOS)
         assert spin_until(ex, lambda: len(beats) >= 2, 5.0)
-        clock = node.get_clock()
-        back = clock.now().nanoseconds - 120_000_000_000
-        clock._set_ros_time_is_active(True)
-        clock.set_ros_time_override(Time(nanoseconds=back))
+        step_ros_clock(node, -120.0)
         n0, t0 = len(beats), time.monotonic()
         spin_until(ex, lambda: False, 1.0)
         assert len(beats) - n0 >= 8                       # 0.1 s period over 1 s

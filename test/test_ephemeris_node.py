@@ -7,7 +7,7 @@ import time
 
 import pytest
 import rclpy
-from conftest import spin_until
+from conftest import spin_until, step_ros_clock
 from rclpy.executors import SingleThreadedExecutor
 from vla_interfaces.msg import AntennaStatus, AxisStatus, PointingCommand, Source, SourceStatus
 from vla_interfaces.srv import SetSource
@@ -388,15 +388,10 @@ def test_the_pointing_stream_goes_on_across_a_step_of_the_system_clock(ephemeris
     also stands still): the 20 Hz stream goes on, each command stamped at the ROS time
     now. On the ROS clock the timer stalled for the step's length (the servos then hold,
     their command stale)."""
-    from rclpy.time import Time
-
     node, peer, ex = ephemeris_and_peer
     commands, _ = slewing_to_3c286_in_standby(node, peer, ex)
     assert spin_until(ex, lambda: len(commands) >= 3, 5.0)
-    clock = node.get_clock()
-    back = clock.now().nanoseconds - 120_000_000_000
-    clock._set_ros_time_is_active(True)
-    clock.set_ros_time_override(Time(nanoseconds=back))
+    back = step_ros_clock(node, -120.0)
     n = len(commands)
     spin_until(ex, lambda: False, 0.5)
     after = commands[n + 1:]          # (one may have been on its way before the step)

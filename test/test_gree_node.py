@@ -6,7 +6,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from vla_interfaces.msg import GreeReading, PlantTruth
 
-from conftest import spin_until
+from conftest import spin_until, step_ros_clock
 from vla_gree.gree_node import GreeNode
 from vla_gree.qos import READING, TRUTH
 
@@ -100,12 +100,8 @@ def test_stamps_are_taken_to_the_microsecond_for_the_step_lengths():
     assert on_grid_ns(t + 500) == t + 1000 and on_grid_ns(t - 501) == t - 1000
 
 
-def test_truth_stamps_stepping_back_with_the_clock_restart_the_emulator(ros_context):
-    """The plant's stamps step back 5 s with the system clock: the GREE starts again from
-    the next sample (as after a gap) instead of refusing every sample for 5 s."""
-    node, peer, ex, pub, got = _gree_and_peer(ros_context)
-    state = {'t': 100.0}
-
+def _truth_every_20_ms(pub, state):
+    """A timer callback publishing truth at el 0.7 rad, stamped ``state['t']`` + 20 ms each."""
     def send():
         state['t'] += 0.02
         msg = PlantTruth()
@@ -113,8 +109,15 @@ def test_truth_stamps_stepping_back_with_the_clock_restart_the_emulator(ros_cont
         msg.header.stamp.nanosec = int(round((state['t'] % 1.0) * 1e9)) % 1_000_000_000
         msg.el_boresight_rad = 0.7
         pub.publish(msg)
+    return send
 
-    peer.create_timer(0.02, send)
+
+def test_truth_stamps_stepping_back_with_the_clock_restart_the_emulator(ros_context):
+    """The plant's stamps step back 5 s with the system clock: the GREE starts again from
+    the next sample (as after a gap) instead of refusing every sample for 5 s."""
+    node, peer, ex, pub, got = _gree_and_peer(ros_context)
+    state = {'t': 100.0}
+    peer.create_timer(0.02, _truth_every_20_ms(pub, state))
     try:
         assert spin_until(ex, lambda: sum(r.status == GreeReading.STATUS_NULLED
                                           for r in got) >= 5, 10.0)
@@ -137,28 +140,13 @@ def test_a_stopped_truth_faults_whatever_the_system_clock_does(ros_context):
     ROS clock its fault timer stalled, and the last NULLED reading stood."""
     import time
 
-    from rclpy.time import Time
-
     node, peer, ex, pub, got = _gree_and_peer(ros_context,
                                               Parameter('stale_timeout_s', value=0.3))
-    state = {'t': 100.0}
-
-    def send():
-        state['t'] += 0.02
-        msg = PlantTruth()
-        msg.header.stamp.sec = int(state['t'])
-        msg.header.stamp.nanosec = int(round((state['t'] % 1.0) * 1e9)) % 1_000_000_000
-        msg.el_boresight_rad = 0.7
-        pub.publish(msg)
-
-    timer = peer.create_timer(0.02, send)
+    timer = peer.create_timer(0.02, _truth_every_20_ms(pub, {'t': 100.0}))
     try:
         assert spin_until(ex, lambda: sum(r.status == GreeReading.STATUS_NULLED
                                           for r in got) >= 5, 10.0)
-        clock = node.get_clock()
-        back = clock.now().nanoseconds - 120_000_000_000
-        clock._set_ros_time_is_active(True)
-        clock.set_ros_time_override(Time(nanoseconds=back))
+        step_ros_clock(node, -120.0)
         peer.destroy_timer(timer)
         n, t0 = len(got), time.monotonic()
         assert spin_until(ex, lambda: any(r.status == GreeReading.STATUS_FAULT

@@ -2,7 +2,7 @@
 
 import math
 
-from conftest import spin_until
+from conftest import spin_until, step_ros_clock
 
 
 def _call(executor, client, req, timeout_s=5.0):
@@ -198,7 +198,6 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from rclpy.time import Time
     from std_msgs.msg import Header
     from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
     from vla_interfaces.msg import Anemometer, AntennaStatus
@@ -220,22 +219,16 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
         assert spin_until(ex, lambda: (beat.publish(Header()), bool(status) and
                                        status[-1].contact == AntennaStatus.CONTACT_OK)[1], 5.0)
 
-        def step_ros_clock(by_s):
-            clock = sup.get_clock()
-            now_ns = clock.now().nanoseconds
-            clock._set_ros_time_is_active(True)     # what the TimeSource does in sim time
-            clock.set_ros_time_override(Time(nanoseconds=now_ns + int(by_s * 1e9)))
-
         beat.publish(Header())
         t_beat = time.monotonic()
         spin_until(ex, lambda: False, 0.2)
-        step_ros_clock(120.0)
+        step_ros_clock(sup, 120.0)
         wind.publish(Anemometer(mean_speed_m_s=1.0, gust_speed_m_s=2.0))   # an update
         spin_until(ex, lambda: False, 0.5)
         assert status[-1].contact == AntennaStatus.CONTACT_OK
         assert status[-1].heartbeat_age_s < 1.0
 
-        step_ros_clock(-240.0)            # 120 s behind where it was
+        step_ros_clock(sup, -240.0)            # 120 s behind where it was
         assert spin_until(ex, lambda: status[-1].contact == AntennaStatus.CONTACT_LOST, 5.0)
         assert 1.9 < time.monotonic() - t_beat < 3.0    # T2 after the last heartbeat
     finally:
@@ -254,7 +247,6 @@ def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(r
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
-    from rclpy.time import Time
     from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus
 
     from vla_servo import qos
@@ -287,21 +279,15 @@ def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(r
         assert spin_until(ex, lambda: status and status[-1].mode == AxisStatus.MODE_LOCAL_RATE,
                           5.0)
 
-        def step_ros_clock(by_s):
-            clock = servo.get_clock()
-            now_ns = clock.now().nanoseconds
-            clock._set_ros_time_is_active(True)     # what the TimeSource does in sim time
-            clock.set_ros_time_override(Time(nanoseconds=now_ns + int(by_s * 1e9)))
-
         t_heard = heard()
         spin_until(ex, lambda: False, 0.2)          # taken before the step
-        step_ros_clock(120.0)
+        step_ros_clock(servo, 120.0)
         spin_until(ex, lambda: False, 0.5)
         assert status[-1].mode == AxisStatus.MODE_LOCAL_RATE
 
         t_heard = heard()
         spin_until(ex, lambda: False, 0.2)
-        step_ros_clock(-240.0)
+        step_ros_clock(servo, -240.0)
         assert spin_until(ex, lambda: status[-1].mode == AxisStatus.MODE_PRE_STANDBY, 5.0)
         assert 1.4 < time.monotonic() - t_heard < 2.5
     finally:
