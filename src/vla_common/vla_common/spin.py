@@ -11,6 +11,7 @@ layout of the runner and the launch file, where one /clock subscription sets eve
 sim-time clock (:func:`share_sim_clock`).
 """
 
+import functools
 import gc
 import os
 import re
@@ -119,15 +120,11 @@ def interval_clock(node: Node) -> Clock:
     return node.get_clock() if sim else _steady_clock()
 
 
-_STEADY: list = []
-
-
+@functools.cache
 def _steady_clock() -> Clock:
     """One steady Clock for the process: the EventsExecutor keeps a clock manager (and a
     thread) per clock that has timers, so the nodes of a composed antenna share this one."""
-    if not _STEADY:
-        _STEADY.append(Clock(clock_type=ClockType.STEADY_TIME))
-    return _STEADY[0]
+    return Clock(clock_type=ClockType.STEADY_TIME)
 
 
 def subscribed_by(node: Node, publisher, node_name: str) -> bool:
