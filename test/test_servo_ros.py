@@ -1,5 +1,6 @@
 """Short ROS test: supervisor + the el servo in one executor (refusals, reasons, drive)."""
 
+import contextlib
 import math
 
 from conftest import spin_until, step_ros_clock
@@ -188,6 +189,25 @@ def test_the_design_notes_are_one_concise_warning(ros_context):
         servo.destroy_node()
 
 
+@contextlib.contextmanager
+def _probe_beside(node, context):
+    """Yield (probe node, executor) with ``node`` and the probe on one executor; destroy
+    both after."""
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    probe = Node('probe', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    for n in (node, probe):
+        ex.add_node(n)
+    try:
+        yield probe, ex
+    finally:
+        ex.shutdown()
+        for n in (node, probe):
+            n.destroy_node()
+
+
 def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_context):
     """The contact watch (T1 1 s, T2 2 s here) across steps of the node's ROS clock (what a
     step of the system clock is to it: set here through rclpy's time override): 120 s
@@ -195,8 +215,6 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
     time, not 120 s later."""
     import time
 
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
     from rclpy.parameter import Parameter
     from std_msgs.msg import Header
     from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
@@ -207,11 +225,7 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
 
     sup = SupervisorNode(context=ros_context, parameter_overrides=[
         Parameter('heartbeat_hold_s', value=1.0), Parameter('heartbeat_stow_s', value=2.0)])
-    probe = Node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    for n in (sup, probe):
-        ex.add_node(n)
-    try:
+    with _probe_beside(sup, ros_context) as (probe, ex):
         status = []
         probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
         beat = probe.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
@@ -231,10 +245,6 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
         step_ros_clock(sup, -240.0)            # 120 s behind where it was
         assert spin_until(ex, lambda: status[-1].contact == AntennaStatus.CONTACT_LOST, 5.0)
         assert 1.9 < time.monotonic() - t_beat < 3.0    # T2 after the last heartbeat
-    finally:
-        for n in (sup, probe):
-            ex.remove_node(n)
-            n.destroy_node()
 
 
 def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(ros_context):
@@ -244,8 +254,6 @@ def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(r
     antenna_status, not 120 s later."""
     import time
 
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
     from rclpy.parameter import Parameter
     from vla_interfaces.msg import AntennaStatus, AxisSensors, AxisStatus
 
@@ -254,11 +262,7 @@ def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(r
 
     servo = ServoNode(axis='el', context=ros_context, parameter_overrides=[
         Parameter('antenna_status_timeout_s', value=1.5)])
-    probe = Node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    for n in (servo, probe):
-        ex.add_node(n)
-    try:
+    with _probe_beside(servo, ros_context) as (probe, ex):
         status = []
         probe.create_subscription(AxisStatus, 'el/servo_status', status.append, qos.STATUS)
         mode_pub = probe.create_publisher(AntennaStatus, 'antenna_status', qos.LATCHED)
@@ -290,18 +294,12 @@ def test_a_step_of_the_system_clock_is_no_silence_of_the_supervisor_to_a_servo(r
         step_ros_clock(servo, -240.0)
         assert spin_until(ex, lambda: status[-1].mode == AxisStatus.MODE_PRE_STANDBY, 5.0)
         assert 1.4 < time.monotonic() - t_heard < 2.5
-    finally:
-        ex.shutdown()
-        for n in (servo, probe):
-            n.destroy_node()
 
 
 def test_in_sim_time_the_start_up_hold_runs_from_the_first_clock(ros_context):
     """Built before the first /clock (its time 0), the supervisor's 2 s start-up hold was
     over at the first sample near 1e3 s of sim time (review finding): it runs from the
     first clock instead."""
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock
 
@@ -310,11 +308,7 @@ def test_in_sim_time_the_start_up_hold_runs_from_the_first_clock(ros_context):
 
     sup = SupervisorNode(context=ros_context, parameter_overrides=[
         Parameter('use_sim_time', value=True)])
-    probe = Node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    for n in (sup, probe):
-        ex.add_node(n)
-    try:
+    with _probe_beside(sup, ros_context) as (probe, ex):
         pub = probe.create_publisher(Clock, '/clock', 10)
         first = Clock()
         first.clock.sec = 1000
@@ -325,7 +319,3 @@ def test_in_sim_time_the_start_up_hold_runs_from_the_first_clock(ros_context):
         assert m.mode('az') == md.MODE_PRE_STANDBY          # still in its hold
         m.update(1002.1, quiet, servo_ok=alive)
         assert m.mode('az') == md.MODE_STANDBY
-    finally:
-        ex.shutdown()
-        for n in (sup, probe):
-            n.destroy_node()
