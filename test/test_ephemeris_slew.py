@@ -103,3 +103,18 @@ def test_intercept_waits_for_a_late_target_and_arrives_on_time():
 def test_limits_are_validated(bad):
     with pytest.raises(ValueError):
         min_time(0.0, 0.0, 1.0, 0.0, *bad)
+
+
+@pytest.mark.parametrize('v0, d, v1, expected', [
+    (-V, 0.0, -V, 0.0), (V, 0.0, V, 0.0), (0.0, 0.0, 0.0, 0.0),
+    # the direct change, -V to -V/2 (d = -0.375 V^2 / A): one phase of V / (2 A)
+    (-V, -0.375 * V * V / A, -0.5 * V, 0.5 * V / A),
+    (V, 0.375 * V * V / A, 0.5 * V, 0.5 * V / A)])
+def test_the_direct_velocity_change_is_its_own_minimum(v0, d, v1, expected):
+    # found by the property test above: in place at -V it took 320 s (2 x 2V/A) for 0
+    assert min_time(0.0, v0, d, v1, V, A) == pytest.approx(expected, abs=1e-9)
+    phases = min_time_phases(0.0, v0, d, v1, V, A)
+    assert len(phases) == (1 if expected else 0)
+    if phases:
+        p, v, _ = integrate(phases)
+        assert p == pytest.approx(d, abs=1e-9) and v == pytest.approx(v1, abs=1e-12)

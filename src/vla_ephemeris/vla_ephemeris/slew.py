@@ -37,6 +37,11 @@ class Phase:
         return p, v, np.full_like(p, self.a_rad_s2)
 
 
+# [rad] an end position this near the direct velocity change's is that change (well below
+# a 17-bit encoder count, 4.8e-5 rad)
+_TIE_RAD = 1e-12
+
+
 def _check_limits(v_max, a_max):
     if not (np.isfinite(v_max) and v_max > 0.0):
         raise ValueError(f'v_max={v_max} must be finite and > 0 rad/s')
@@ -72,19 +77,27 @@ def min_time_phases(p0, v0, p1, v1, v_max, a_max, t0_s=0.0):
     d = float(p1 - p0)
     # Displacement while changing the velocity directly from v0 to v1 at full acceleration.
     d_direct = 0.5 * (v0 + v1) * abs(v1 - v0) / a_max
-    sigma = 1.0 if d >= d_direct else -1.0
-    a = sigma * a_max
-    # Peak velocity from d = (2 vp^2 - v0^2 - v1^2) / (2 sigma a); the choice of sigma makes
-    # |vp| >= |v0|, |v1| on the right side, so both full-acceleration phases have t >= 0.
-    vp2 = sigma * a_max * d + 0.5 * (v0 * v0 + v1 * v1)
-    vp = sigma * np.sqrt(max(vp2, 0.0))
-    if abs(vp) > v_max:
-        vp = sigma * v_max
-    t1 = max((vp - v0) / a, 0.0)
-    t3 = max((vp - v1) / a, 0.0)
-    d1 = v0 * t1 + 0.5 * a * t1 * t1
-    d3 = vp * t3 - 0.5 * a * t3 * t3
-    t2 = max((d - d1 - d3) / vp, 0.0) if vp != 0.0 else 0.0
+    if abs(d - d_direct) <= _TIE_RAD:
+        # exactly that change: one phase (none if v0 == v1). The peak below takes the root
+        # of sigma's sign, wrong here when both velocities are against sigma (from -v_max
+        # to -v_max in place it gave 320 s, not 0: test_ephemeris_slew's property test)
+        a = a_max if v1 >= v0 else -a_max
+        t1, t2, t3 = abs(v1 - v0) / a_max, 0.0, 0.0
+    else:
+        sigma = 1.0 if d > d_direct else -1.0
+        a = sigma * a_max
+        # Peak velocity from d = (2 vp^2 - v0^2 - v1^2) / (2 sigma a); off the tie, the
+        # choice of sigma makes |vp| >= |v0|, |v1| on the right side, so both
+        # full-acceleration phases have t >= 0.
+        vp2 = sigma * a_max * d + 0.5 * (v0 * v0 + v1 * v1)
+        vp = sigma * np.sqrt(max(vp2, 0.0))
+        if abs(vp) > v_max:
+            vp = sigma * v_max
+        t1 = max((vp - v0) / a, 0.0)
+        t3 = max((vp - v1) / a, 0.0)
+        d1 = v0 * t1 + 0.5 * a * t1 * t1
+        d3 = vp * t3 - 0.5 * a * t3 * t3
+        t2 = max((d - d1 - d3) / vp, 0.0) if vp != 0.0 else 0.0
     phases = []
     t, p, v = t0_s, float(p0), v0
     for dur, acc in ((t1, a), (t2, 0.0), (t3, -a)):
