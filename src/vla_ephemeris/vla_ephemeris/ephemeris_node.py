@@ -33,6 +33,7 @@ from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 from rclpy.node import Node
+from vla_common.mount import SLEW_ACCEL_RAD_S2, SLEW_RATE_RAD_S, TRAVEL_RAD
 from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import stamp_s
 from vla_common.units import ARCSEC_RAD as _ARCSEC
@@ -83,23 +84,23 @@ _FLOAT_PARAMS = {
     'relative_humidity': (0.3, '[1] relative humidity 0..1 for refraction', 0.0, 1.0, False),
     'wavelength_um': (1.0e6, '[um] observing wavelength; > 100 um = radio refraction', 0.1,
                       1.0e9, False),
-    'az_min_rad': (-270.0 * _DEG, '[rad] azimuth travel lower limit, az 0 = north (spec '
+    'az_min_rad': (TRAVEL_RAD['az'][0], '[rad] azimuth travel lower limit, az 0 = north (spec '
                    '3.2.1.4)', -2 * math.pi, math.pi, True),
-    'az_max_rad': (270.0 * _DEG, '[rad] azimuth travel upper limit (spec 3.2.1.4)', 0.0,
+    'az_max_rad': (TRAVEL_RAD['az'][1], '[rad] azimuth travel upper limit (spec 3.2.1.4)', 0.0,
                    3 * math.pi, True),
-    'el_min_rad': (5.0 * _DEG, '[rad] elevation travel lower limit (spec 3.2.1.6)', 0.0,
+    'el_min_rad': (TRAVEL_RAD['el'][0], '[rad] elevation travel lower limit (spec 3.2.1.6)', 0.0,
                    0.5 * math.pi, True),
-    'el_max_rad': (125.0 * _DEG, '[rad] elevation travel upper limit (spec 3.2.1.6)',
+    'el_max_rad': (TRAVEL_RAD['el'][1], '[rad] elevation travel upper limit (spec 3.2.1.6)',
                    0.5 * math.pi, math.pi, True),
     'limit_margin_rad': (0.1 * _DEG, '[rad] commands stay this far inside travel', 0.0, 0.1,
                          True),
-    'az_v_max_rad_s': (20.0 * _DEG / 60.0, '[rad/s] azimuth velocity limit (spec 3.2.7.1: '
+    'az_v_max_rad_s': (SLEW_RATE_RAD_S, '[rad/s] azimuth velocity limit (spec 3.2.7.1: '
                        '20 deg/min)', 1e-6, 1.0, True),
-    'el_v_max_rad_s': (20.0 * _DEG / 60.0, '[rad/s] elevation velocity limit (spec 3.2.7.1)',
+    'el_v_max_rad_s': (SLEW_RATE_RAD_S, '[rad/s] elevation velocity limit (spec 3.2.7.1)',
                        1e-6, 1.0, True),
-    'az_a_max_rad_s2': (15.0 * _DEG / 3600.0, '[rad/s^2] azimuth acceleration limit (spec '
+    'az_a_max_rad_s2': (SLEW_ACCEL_RAD_S2, '[rad/s^2] azimuth acceleration limit (spec '
                         '3.2.7.1: 15 deg/min^2)', 1e-7, 1.0, True),
-    'el_a_max_rad_s2': (15.0 * _DEG / 3600.0, '[rad/s^2] elevation acceleration limit (spec '
+    'el_a_max_rad_s2': (SLEW_ACCEL_RAD_S2, '[rad/s^2] elevation acceleration limit (spec '
                         '3.2.7.1)', 1e-7, 1.0, True),
     'keyhole_fraction': (0.9, '[1] share of the rate/acceleration limits a followed track '
                          'may use; beyond it is the zenith keyhole', 0.1, 1.0, False),

@@ -30,6 +30,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from vla_common.mount import SLEW_ACCEL_RAD_S2, SLEW_RATE_RAD_S, TRAVEL_RAD
 
 from .astrometry import Site, Weather, VLA_HEIGHT_M, VLA_LAT_DEG, VLA_LON_DEG
 from .geometry import max_elevation_rad
@@ -59,7 +60,6 @@ STATE_STOPPED = 6
 ON_SOURCE_STATES = (STATE_TRACKING, STATE_STOPPED)
 
 _DEG = math.pi / 180.0
-_DEG_PER_MIN = _DEG / 60.0
 
 
 class OnSourceWatch:
@@ -133,15 +133,15 @@ class TrackerParams:
     temperature_c: float = 10.0                  # [deg C] (ERFA tc)
     relative_humidity: float = 0.3               # [0..1] (ERFA rh)
     wavelength_um: float = 1.0e6                 # [um] radio (> 100 um, ERFA wl)
-    az_min_rad: float = -270.0 * _DEG            # [rad] spec 3.2.1.4
-    az_max_rad: float = 270.0 * _DEG             # [rad] spec 3.2.1.4
-    el_min_rad: float = 5.0 * _DEG               # [rad] spec 3.2.1.6
-    el_max_rad: float = 125.0 * _DEG             # [rad] spec 3.2.1.6
+    az_min_rad: float = TRAVEL_RAD['az'][0]      # [rad] spec 3.2.1.4 (vla_common.mount)
+    az_max_rad: float = TRAVEL_RAD['az'][1]      # [rad]
+    el_min_rad: float = TRAVEL_RAD['el'][0]      # [rad] spec 3.2.1.6
+    el_max_rad: float = TRAVEL_RAD['el'][1]      # [rad]
     limit_margin_rad: float = 0.1 * _DEG         # [rad] commands stay this far inside travel
-    az_v_max_rad_s: float = 20.0 * _DEG_PER_MIN  # [rad/s] spec 3.2.7.1: 20 deg/min
-    el_v_max_rad_s: float = 20.0 * _DEG_PER_MIN  # [rad/s] spec 3.2.7.1
-    az_a_max_rad_s2: float = 15.0 * _DEG_PER_MIN / 60.0  # [rad/s^2] spec 3.2.7.1: 15 deg/min^2
-    el_a_max_rad_s2: float = 15.0 * _DEG_PER_MIN / 60.0  # [rad/s^2] spec 3.2.7.1
+    az_v_max_rad_s: float = SLEW_RATE_RAD_S      # [rad/s] spec 3.2.7.1: 20 deg/min
+    el_v_max_rad_s: float = SLEW_RATE_RAD_S      # [rad/s]
+    az_a_max_rad_s2: float = SLEW_ACCEL_RAD_S2   # [rad/s^2] spec 3.2.7.1: 15 deg/min^2
+    el_a_max_rad_s2: float = SLEW_ACCEL_RAD_S2   # [rad/s^2]
     keyhole_fraction: float = 0.9                # [1] usable share of the limits on track
     allow_over_the_top: bool = True              # el beyond 90 deg (travel to 125 deg)
     allow_unwind: bool = True                    # unwind the cable wrap when a track needs it

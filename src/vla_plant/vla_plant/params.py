@@ -15,6 +15,7 @@ from typing import Dict, Tuple
 
 from vla_common import memo
 from vla_common.memo import FT_LB     # N m per ft-lb (and kg m^2 per slug ft^2)
+from vla_common.mount import SLEW_RATE_RAD_S, TRAVEL_RAD
 from vla_common.units import MPH_M_S
 
 MPH = MPH_M_S                 # m/s per mph (vla_common.units)
@@ -101,9 +102,9 @@ class AxisParams(memo.DriveQuantities):
         191835.0, 'N m', 'spec 3.2.7.1.3: each brake stalls its motor at rated torque '
         '(K_T I_rated n)', 0.0)
     # --- travel (spec 3.2.1.4, 3.2.1.6)
-    lower_limit_rad: float = _f(math.radians(-270.0), 'rad', 'spec 3.2.1.4: -270 deg',
+    lower_limit_rad: float = _f(TRAVEL_RAD['az'][0], 'rad', 'spec 3.2.1.4: -270 deg',
                                 -2.0 * math.pi, 2.0 * math.pi)
-    upper_limit_rad: float = _f(math.radians(270.0), 'rad', 'spec 3.2.1.4: +270 deg',
+    upper_limit_rad: float = _f(TRAVEL_RAD['az'][1], 'rad', 'spec 3.2.1.4: +270 deg',
                                 -2.0 * math.pi, 2.0 * math.pi)
     override_travel_rad: float = _f(math.radians(2.0), 'rad',
                                     'chosen: 2 deg beyond the switch', 0.0)
@@ -111,7 +112,7 @@ class AxisParams(memo.DriveQuantities):
         math.radians(0.01), 'rad', 'chosen: the second switch of each redundant pair trips '
         'this much further out than the first (real pairs never trip together)', 0.0, 0.01)
     overspeed_trip_rad_s: float = _f(
-        1.5 * math.radians(20.0) / 60.0, 'rad/s', "chosen: the drive's hardwired overspeed "
+        1.5 * SLEW_RATE_RAD_S, 'rad/s', "chosen: the drive's hardwired overspeed "
         'trip, 150 % of the 20 deg/min slew (spec 3.2.7.1), behind the supervisor 125 %',
         1e-5, 1.0)
     hard_stop_margin_rad: float = _f(math.radians(3.0), 'rad',
@@ -186,8 +187,8 @@ def elevation_defaults() -> AxisParams:
     """
     return AxisParams(axis_inertia_kg_m2=memo.AXIS_INERTIA_KG_M2['el'],
                       structure_stiffness_n_m_rad=memo.STRUCTURE_STIFFNESS_N_M_RAD['el'],
-                      lower_limit_rad=math.radians(5.0),
-                      upper_limit_rad=math.radians(125.0),
+                      lower_limit_rad=TRAVEL_RAD['el'][0],
+                      upper_limit_rad=TRAVEL_RAD['el'][1],
                       stow_angle_rad=math.pi / 2.0)
 
 

@@ -39,6 +39,7 @@ from typing import Mapping, Optional, Tuple
 
 from vla_common import memo
 from vla_common.memo import compensation_constants
+from vla_common.mount import SLEW_ACCEL_RAD_S2, SLEW_RATE_RAD_S, TRAVEL_RAD
 
 # Mode numbers: the single definition is AxisStatus.MODE_* in vla_interfaces; repeated here
 # as plain ints so the core needs no ROS import (test_servo_modes checks they agree).
@@ -63,8 +64,8 @@ _AXIS_DEFAULTS = {
     # memo Eq. 1.43 (azimuth) and the brief's elevation structure (vla_common.memo)
     axis: dict(axis_inertia_kg_m2=memo.AXIS_INERTIA_KG_M2[axis],
                structure_stiffness_n_m_rad=memo.STRUCTURE_STIFFNESS_N_M_RAD[axis],
-               lower_limit_rad=lower * DEG, upper_limit_rad=upper * DEG)
-    for axis, lower, upper in (('az', -270.0, 270.0), ('el', 5.0, 125.0))
+               lower_limit_rad=TRAVEL_RAD[axis][0], upper_limit_rad=TRAVEL_RAD[axis][1])
+    for axis in ('az', 'el')
 }
 
 
@@ -113,13 +114,13 @@ class AxisLoopParams(memo.DriveQuantities):
     #   chosen (brief default 10 %): with 10 % the worst-case gust (beta 35.8 kN m rms)
     #   unloads one gear train, K_g halves and the el structural mode goes unstable
     #   (design.check_design 'one train' check; closed-loop run on vla_plant geared).
-    rate_limit_rad_s: float = 20.0 * DEG / 60.0   # [rad/s] 20 deg/min, spec 3.2.7.1
-    local_rate_accel_rad_s2: float = 15.0 * DEG / 3600.0  # [rad/s^2] 15 deg/min^2 slew of
+    rate_limit_rad_s: float = SLEW_RATE_RAD_S     # [rad/s] 20 deg/min, spec 3.2.7.1
+    local_rate_accel_rad_s2: float = SLEW_ACCEL_RAD_S2    # [rad/s^2] 15 deg/min^2 slew of
     #                                               the local rate knob (spec 3.2.7.1, 3.2.2.1)
     ff_rate_gain: float = 1.0                     # [-] commanded-rate feedforward, 0..1
     ff_accel_gain: float = 1.0                    # [-] commanded-accel (torque) feedforward
-    lower_limit_rad: float = -270.0 * DEG         # [rad] travel limit switch, spec 3.2.1.4
-    upper_limit_rad: float = 270.0 * DEG          # [rad]
+    lower_limit_rad: float = TRAVEL_RAD['az'][0]  # [rad] travel limit switch, spec 3.2.1.4
+    upper_limit_rad: float = TRAVEL_RAD['az'][1]  # [rad]
     soft_limit_margin_rad: float = 0.05 * DEG     # [rad] the shaped reference stops this far
     #   inside the switches (the ephemeris plans 0.1 deg inside: tracks never meet it)
     reference_smoothing_s: float = 1.0            # [s] moving average of a shaped move

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 import math
 from typing import Dict, Optional, Sequence, Tuple
 
+from vla_common.mount import SLEW_RATE_RAD_S, TRAVEL_RAD
+
 from vla_servo.axis_loop import (ALL_MODES, MODE_EMERGENCY_OFF, MODE_LOCAL_POSITION,
                                  MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
                                  MODE_REMOTE_POSITION, MODE_STANDBY, MODE_STOW,
@@ -99,8 +101,8 @@ class ModeParams:
     startup_hold_s: float = 2.0        # [s] pre-standby start-up hold, spec 3.2.1.3
     power_on_at_start: bool = True     # power on when the supervisor starts (brief)
     override_creep_rad_s: float = 1.0e-5  # [rad/s] rate into a limit that ends the override
-    overspeed_rad_s: float = 1.25 * 20.0 * math.pi / 180.0 / 60.0  # [rad/s] 125 % of
-    #                                    20 deg/min, spec 3.2.7.1 (drive interlock)
+    overspeed_rad_s: float = 1.25 * SLEW_RATE_RAD_S  # [rad/s] 125 % of 20 deg/min, spec
+    #                                    3.2.7.1 (drive interlock)
     overload_current_a: float = 24.0   # [A] per motor: at the 200 % current limit
     overload_time_s: float = 0.5       # [s] 200 % allowed 0.5 s, spec 3.2.7.1.1
     sensor_timeout_s: float = 0.1      # [s] no sensor message -> INTERLOCK_SENSOR_STALE
@@ -108,10 +110,10 @@ class ModeParams:
     # Travel of the encoder check, a second line behind the limit switches (spec 3.2.1.4,
     # 3.2.1.6): an encoder beyond a limit by more than the margin trips that limit even when
     # both switches of the pair have failed, and says the switches are faulty.
-    az_lower_limit_rad: float = -270.0 * math.pi / 180.0   # [rad]
-    az_upper_limit_rad: float = 270.0 * math.pi / 180.0    # [rad]
-    el_lower_limit_rad: float = 5.0 * math.pi / 180.0      # [rad]
-    el_upper_limit_rad: float = 125.0 * math.pi / 180.0    # [rad]
+    az_lower_limit_rad: float = TRAVEL_RAD['az'][0]   # [rad] (vla_common.mount)
+    az_upper_limit_rad: float = TRAVEL_RAD['az'][1]   # [rad]
+    el_lower_limit_rad: float = TRAVEL_RAD['el'][0]   # [rad]
+    el_upper_limit_rad: float = TRAVEL_RAD['el'][1]   # [rad]
     travel_check_margin_rad: float = 0.02 * math.pi / 180.0  # [rad] ~7 encoder counts
     # The two switches of a redundant pair never trip at the same angle (the plant spreads
     # them by its limit_switch_spread_rad, 0.01 deg): within this band about a limit they
