@@ -1,9 +1,13 @@
 """The time between two samples of a stream stamped on another clock
-(vla_common.stamps.sample_interval), against a table."""
+(vla_common.stamps.sample_interval), and a report's sampling time on the receiver's time
+line (sampled_on_receipt_timeline), against tables."""
+
+import math
 
 import pytest
 
-from vla_common.stamps import STAMP_AHEAD_TOLERANCE_S, sample_interval
+from vla_common.stamps import (STAMP_AHEAD_TOLERANCE_S, sample_interval,
+                               sampled_on_receipt_timeline)
 
 P = 0.02
 TOL = STAMP_AHEAD_TOLERANCE_S
@@ -24,3 +28,15 @@ TOL = STAMP_AHEAD_TOLERANCE_S
 ])
 def test_the_stamps_interval_unless_their_clock_stepped(stamp_dt, receipt_dt, expected):
     assert sample_interval(stamp_dt, receipt_dt, P) == pytest.approx(expected, abs=1e-12)
+
+
+@pytest.mark.parametrize('stamp, ros_now, receipt, expected', [
+    (1000.0, 1000.2, 50.0, 49.8),          # 0.2 s old at its receipt
+    (1000.0, 1060.0, 50.0, -10.0),         # a backlog taken a minute late: a minute old
+    (1000.3, 1000.2, 50.0, 50.0),          # a stamp a little ahead: at the receipt
+    (1000.0, 900.2, 50.0, 50.0),           # the clock stepped back past it: at the receipt
+    (0.0, 1000.2, 50.0, math.nan),         # unset
+])
+def test_a_report_is_as_old_at_its_receipt_as_its_stamp_says(stamp, ros_now, receipt, expected):
+    got = sampled_on_receipt_timeline(stamp, ros_now, receipt)
+    assert got == pytest.approx(expected, abs=1e-9, nan_ok=True)

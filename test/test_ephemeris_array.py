@@ -394,3 +394,65 @@ def test_the_heartbeat_keeps_its_period_whatever_the_system_clock_does(ros_conte
         ex.shutdown()
         probe.destroy_node()
         node.destroy_node()
+
+
+def test_a_step_of_the_system_clock_leaves_every_antenna_responding(ros_context):
+    """The site's clock (the node's ROS clock and the antennas' stamps alike, set through
+    rclpy's time override; there it then stands still) steps 5 s forward, then 30 s back:
+    the antenna last heard within ``stale_after_s`` stays responding and on source, and
+    goes silent only after ``stale_after_s`` of elapsed time. By the stamps on the ROS
+    clock, a step forward made every antenna silent until its next report, and a step back
+    made its last report one "heard in the future"."""
+    import time
+
+    import rclpy
+    from conftest import spin_until, step_ros_clock
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from vla_interfaces.msg import AntennaStatus, ArrayStatus, SourceStatus
+
+    from vla_ephemeris import qos
+    from vla_ephemeris.array_node import ArrayControllerNode
+
+    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+        Parameter('subarrays', value=['A=/ea01']), Parameter('heartbeat_period_s', value=0.0),
+        Parameter('status_period_s', value=0.1), Parameter('stale_after_s', value=1.5)])
+    probe = rclpy.create_node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        status = []
+        probe.create_subscription(ArrayStatus, '/array/status', status.append, qos.LATCHED)
+        src = probe.create_publisher(SourceStatus, '/ea01/source_status', qos.LATCHED)
+        ant = probe.create_publisher(AntennaStatus, '/ea01/antenna_status', qos.LATCHED)
+
+        def report():              # stamped on the site's clock, which the node reads too
+            msg = AntennaStatus(az_mode=MODE_REMOTE_POSITION, el_mode=MODE_REMOTE_POSITION)
+            msg.header.stamp = node.get_clock().now().to_msg()
+            ant.publish(msg)
+
+        src.publish(SourceStatus(name='3C286', accepted=True, on_source=True,
+                                 state=SourceStatus.STATE_TRACKING, time_to_set_s=1800.0))
+        report()
+
+        def on_source():
+            return bool(status) and status[-1].antennas[0].on_source
+
+        assert spin_until(ex, on_source, 5.0)
+        for step_s in (5.0, -30.0):
+            report()
+            spin_until(ex, lambda: False, 0.2)        # taken
+            step_ros_clock(node, step_s)
+            n0, t0 = len(status), time.monotonic()
+            spin_until(ex, lambda: time.monotonic() - t0 > 0.5, 2.0)
+            seen = status[n0:]
+            assert len(seen) >= 3 and all(s.antennas[0].responding and s.antennas[0].on_source
+                                          for s in seen), step_s
+        # silent: stale after 1.5 s of elapsed time, whatever the clock reads
+        assert spin_until(ex, lambda: not status[-1].antennas[0].responding, 3.0)
+        assert time.monotonic() - t0 >= 1.0
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        node.destroy_node()

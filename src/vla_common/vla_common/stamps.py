@@ -1,5 +1,8 @@
-"""Message stamps as seconds: one conversion for every node, and the time between two
-samples of a stream stamped on another clock (``sample_interval``)."""
+"""Message stamps as seconds: one conversion for every node, the time between two samples
+of a stream stamped on another clock (``sample_interval``), and a report's sampling time
+on the receiver's own time line (``sampled_on_receipt_timeline``)."""
+
+import math
 
 
 def stamp_s(stamp) -> float:
@@ -34,3 +37,19 @@ def sample_interval(stamp_dt_s: float, receipt_dt_s: float, nominal_s: float,
     if not stamp_dt_s > 0.0 or stamp_dt_s > receipt_dt_s + tolerance_s:
         return nominal_s
     return stamp_dt_s
+
+
+def sampled_on_receipt_timeline(stamped_s: float, ros_now_s: float, receipt_s: float) -> float:
+    """[s] when a report stamped ``stamped_s`` on the ROS clock was sampled, on the time line
+    of its receipt ``receipt_s`` (the receiver's steady clock live): its age at receipt
+    (``ros_now_s`` minus the stamp) before the receipt. A stamp ahead of ``ros_now_s``
+    (another host's clock a little ahead) counts as the receipt; NaN for an unset (zero)
+    stamp.
+
+    A report's age is judged once, at its receipt, so a later step of the system clock is
+    no age (a step forward made every report stale at once, a step back made them "heard
+    in the future"), while a backlog taken late (a stalled receiver) is as old as its
+    stamps say."""
+    if not stamped_s > 0.0:
+        return math.nan
+    return receipt_s - max(ros_now_s - stamped_s, 0.0)

@@ -156,6 +156,11 @@ class ArrayCore:
     thawed controller read its subarray on source from reports sampled before its freeze,
     while the antennas were stowed). The hosts share one clock (NTP or PTP, as the site's
     time); a stamp after the receipt counts as the receipt.
+
+    Every time the core takes is on one time line, the receiver's: the node gives its
+    steady clock live (``vla_common.stamps.sampled_on_receipt_timeline`` puts each stamp on
+    it at the receipt), so staleness, the resume retry and the time to set run on elapsed
+    time, not on the system clock that NTP may step.
     """
 
     subarrays: Dict[str, Tuple[str, ...]]

@@ -45,16 +45,9 @@ from vla_interfaces.srv import SetMode, SetSource, SetStow, SetSubarraySource, S
 
 from vla_common.heartbeat import HEARTBEAT_PERIOD_S, HEARTBEAT_QOS, HEARTBEAT_TOPIC
 from vla_common.spin import interval_clock, run_node
-from vla_common.stamps import stamp_s
+from vla_common.stamps import sampled_on_receipt_timeline, stamp_s
 from vla_ephemeris import qos
 from vla_ephemeris.array import ArrayCore, parse_subarrays
-
-
-def _sampled_s(header) -> float:
-    """[s] when a report was sampled: its stamp (NaN for an unset, zero stamp: then its
-    receipt counts)."""
-    t = stamp_s(header.stamp)
-    return t if t > 0.0 else math.nan
 
 
 class ArrayControllerNode(Node):
@@ -115,17 +108,27 @@ class ArrayControllerNode(Node):
         # the timers on the steady clock live: a step of the system clock back would stall
         # the heartbeat for its length and stow every antenna (lost contact); the antennas'
         # reports are still judged by their stamps on the ROS clock
-        beat_clock = interval_clock(self)
+        self._interval_clock = interval_clock(self)
         self.create_timer(value('status_period_s').value, self._publish_status,
-                          clock=beat_clock)
+                          clock=self._interval_clock)
         period = value('heartbeat_period_s').value
         if period > 0.0:
             self.pub_heartbeat = self.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
-            self.create_timer(period, self._heartbeat, clock=beat_clock)
+            self.create_timer(period, self._heartbeat, clock=self._interval_clock)
         self._publish_status()
 
     def _now_s(self) -> float:
-        return self.get_clock().now().nanoseconds * 1e-9
+        """[s] the core's time line: the steady clock live (a step of the system clock is
+        no elapsed time: not every antenna silent at once after a step forward, no resume
+        retry stalled for the length of a step back), the node's clock in sim time."""
+        return self._interval_clock.now().nanoseconds * 1e-9
+
+    def _sampled_s(self, header, now_s: float) -> float:
+        """[s] when a report was sampled, on the core's time line at its receipt ``now_s``:
+        its age by its stamp (on the ROS clock, which every host shares) before the receipt
+        (NaN for an unset, zero stamp: then its receipt counts)."""
+        return sampled_on_receipt_timeline(stamp_s(header.stamp),
+                                           self.get_clock().now().nanoseconds * 1e-9, now_s)
 
     # ---- antennas ---------------------------------------------------------------------
     def _heartbeat(self) -> None:
@@ -134,26 +137,27 @@ class ArrayControllerNode(Node):
         self.pub_heartbeat.publish(h)
 
     def _on_antenna(self, ns: str, m: AntennaStatus) -> None:
-        if not self.core.antenna_status(ns, self._now_s(), m.az_mode, m.el_mode,
-                                        m.az_interlocks, m.el_interlocks, m.message,
-                                        (m.stow_state, m.stow_causes, m.stow_reason,
-                                         m.stow_release_allowed), _sampled_s(m.header)):
+        now = self._now_s()
+        stow = (m.stow_state, m.stow_causes, m.stow_reason, m.stow_release_allowed)
+        if not self.core.antenna_status(ns, now, m.az_mode, m.el_mode, m.az_interlocks,
+                                        m.el_interlocks, m.message, stow,
+                                        self._sampled_s(m.header, now)):
             return
         self._events()
         if self.get_parameter('resume_after_stow').value:
-            for ready in self.core.to_resume(self._now_s()):
+            for ready in self.core.to_resume(now):
                 self.release(ready)
             for ready in self.core.to_reengage():
                 self.reengage(ready)
 
     def _on_diagnostics(self, m: DiagnosticArray) -> None:
         taken = False
-        sampled = _sampled_s(m.header)
+        now = self._now_s()
+        sampled = self._sampled_s(m.header, now)
         for st in m.status:
             if st.name.endswith(' servo'):
                 taken |= self.core.servo_diagnostic(
-                    st.hardware_id, {kv.key: kv.value for kv in st.values}, sampled,
-                    self._now_s())
+                    st.hardware_id, {kv.key: kv.value for kv in st.values}, sampled, now)
         if taken:
             self._events()        # a slew that ended may bring a subarray on source
 
