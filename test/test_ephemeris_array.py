@@ -220,6 +220,18 @@ def test_each_antenna_answers_for_itself():
     assert core.antennas['/ea01'].last_accepted and not core.antennas['/ea02'].last_accepted
 
 
+@pytest.mark.parametrize('name', ['x' * 5_000_000, 'a\x1b[2Jb' * 100])
+def test_a_name_no_antenna_takes_is_shown_cut_in_the_summary(name):
+    # the antennas refuse it (vla_ephemeris.tracker: 64 printable characters at most); the
+    # summary that array/events publishes and the log carries shows it cut and escaped
+    core = _core()
+    r = core.command_result('A', name, {'/ea01': (False, 'source name too long'),
+                                        '/ea02': (True, '')})
+    text = r.summary(name)
+    assert len(text) < 300 and '\x1b' not in text and '0 of 2' not in text
+    assert len(core.antennas['/ea02'].message) < 100
+
+
 def test_an_unknown_subarray_names_the_known_ones():
     with pytest.raises(ValueError, match=r"unknown subarray 'C' \(known: A, B\)"):
         _core().members('C')

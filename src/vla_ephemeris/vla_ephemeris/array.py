@@ -16,7 +16,7 @@ import math
 import re
 from typing import Dict, List, Optional, Sequence, Tuple
 
-from .tracker import STATE_STOPPED, STATE_TRACKING  # noqa: F401  (re-exported)
+from .tracker import STATE_STOPPED, STATE_TRACKING, shown_name  # noqa: F401  (re-exported)
 
 # AxisStatus.MODE_REMOTE_POSITION and the SourceStatus states (vla_interfaces; the core
 # needs no ROS import; test_ephemeris_array checks they agree)
@@ -138,9 +138,9 @@ class CommandResult:
         return all(self.accepted)
 
     def summary(self, source: str) -> str:
-        """The answers in words."""
+        """The answers in words (a name no antenna would take shown cut and escaped)."""
         n, ok = len(self.accepted), sum(self.accepted)
-        text = f'subarray {self.subarray}: {ok} of {n} antennas accepted {source!r}'
+        text = f'subarray {self.subarray}: {ok} of {n} antennas accepted {shown_name(source)!r}'
         answers = zip(self.antennas, self.accepted, self.reasons)
         refused = [f'{a}: {r}' for a, good, r in answers if not good]
         return text + ('; refused ' + '; '.join(refused) if refused else '')
@@ -248,7 +248,7 @@ class ArrayCore:
                 False, 'no answer from its set_source service')
             v = self.antennas[ns]
             v.last_accepted = bool(ok)
-            v.message = why if why else ('accepted ' + repr(source) if ok else '')
+            v.message = why if why else ('accepted ' + repr(shown_name(source)) if ok else '')
             accepted.append(bool(ok))
             reasons.append(why if not ok else '')
         return CommandResult(subarray, members, tuple(accepted), tuple(reasons))
