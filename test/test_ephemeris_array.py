@@ -6,9 +6,9 @@ import threading
 
 import pytest
 
-from vla_ephemeris.array import (MODE_REMOTE_POSITION, MODE_STANDBY, RESUMABLE_CAUSES,
-                                 RESUME_RETRY_S, STATE_STOPPED, STATE_TRACKING, STOW_NONE,
-                                 ArrayCore, parse_subarrays)
+from vla_ephemeris.array import (MODE_REMOTE_POSITION, MODE_STANDBY, REENGAGE_WITHIN_S,
+                                 RESUMABLE_CAUSES, RESUME_RETRY_S, STATE_STOPPED,
+                                 STATE_TRACKING, STOW_NONE, ArrayCore, parse_subarrays)
 
 
 def test_the_cores_constants_are_the_interfaces():
@@ -46,12 +46,37 @@ def test_the_array_releases_only_a_wind_or_contact_stow_its_supervisor_allows(ca
 
 def test_a_released_antenna_goes_back_to_remote_position_once_in_standby():
     core = ArrayCore(parse_subarrays(['A=/ea01,/ea02']))
-    core.released('/ea01')
+    core.released('/ea01', 0.0)
     core.antenna_status('/ea01', 0.0, 2, MODE_STANDBY, 32, 0, '', (0, 0, '', False))
-    assert core.to_reengage() == []                   # az still in pre-standby (pin)
+    assert core.to_reengage(0.0) == []                # az still in pre-standby (pin)
     core.antenna_status('/ea01', 0.1, MODE_STANDBY, MODE_STANDBY, 0, 0, '', (0, 0, '', False))
-    assert core.to_reengage() == ['/ea01']
-    assert core.to_reengage() == []                   # once
+    assert core.to_reengage(0.1) == ['/ea01']
+    assert core.to_reengage(0.2) == []                # once
+
+
+@pytest.mark.parametrize('between, standby_at, reengaged', [
+    (None, 5.0, True),                        # the pins out, standby: back on source
+    (None, REENGAGE_WITHIN_S + 1.0, False),   # held (an interlock, a crew): left in standby
+    ((1, 4), 7200.0, False),                  # an operator's stow meanwhile, a crew's
+    ((1, 8), 20.0, False),                    # release later; a pin found in
+    ((1, 1), 20.0, True),                     # the wind again, released again in time
+])
+def test_a_release_puts_the_antenna_back_only_in_time_and_if_nobody_else_stowed_it(
+        between, standby_at, reengaged):
+    # review finding: the flag outlived an operator's stow and a crew's release two hours
+    # later, and the antenna went to remote position by itself
+    core = ArrayCore(parse_subarrays(['A=/ea01']))
+    core.released('/ea01', 0.0)
+    core.antenna_status('/ea01', 0.5, 2, 2, 32, 32, '', (2, 1, 'wind', False))
+    assert core.to_reengage(0.5) == []
+    if between is not None:
+        core.antenna_status('/ea01', 1.0, 2, 2, 32, 32, '', (between[0], between[1], '',
+                                                             False))
+        core.to_reengage(1.0)
+    core.antenna_status('/ea01', standby_at, MODE_STANDBY, MODE_STANDBY, 0, 0, '',
+                        (0, 0, '', False))
+    assert core.to_reengage(standby_at) == (['/ea01'] if reengaged else [])
+    assert core.to_reengage(standby_at + 0.1) == []
 
 
 def test_subarrays_parse():
@@ -72,9 +97,15 @@ def _core():
     return ArrayCore(parse_subarrays(['A=/ea01,/ea02', 'B=/ea03']), stale_after_s=3.0)
 
 
+# a servo's diagnostics in remote position, following a live pointing stream
+FOLLOWING = {'error_rad': '1e-6', 'mode': '6', 'command_stale': 'False'}
+
+
 def _tracking(core, ns, t, on_source=True):
     core.antenna_status(ns, t, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
     core.source_status(ns, t, '3C286', STATE_TRACKING, True, '', 3600.0, on_source)
+    for axis in ('az', 'el'):
+        core.servo_diagnostic(f'{ns[1:]}/{axis}_drive', FOLLOWING, t, t)
 
 
 def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
@@ -90,28 +121,58 @@ def test_a_subarray_is_on_source_when_every_antenna_is_and_says_so_once():
     # a fixed az/el position held is on it, too
     core.source_status('/ea03', 1.0, 'park', STATE_STOPPED, True, '', math.inf, True)
     core.antenna_status('/ea03', 1.0, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
+    for axis in ('az', 'el'):
+        core.servo_diagnostic(f'ea03/{axis}_drive', FOLLOWING, 1.0, 1.0)
     assert core.subarray_on_source('B', 1.0)
     assert core.antennas['/ea03'].time_to_set_s(1.0) == math.inf
 
 
-# the antenna's own word (SourceStatus.on_source) and both axes in remote position by its
-# antenna_status; a refused source leaves the flag of the track in force
-_ON = [((measured, az_mode, accepted),
-        (measured != accepted) and az_mode == MODE_REMOTE_POSITION)
+# the antenna's own word (SourceStatus.on_source), both axes in remote position by its
+# antenna_status, and both servos' diagnostics within stale_after_s following a live
+# pointing stream; a refused source leaves the flag of the track in force
+_DIAG = {'following': (FOLLOWING, 1.0), 'command stale': (
+    {**FOLLOWING, 'command_stale': 'True'}, 1.0), 'no word': ({'error_rad': '1e-6'}, 1.0),
+    'old': (FOLLOWING, -2.5), 'none': (None, None)}
+_ON = [((measured, az_mode, accepted, diag),
+        (measured != accepted) and az_mode == MODE_REMOTE_POSITION and diag == 'following')
        for measured in (False, True) for az_mode in (MODE_STANDBY, MODE_REMOTE_POSITION)
-       for accepted in (False, True)]
+       for accepted in (False, True) for diag in _DIAG]
 
 
 @pytest.mark.parametrize('case, on', _ON)
-def test_an_antenna_is_on_source_by_its_own_measure_with_both_axes_remote(case, on):
-    measured, az_mode, accepted = case
+def test_an_antenna_is_on_source_by_its_own_measure_with_both_axes_following(case, on):
+    measured, az_mode, accepted, diag = case
     core = _core()
     core.antenna_status('/ea03', 1.0, az_mode, MODE_REMOTE_POSITION, 0, 0, '')
     core.source_status('/ea03', 1.0, 'park', STATE_TRACKING, True, '', math.inf, measured)
     # a second status saying the opposite: taken if it was accepted, not if refused
     core.source_status('/ea03', 1.1, 'next', STATE_TRACKING, accepted, '', math.inf,
                        not measured)
+    values, sampled = _DIAG[diag]
+    if values is not None:
+        core.servo_diagnostic('ea03/az_drive', values, sampled, 1.0)
+    core.servo_diagnostic('ea03/el_drive', FOLLOWING, 1.0, 1.0)
     assert core.subarray_on_source('B', 1.2) == on
+
+
+def test_a_stopped_pointing_stream_takes_the_antenna_off_source():
+    # review finding: the ephemeris killed, its last source_status said on source for
+    # ever while the servos held still (366 arcsec off after 30 s); the servos' 1 Hz
+    # diagnostics say their command is stale
+    core = _core()
+    _tracking(core, '/ea03', 0.0)
+    assert core.subarray_on_source('B', 0.5) and core.events(0.5)
+    for t in (1.0, 2.0):
+        core.antenna_status('/ea03', t, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
+        core.servo_diagnostic('ea03/az_drive', FOLLOWING, t, t)
+        core.servo_diagnostic('ea03/el_drive', {**FOLLOWING, 'command_stale': 'True'}, t, t)
+    assert not core.subarray_on_source('B', 2.0)
+    assert core.events(2.0) == ['subarray B: off source (/ea03)']
+    # the servos' diagnostics silent: off source after stale_after_s, too
+    _tracking(core, '/ea03', 3.0)
+    for t, on in ((4.0, True), (6.0, True), (6.5, False)):
+        core.antenna_status('/ea03', t, MODE_REMOTE_POSITION, MODE_REMOTE_POSITION, 0, 0, '')
+        assert core.subarray_on_source('B', t) == on, t
 
 
 def test_reports_count_from_their_stamps_so_a_stalled_controllers_backlog_is_not_fresh():
@@ -119,7 +180,7 @@ def test_reports_count_from_their_stamps_so_a_stalled_controllers_backlog_is_not
     # source before the freeze, while the antennas have since stowed (seen live: on source
     # read 0.3 s after a thaw). By their stamps they are a minute old: not on source.
     core = _core()
-    ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
+    ok = FOLLOWING
     for ns in ('/ea01', '/ea02'):
         _tracking(core, ns, 0.0)
         core.servo_diagnostic(ns[1:] + '/az_drive', ok, 0.0)
@@ -157,7 +218,7 @@ def test_after_a_backward_step_of_the_clock_the_reports_after_it_count():
     # own): the reports after the step are taken, not dropped as older than the last, and
     # an antenna is responding only on a report from the new time line
     core = _core()
-    ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
+    ok = FOLLOWING
     for ns in ('/ea01', '/ea02'):
         _tracking(core, ns, 1000.0)
         core.servo_diagnostic(ns[1:] + '/az_drive', ok, 1000.0, 1000.0)
@@ -171,7 +232,7 @@ def test_after_a_backward_step_of_the_clock_the_reports_after_it_count():
     assert core.antennas['/ea01'].az_mode == MODE_STANDBY
     _tracking(core, '/ea02', 901.0)
     for axis in ('az', 'el'):
-        assert core.servo_diagnostic(f'ea02/{axis}_drive', ok, 900.9, 901.0)
+        assert core.servo_diagnostic(f'ea02/{axis}_drive', ok, 901.0, 901.05)
     assert core.antennas['/ea02'].on_source(901.1, 3.0)
     assert not core.subarray_on_source('A', 901.1)
     # without the controller's clock (a stamp older than the last, no step): dropped
@@ -181,7 +242,7 @@ def test_after_a_backward_step_of_the_clock_the_reports_after_it_count():
 def test_a_diagnostics_stamped_a_little_ahead_counts_as_received_now():
     # another host's clock 5 ms ahead: the report is taken at its receipt
     core = _core()
-    ok = {'error_rad': '1e-6', 'mode': '6', 'reference_shaped': 'False'}
+    ok = FOLLOWING
     for axis in ('az', 'el'):
         assert core.servo_diagnostic(f'ea01/{axis}_drive', ok, 1000.005, 1000.0)
         assert getattr(core.antennas['/ea01'], f'{axis}_diag_s') == 1000.0
@@ -245,8 +306,10 @@ def _stub_antenna(context, ns, refuse):
     """A stand-in for one antenna graph: set_source (refusing ``refuse``), latched
     source_status and antenna_status, as the ephemeris and supervisor publish them."""
     import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from vla_interfaces.msg import AntennaStatus, SourceStatus
     from vla_interfaces.srv import SetSource
+    from vla_servo import qos as servo_qos
 
     from vla_ephemeris import qos
     node = rclpy.create_node('stub', namespace=ns, context=context)
@@ -263,8 +326,16 @@ def _stub_antenna(context, ns, refuse):
                                          time_to_set_s=1800.0, on_source=True))
         return response
     node.create_service(SetSource, 'set_source', set_source)
-    node.create_timer(0.2, lambda: ant_pub.publish(AntennaStatus(
-        az_mode=MODE_REMOTE_POSITION, el_mode=MODE_REMOTE_POSITION)))
+    diag_pub = node.create_publisher(DiagnosticArray, '/diagnostics', servo_qos.STATUS)
+
+    def report():
+        ant_pub.publish(AntennaStatus(az_mode=MODE_REMOTE_POSITION,
+                                      el_mode=MODE_REMOTE_POSITION))
+        diag_pub.publish(DiagnosticArray(status=[DiagnosticStatus(
+            name=f'{ns}/{axis}_servo: {axis} servo', hardware_id=f'{ns[1:]}/{axis}_drive',
+            values=[KeyValue(key=k, value=v) for k, v in FOLLOWING.items()])
+            for axis in ('az', 'el')]))
+    node.create_timer(0.2, report)
     return node
 
 
@@ -420,8 +491,10 @@ def test_a_step_of_the_system_clock_leaves_every_antenna_responding(ros_context)
     import rclpy
     from conftest import spin_until, step_ros_clock
     from rclpy.executors import SingleThreadedExecutor
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from rclpy.parameter import Parameter
     from vla_interfaces.msg import AntennaStatus, ArrayStatus, SourceStatus
+    from vla_servo import qos as servo_qos
 
     from vla_ephemeris import qos
     from vla_ephemeris.array_node import ArrayControllerNode
@@ -439,10 +512,17 @@ def test_a_step_of_the_system_clock_leaves_every_antenna_responding(ros_context)
         src = probe.create_publisher(SourceStatus, '/ea01/source_status', qos.LATCHED)
         ant = probe.create_publisher(AntennaStatus, '/ea01/antenna_status', qos.LATCHED)
 
+        diag = probe.create_publisher(DiagnosticArray, '/diagnostics', servo_qos.STATUS)
+
         def report():              # stamped on the site's clock, which the node reads too
             msg = AntennaStatus(az_mode=MODE_REMOTE_POSITION, el_mode=MODE_REMOTE_POSITION)
             msg.header.stamp = node.get_clock().now().to_msg()
             ant.publish(msg)
+            diag.publish(DiagnosticArray(header=msg.header, status=[DiagnosticStatus(
+                name=f'/ea01/{axis}_servo: {axis} servo', hardware_id=f'ea01/{axis}_drive',
+                values=[
+                    KeyValue(key=k, value=v) for k, v in FOLLOWING.items()])
+                for axis in ('az', 'el')]))
 
         src.publish(SourceStatus(name='3C286', accepted=True, on_source=True,
                                  state=SourceStatus.STATE_TRACKING, time_to_set_s=1800.0))
@@ -468,3 +548,69 @@ def test_a_step_of_the_system_clock_leaves_every_antenna_responding(ros_context)
         ex.shutdown()
         probe.destroy_node()
         node.destroy_node()
+
+
+def test_an_antenna_without_a_service_holds_up_neither_the_others_nor_the_heartbeat(
+        ros_context):
+    """Review findings: in a subarray of a missing antenna and a live one, the live one
+    took the source but was reported refusing (the missing one's wait used up the shared
+    deadline before the live one was asked); and commands queued for a silent antenna
+    stopped the heartbeat for their waits (1 s each here), so the antennas of every other
+    subarray held for lost contact."""
+    import time
+
+    import rclpy
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import Header
+    from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
+    from vla_interfaces.msg import Source
+    from vla_interfaces.srv import SetSubarraySource
+
+    from vla_ephemeris import qos
+    from vla_ephemeris.array_node import ArrayControllerNode
+
+    stub = _stub_antenna(ros_context, '/ea01', None)
+    listener = rclpy.create_node('listener', context=ros_context)
+    beats = []
+    listener.create_subscription(Header, HEARTBEAT_TOPIC,
+                                 lambda m: beats.append(time.monotonic()), HEARTBEAT_QOS)
+    stub_ex = SingleThreadedExecutor(context=ros_context)
+    stub_ex.add_node(stub)
+    stub_ex.add_node(listener)
+    stop = threading.Event()
+    thread = threading.Thread(target=lambda: [stub_ex.spin_once(timeout_sec=0.05)
+                                              for _ in iter(stop.is_set, True)], daemon=True)
+    thread.start()
+    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+        Parameter('subarrays', value=['A=/ea00,/ea01', 'B=/ea09']),
+        Parameter('answer_timeout_s', value=1.0), Parameter('heartbeat_period_s', value=0.1)])
+    probe = rclpy.create_node('probe', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    try:
+        client = probe.create_client(SetSubarraySource, '/array/set_source')
+        to_b = probe.create_publisher(Source, '/array/B/source', qos.COMMAND)
+        assert spin_until(ex, lambda: client.service_is_ready() and len(beats) >= 2, 5.0)
+        src = Source(name='3C286', frame=Source.FRAME_AZEL, az_rad=1.0, el_rad=0.8)
+        f = client.call_async(SetSubarraySource.Request(subarray='A', source=src))
+        assert spin_until(ex, f.done, 5.0)
+        r = f.result()
+        assert list(r.accepted) == [False, True], r.reasons
+        assert 'no /ea00/set_source service' in r.reasons[0]
+        t0 = time.monotonic()
+        for _ in range(3):
+            to_b.publish(src)
+        spin_until(ex, lambda: time.monotonic() - t0 > 3.5, 5.0)
+        during = [b for b in beats if b > t0]
+        assert len(during) >= 25
+        assert max(b - a for a, b in zip([t0] + during, during)) < 0.35
+    finally:
+        stop.set()
+        thread.join(2.0)
+        ex.shutdown()
+        stub_ex.shutdown()
+        for n in (probe, node, stub, listener):
+            n.destroy_node()

@@ -28,6 +28,10 @@ NO_STATE = 255                    # no source_status heard yet
 STOW_NONE = 0
 RESUMABLE_CAUSES = 1 | 2
 RESUME_RETRY_S = 10.0             # [s] between two resume attempts on one antenna
+# [s] a released antenna back in standby within this is put back in remote position; one
+# held longer (an interlock, a crew at work) is left in standby (chosen: the pins come out
+# at the next drive enable and the start-up hold is 2 s)
+REENGAGE_WITHIN_S = 30.0
 
 _NAME = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 _NAMESPACE = re.compile(r'^(/[A-Za-z][A-Za-z0-9_]*)+$')
@@ -95,7 +99,7 @@ class AntennaView:
     stow_reason: str = ''
     stow_release_allowed: bool = False
     resume_tried_s: float = -math.inf     # [s] the last resume attempt
-    reengage: bool = False                # released: remote position once in standby
+    reengage_by_s: float = -math.inf      # [s] released: remote position if in standby by then
     # its ephemeris' SourceStatus.on_source for the track in force: both encoders measured
     # within its tolerance of the command (vla_ephemeris.tracker.OnSourceWatch)
     measured_on_source: bool = False
@@ -103,6 +107,10 @@ class AntennaView:
     el_error_rad: float = math.nan
     az_diag_s: float = math.nan           # [s] when that diagnostics was sampled (NaN: unknown)
     el_diag_s: float = math.nan
+    # the servos' word in that diagnostics: holding position, their remote command stale
+    # (the pointing stream stopped: a killed ephemeris, a lost link)
+    az_command_stale: bool = True
+    el_command_stale: bool = True
 
     def responding(self, now_s: float, stale_after_s: float) -> bool:
         """An antenna_status sampled within ``stale_after_s`` before ``now_s`` (one sampled
@@ -110,13 +118,22 @@ class AntennaView:
         return 0.0 <= now_s - self.heard_s <= stale_after_s
 
     def on_source(self, now_s: float, stale_after_s: float) -> bool:
-        """Responding, its ephemeris says on source (measured: the antenna's own rule), and
-        both axes in remote position by its antenna_status (fresher than a source_status,
-        which a stopped ephemeris no longer sends)."""
+        """Responding, its ephemeris says on source (measured: the antenna's own rule), both
+        axes in remote position by its antenna_status, and both servos following a live
+        pointing stream by their diagnostics within ``stale_after_s`` (an ephemeris that
+        stops sends no more source_status: its last "on source" would stand for ever while
+        the antenna held still; review finding, 366 arcsec off 30 s after a kill)."""
         return (self.responding(now_s, stale_after_s)
                 and self.measured_on_source
                 and self.az_mode == MODE_REMOTE_POSITION
-                and self.el_mode == MODE_REMOTE_POSITION)
+                and self.el_mode == MODE_REMOTE_POSITION
+                and self.following(now_s, stale_after_s))
+
+    def following(self, now_s: float, stale_after_s: float) -> bool:
+        """Both servos' diagnostics sampled within ``stale_after_s`` before ``now_s`` say
+        their remote command is fresh."""
+        return all(0.0 <= now_s - sampled <= stale_after_s and not stale for sampled, stale in (
+            (self.az_diag_s, self.az_command_stale), (self.el_diag_s, self.el_command_stale)))
 
     def time_to_set_s(self, now_s: float) -> float:
         """[s] until its source sets (inf: never; NaN: no source)."""
@@ -187,7 +204,7 @@ class ArrayCore:
         """
         if subarray not in self.subarrays:
             known = ', '.join(sorted(self.subarrays)) or 'none'
-            raise ValueError(f'unknown subarray {subarray!r} (known: {known})')
+            raise ValueError(f'unknown subarray {shown_name(subarray)!r} (known: {known})')
         return self.subarrays[subarray]
 
     def antenna_status(self, ns: str, now_s: float, az_mode: int, el_mode: int,
@@ -205,6 +222,11 @@ class ArrayCore:
         v.heard_s = sampled
         v.stow_state, v.stow_causes, v.stow_reason, v.stow_release_allowed = (
             int(stow[0]), int(stow[1]), str(stow[2]), bool(stow[3]))
+        if v.stow_causes & ~RESUMABLE_CAUSES:
+            # stowed by someone else (an operator, a pin found in) since its release: the
+            # release's "back to remote position" is over (review finding: a crew's
+            # release two hours later put the antenna in remote position)
+            v.reengage_by_s = -math.inf
         v.az_mode, v.el_mode = int(az_mode), int(el_mode)
         v.az_interlocks, v.el_interlocks = int(az_interlocks), int(el_interlocks)
         if message:
@@ -271,7 +293,8 @@ class ArrayCore:
                          sampled_s: float = math.nan, now_s: float = math.inf) -> bool:
         """A servo's /diagnostics status (``hardware_id`` ``ea01/az_drive``, its key-value
         pairs, sampled at ``sampled_s`` [s]: its stamp, NaN unknown; received at ``now_s``):
-        take its ``error_rad`` for that antenna and axis;
+        take its ``error_rad`` and ``command_stale`` (stale unless it says 'False') for
+        that antenna and axis;
         return True if taken (another antenna's, the supervisor's, a malformed one or one
         sampled before the last taken (``replaces``): False, nothing changes)."""
         antenna, _, part = hardware_id.rpartition('/')
@@ -283,26 +306,30 @@ class ArrayCore:
             error = float(values['error_rad'])
         except ValueError:
             return False
-        if math.isfinite(sampled_s):      # a clock a little ahead: counts as the receipt
-            sampled_s = min(sampled_s, now_s)
+        # unstamped: at its receipt; a clock a little ahead: counts as the receipt
+        sampled_s = now_s if not math.isfinite(sampled_s) else min(sampled_s, now_s)
         if not replaces(sampled_s, getattr(v, f'{axis}_diag_s'), now_s):
             return False
         setattr(v, f'{axis}_diag_s', float(sampled_s))
         setattr(v, f'{axis}_error_rad', error)
+        setattr(v, f'{axis}_command_stale', values.get('command_stale') != 'False')
         return True
 
-    def released(self, ns: str) -> None:
-        """``ns`` took a release: put it back in remote position once both axes are in
-        standby (the pins out, the stow interlock cleared)."""
-        self.antennas[ns].reengage = True
+    def released(self, ns: str, now_s: float) -> None:
+        """``ns`` took a release at ``now_s`` [s]: put it back in remote position once both
+        axes are in standby (the pins out, the stow interlock cleared), if that is within
+        REENGAGE_WITHIN_S and nobody else stows it meanwhile."""
+        self.antennas[ns].reengage_by_s = now_s + REENGAGE_WITHIN_S
 
-    def to_reengage(self) -> List[str]:
-        """The released antennas now in standby with no stow (each returned once)."""
+    def to_reengage(self, now_s: float) -> List[str]:
+        """The released antennas in standby with no stow by their time (each returned
+        once; one not there in time is dropped)."""
         out = []
         for ns, v in self.antennas.items():
-            if v.reengage and v.stow_state == STOW_NONE and \
-                    v.az_mode == v.el_mode == MODE_STANDBY:
-                v.reengage = False
+            if now_s > v.reengage_by_s:
+                v.reengage_by_s = -math.inf
+            elif v.stow_state == STOW_NONE and v.az_mode == v.el_mode == MODE_STANDBY:
+                v.reengage_by_s = -math.inf
                 out.append(ns)
         return out
 

@@ -111,10 +111,11 @@ class ArrayControllerNode(Node):
         self._interval_clock = interval_clock(self)
         self.create_timer(value('status_period_s').value, self._publish_status,
                           clock=self._interval_clock)
-        period = value('heartbeat_period_s').value
-        if period > 0.0:
+        self._beat_period_s = value('heartbeat_period_s').value
+        self._beat_s = -math.inf
+        if self._beat_period_s > 0.0:
             self.pub_heartbeat = self.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
-            self.create_timer(period, self._heartbeat, clock=self._interval_clock)
+            self.create_timer(self._beat_period_s, self._heartbeat, clock=self._interval_clock)
         self._publish_status()
 
     def _now_s(self) -> float:
@@ -132,9 +133,15 @@ class ArrayControllerNode(Node):
 
     # ---- antennas ---------------------------------------------------------------------
     def _heartbeat(self) -> None:
+        self._beat_s = self._now_s()
         h = Header(frame_id=self.get_fully_qualified_name())
         h.stamp = self.get_clock().now().to_msg()
         self.pub_heartbeat.publish(h)
+
+    def _beat_if_due(self) -> None:
+        """The heartbeat, if its period has passed (while a callback waits)."""
+        if self._beat_period_s > 0.0 and self._now_s() - self._beat_s >= self._beat_period_s:
+            self._heartbeat()
 
     def _on_antenna(self, ns: str, m: AntennaStatus) -> None:
         now = self._now_s()
@@ -147,7 +154,7 @@ class ArrayControllerNode(Node):
         if self.get_parameter('resume_after_stow').value:
             for ready in self.core.to_resume(now):
                 self.release(ready)
-            for ready in self.core.to_reengage():
+            for ready in self.core.to_reengage(now):
                 self.reengage(ready)
 
     def _on_diagnostics(self, m: DiagnosticArray) -> None:
@@ -181,17 +188,18 @@ class ArrayControllerNode(Node):
     def _call_all(self, members, clients, request, service: str):
         """Call every antenna's ``clients[ns]`` with ``request`` at once, waiting at most
         ``answer_timeout_s`` in all; return ``{ns: (success, message)}`` (no service or no
-        answer in time: refused, saying so)."""
-        deadline = time.monotonic() + self._timeout_s
+        answer in time: refused, saying so). Each antenna is sent the request as soon as
+        its service is there, so one that is missing does not use up the others' time to
+        answer (review finding: an antenna that took the source was reported refusing)."""
         futures = {}
-        for ns in members:
-            client = clients[ns]
-            while not client.service_is_ready() and time.monotonic() < deadline:
-                self._client_exec.spin_once(timeout_sec=0.02)
-            if client.service_is_ready():
-                futures[ns] = client.call_async(request)
-        while any(not f.done() for f in futures.values()) and time.monotonic() < deadline:
-            self._client_exec.spin_once(timeout_sec=0.02)
+
+        def waiting() -> bool:
+            for ns in members:
+                if ns not in futures and clients[ns].service_is_ready():
+                    futures[ns] = clients[ns].call_async(request)
+            return len(futures) < len(members) or not all(f.done() for f in futures.values())
+
+        self._wait_while(waiting, time.monotonic() + self._timeout_s)
         answers = {}
         for ns in members:
             f = futures.get(ns)
@@ -204,6 +212,15 @@ class ArrayControllerNode(Node):
             else:
                 answers[ns] = (bool(f.result().success), f.result().message)
         return answers
+
+    def _wait_while(self, waiting, deadline: float) -> None:
+        """Spin the private executor while ``waiting()`` and before ``deadline`` (steady
+        [s]), keeping the heartbeat's period: the controller waiting for answers is alive
+        (review finding: eight commands queued for a silent antenna stopped the heartbeat
+        for 16 s, and the antennas of every other subarray held for lost contact)."""
+        while waiting() and time.monotonic() < deadline:
+            self._client_exec.spin_once(timeout_sec=0.02)
+            self._beat_if_due()
 
     def command(self, subarray: str, source: Source):
         """Send ``source`` to every antenna of ``subarray``; return the CommandResult.
@@ -241,37 +258,22 @@ class ArrayControllerNode(Node):
         response.reasons = list(result.reasons)
         return response
 
-    def _call(self, client, request):
-        """Call ``client`` through the private executor; the response, or None."""
-        deadline = time.monotonic() + self._timeout_s
-        while not client.service_is_ready() and time.monotonic() < deadline:
-            self._client_exec.spin_once(timeout_sec=0.02)
-        if not client.service_is_ready():
-            return None
-        future = client.call_async(request)
-        while not future.done() and time.monotonic() < deadline:
-            self._client_exec.spin_once(timeout_sec=0.02)
-        return future.result() if future.done() else None
-
     def release(self, ns: str) -> bool:
         """Release ``ns``'s stow; once its axes are in standby it is put back in remote
         position (:meth:`reengage`). Each answer goes to array/events."""
-        answer = self._call(self._stow_clients[ns], SetStow.Request(stow=False))
-        ok = answer is not None and answer.success
-        self._event(f'{ns}: {answer.message}' if ok else
-                    f'{ns}: stow release not taken: {answer.message if answer else "no answer"}')
+        ok, why = self._call_all((ns,), self._stow_clients, SetStow.Request(stow=False),
+                                 'set_stow')[ns]
+        self._event(f'{ns}: {why}' if ok else f'{ns}: stow release not taken: {why}')
         if ok:
-            self.core.released(ns)
+            self.core.released(ns, self._now_s())
         return ok
 
     def reengage(self, ns: str) -> bool:
         """Put both axes of ``ns`` in remote position (on the source it holds)."""
-        answer = self._call(self._mode_clients[ns], SetMode.Request(
+        ok, why = self._call_all((ns,), self._mode_clients, SetMode.Request(
             axis=SetMode.Request.AXIS_BOTH, mode=AxisStatus.MODE_REMOTE_POSITION,
-            requester=SetMode.Request.REQUESTER_REMOTE))
-        ok = answer is not None and answer.success
-        self._event(f'{ns}: remote position {"taken" if ok else "refused"}: '
-                    f'{answer.message if answer else "no answer"}')
+            requester=SetMode.Request.REQUESTER_REMOTE), 'set_mode')[ns]
+        self._event(f'{ns}: remote position {"taken" if ok else "refused"}: {why}')
         return ok
 
     def _on_set_source(self, request, response):
