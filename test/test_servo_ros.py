@@ -208,6 +208,37 @@ def _probe_beside(node, context):
             n.destroy_node()
 
 
+def test_the_supervisor_takes_the_heartbeat_of_its_central_computer_only(ros_context):
+    """Review finding: any node's beats kept the contact (a second array controller on the
+    domain, started for a test, kept antennas in contact whose own controller had died).
+    Beats from another sender are ignored, saying so; the contact is lost after T2."""
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import Header
+    from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_SENDER, HEARTBEAT_TOPIC
+    from vla_interfaces.msg import AntennaStatus
+
+    from vla_servo import qos
+    from vla_servo.supervisor_node import SupervisorNode
+
+    sup = SupervisorNode(context=ros_context, parameter_overrides=[
+        Parameter('heartbeat_hold_s', value=0.5), Parameter('heartbeat_stow_s', value=1.0)])
+    logs = []
+    with _probe_beside(sup, ros_context) as (probe, ex):
+        sup.get_logger().warning = lambda text, **kw: logs.append(text)
+        status = []
+        probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
+        beat = probe.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
+
+        def contact_while(sender):
+            return lambda: (beat.publish(Header(frame_id=sender)), bool(status) and
+                            status[-1].contact)[1]
+        assert spin_until(ex, lambda: contact_while(HEARTBEAT_SENDER)() ==
+                          AntennaStatus.CONTACT_OK, 5.0)
+        assert spin_until(ex, lambda: contact_while('/array_controller_test')() ==
+                          AntennaStatus.CONTACT_LOST, 5.0)
+        assert any("'/array_controller_test' ignored" in t for t in logs)
+
+
 def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_context):
     """The contact watch (T1 1 s, T2 2 s here) across steps of the node's ROS clock (what a
     step of the system clock is to it: set here through rclpy's time override): 120 s
@@ -217,11 +248,13 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
 
     from rclpy.parameter import Parameter
     from std_msgs.msg import Header
-    from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
+    from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_SENDER, HEARTBEAT_TOPIC
     from vla_interfaces.msg import Anemometer, AntennaStatus
 
     from vla_servo import qos
     from vla_servo.supervisor_node import SupervisorNode
+
+    BEAT = Header(frame_id=HEARTBEAT_SENDER)
 
     sup = SupervisorNode(context=ros_context, parameter_overrides=[
         Parameter('heartbeat_hold_s', value=1.0), Parameter('heartbeat_stow_s', value=2.0)])
@@ -230,10 +263,10 @@ def test_a_step_of_the_system_clock_is_no_elapsed_time_for_the_supervisor(ros_co
         probe.create_subscription(AntennaStatus, 'antenna_status', status.append, qos.LATCHED)
         beat = probe.create_publisher(Header, HEARTBEAT_TOPIC, HEARTBEAT_QOS)
         wind = probe.create_publisher(Anemometer, 'anemometer', qos.STATUS)
-        assert spin_until(ex, lambda: (beat.publish(Header()), bool(status) and
+        assert spin_until(ex, lambda: (beat.publish(BEAT), bool(status) and
                                        status[-1].contact == AntennaStatus.CONTACT_OK)[1], 5.0)
 
-        beat.publish(Header())
+        beat.publish(BEAT)
         t_beat = time.monotonic()
         spin_until(ex, lambda: False, 0.2)
         step_ros_clock(sup, 120.0)

@@ -119,6 +119,7 @@
     wind_resume_hold_s: 600.0         # ... for 10 min
     wind_timeout_s: 10.0              # an older anemometer reading is no reading
     heartbeat_topic: /array/heartbeat  # the central computer's (the array controller's)
+    heartbeat_sender: /array_controller  # its frame_id: the beats taken (another node's ignored; "" any)
     heartbeat_hold_s: 10.0            # T1: no heartbeat -> remote position held (0: off; armed by the first)
     heartbeat_stow_s: 60.0            # T2: no heartbeat -> stow
     az_stow_rad: .nan                 # azimuth: brakes where it stands (0.0: the az stow pin, spec 3.2.7.5)

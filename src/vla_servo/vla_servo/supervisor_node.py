@@ -12,7 +12,8 @@ and the stow's state, the wind and the contact) and /diagnostics (1 Hz, mode and
 interlocks per axis; each servo publishes its own).
 
 The stow (vla_servo.stow): subscribes ``anemometer`` (the plant's Anemometer) and the
-central computer's heartbeat (std_msgs/Header on ``heartbeat_topic``, /array/heartbeat);
+central computer's heartbeat (std_msgs/Header on ``heartbeat_topic``, /array/heartbeat, from
+``heartbeat_sender``: its frame_id, /array_controller; '' takes any sender's);
 services ``set_stow`` and ``local/set_stow`` (SetStow); the pin commands go out on
 drive_enable.
 """
@@ -25,7 +26,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from std_msgs.msg import Header
-from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
+from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_SENDER, HEARTBEAT_TOPIC
 from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import stamp_s
 from vla_interfaces.msg import Anemometer, AntennaStatus, AxisSensors, DriveEnable
@@ -121,6 +122,10 @@ class SupervisorNode(Node):
                                                        read_only=True))
         self.declare_parameter('heartbeat_topic', HEARTBEAT_TOPIC, ParameterDescriptor(
             description="the central computer's heartbeat (std_msgs/Header)", read_only=True))
+        self.declare_parameter('heartbeat_sender', HEARTBEAT_SENDER, ParameterDescriptor(
+            description="the heartbeat's frame_id taken (the central computer's array "
+                        "controller); '' takes any sender's", read_only=True))
+        self._beat_sender = self.get_parameter('heartbeat_sender').value
         kw = {n: self.get_parameter(n).value for n in _FLOATS}
         kw['power_on_at_start'] = self.get_parameter('power_on_at_start').value
         self.mparams = ModeParams(**kw)
@@ -191,7 +196,12 @@ class SupervisorNode(Node):
             self.get_logger().warning(d.message, throttle_duration_sec=10.0)
         self._after_update()
 
-    def _on_heartbeat(self, _m: Header) -> None:
+    def _on_heartbeat(self, m: Header) -> None:
+        if self._beat_sender and m.frame_id != self._beat_sender:
+            self.get_logger().warning(
+                f'heartbeat from {m.frame_id[:64]!r} ignored: the central computer '
+                f'is {self._beat_sender!r} (heartbeat_sender)', throttle_duration_sec=10.0)
+            return
         self.core.heartbeat(self._now())
         self._after_update()
 
