@@ -288,3 +288,38 @@ def test_the_graph_stands_by_only_with_the_supervisor_and_both_servos_in_standby
     assert not standing_by(both, {'az': sb, 'el': None})
     assert not standing_by(None, {'az': sb, 'el': sb})
     assert not standing_by(AntennaStatus(az_mode=sb, el_mode=off), {'az': sb, 'el': sb})
+
+
+def test_the_demos_track_window_is_elapsed_time_whatever_the_system_clock_does(ros_context):
+    # the node's ROS clock stepped 100 s forward 0.1 s into a 0.5 s window (through rclpy's
+    # time override, as a step of the system clock is to it): the window still lasts 0.5 s;
+    # on the ROS clock it ended at the step
+    import time
+
+    import rclpy
+    from conftest import step_ros_clock
+    from rclpy.executors import SingleThreadedExecutor
+    from vla_bringup.demo_node import _wait_clock
+    from vla_common.spin import interval_clock
+
+    node = rclpy.create_node('demo_window', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+
+    class _Alive:
+        @staticmethod
+        def dead():
+            return []
+    stepped = []
+
+    def step():
+        if not stepped:
+            stepped.append(step_ros_clock(node, 100.0))
+    node.create_timer(0.1, step, clock=interval_clock(node))
+    try:
+        t0 = time.monotonic()
+        _wait_clock(ex, node, 0.5, _Alive())
+        assert stepped and time.monotonic() - t0 >= 0.45
+    finally:
+        ex.shutdown()
+        node.destroy_node()

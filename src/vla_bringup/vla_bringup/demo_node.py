@@ -18,7 +18,7 @@ from rclpy.parameter import Parameter
 
 from vla_bringup.demo import SETTLE_S, summarise
 from vla_bringup.qos import COMMAND, LATCHED, TELEMETRY
-from vla_common.spin import subscribed_by
+from vla_common.spin import interval_clock, subscribed_by
 from vla_interfaces.msg import AntennaStatus, AxisStatus, Source, SourceStatus
 from vla_interfaces.srv import SetMode
 
@@ -98,12 +98,13 @@ def spin_until(executor, predicate: Callable[[], bool], timeout_s: float) -> boo
 
 
 def _wait_clock(executor, node: Node, duration_s: float, graph) -> None:
-    """Spin until ``duration_s`` passed on the node's clock, or a node exits."""
-    start_ns = node.get_clock().now().nanoseconds
-    end_ns = start_ns + int(duration_s * 1e9)
+    """Spin until ``duration_s`` passed on the graph's time (the node's clock in sim time,
+    the steady clock live: a step of the system clock is no time tracked), or a node
+    exits."""
+    clock = interval_clock(node)
+    end_ns = clock.now().nanoseconds + int(duration_s * 1e9)
     # A stalled clock must not hang the demo: give up after 20x the duration of wall time.
-    spin_until(executor,
-               lambda: node.get_clock().now().nanoseconds >= end_ns or bool(graph.dead()),
+    spin_until(executor, lambda: clock.now().nanoseconds >= end_ns or bool(graph.dead()),
                20.0 * duration_s + 10.0)
 
 
