@@ -462,10 +462,47 @@ def test_a_bag_cut_by_sigkill_is_recovered_by_reindex(ros_context, tmp_path):
     with AnyReader([bag_dir]) as reader:                          # rosbags opens it
         seqs = [reader.deserialize(raw, c.msgtype).interlocks
                 for c, _, raw in reader.messages()]
+        offered = reader.connections[0].ext.offered_qos_profiles    # kept from the file
+    assert offered and offered[0].reliability.name == 'RELIABLE'
     assert seqs == list(range(len(seqs))) and seqs
     lost_s = killed_at - sent_at[seqs[-1]]
     assert lost_s <= 1.0, (lost_s, len(seqs), len(sent_at))
     print(f'recovered {len(seqs)} of {len(sent_at)} messages; the last {lost_s:.2f} s lost')
+
+
+def test_a_reindex_that_fails_leaves_the_bag_to_be_tried_again(tmp_path, monkeypatch):
+    # review finding: a reindex on a full disk renamed the cut file first, and a second
+    # attempt then found no .mcap at all
+    import errno
+    import shutil
+
+    from rosbags.highlevel import AnyReader
+
+    qos = core.make_qos(1, 10, 1, 1, 0, 0, 1, 0)      # keep last 10, reliable, transient
+    writing = core.BagRecorder(tmp_path / 'live', core.make_typestore())
+    writing.add_topic('/a', 'std_msgs/msg/String', [qos])
+    for i in range(5):
+        writing.write('/a', 1_000 + i, b'\x00\x01\x00\x00\x02\x00\x00\x00x\x00')
+    writing.flush()
+    cut = tmp_path / 'cut'
+    cut.mkdir()
+    shutil.copy(next((tmp_path / 'live').glob('*.mcap')), cut / 'cut_0.mcap')   # as killed
+    real_write = core.BagRecorder.write
+
+    def full_disk(self, topic, stamp, data):
+        if self.message_count >= 3:
+            raise OSError(errno.ENOSPC, 'No space left on device')
+        real_write(self, topic, stamp, data)
+    monkeypatch.setattr(core.BagRecorder, 'write', full_disk)
+    with pytest.raises(OSError):
+        core.reindex(cut)
+    assert sorted(p.name for p in cut.iterdir()) == ['cut_0.mcap']   # as it was
+    monkeypatch.setattr(core.BagRecorder, 'write', real_write)
+    assert core.reindex(cut) == {'/a': 5}
+    with AnyReader([cut]) as reader:
+        assert len(list(reader.messages())) == 5
+        assert reader.connections[0].ext.offered_qos_profiles == [qos]
+    writing.close()
 
 
 def test_a_message_taken_late_waits_so_log_times_never_step_back(ros_context, tmp_path,

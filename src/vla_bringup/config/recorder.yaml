@@ -13,8 +13,9 @@
     # 'mcap' (ROS 2 Jazzy's default storage) or 'sqlite3'.
     storage: mcap
     # [s] period of graph re-discovery: new topics and restarted nodes are picked up
-    # within this time.
-    discovery_period_s: 1.0
+    # within this time (0.1 s, as ros2 bag record's polling: a topic's messages before
+    # its subscription are not recorded).
+    discovery_period_s: 0.1
     # [messages] subscription history per topic: the plant's sensors arrive at 50 Hz per
     # axis, so 1000 holds 20 s of backlog before a KEEP_LAST reader drops the oldest.
     queue_depth: 1000

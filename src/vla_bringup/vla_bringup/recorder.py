@@ -22,6 +22,7 @@ from dataclasses import dataclass
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                 QosReliability, QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2.metadata import parse_qos
 from rosbags.typesys import Stores, TypesysError, get_types_from_msg, get_typestore
 
 _LOG = logging.getLogger(__name__)
@@ -285,15 +286,35 @@ class BagRecorder:
 # ------------------------------------------------------------------ recovery
 
 
+def _complete_records(f, name):
+    """The records of a cut MCAP stream ``f``, in order, up to the cut (where reading
+    fails: inside the last chunk). Only reading ends here: an error writing the new bag
+    (a full disk) is the caller's, and fails the reindex."""
+    from mcap.exceptions import McapError
+    from mcap.stream_reader import StreamReader
+
+    records = iter(StreamReader(f).records)
+    while True:
+        try:
+            rec = next(records)
+        except StopIteration:
+            return
+        except (McapError, EOFError, ValueError, OSError) as exc:
+            _LOG.info('%s: stream ends at the cut (%s)', name, type(exc).__name__)
+            return
+        yield rec
+
+
 def reindex(bag_path, typestore=None) -> dict[str, int]:
     """Recover a bag whose recorder was killed (``ros2 bag reindex``): no metadata.yaml,
     an MCAP without summary. Returns the messages recovered per topic.
 
     Every complete record of the MCAP file is read in order (the ``mcap`` stream reader;
-    it stops at the cut, inside the last chunk, which is lost); the messages are written
-    into a new MCAP file of the same name with its summary and metadata.yaml, and the cut
-    file is kept beside it as ``<name>.mcap.cut`` (nothing is deleted). The offered QoS
-    profiles of the topics are not recovered.
+    it stops at the cut, inside the last chunk, which is lost); the messages, and each
+    topic's offered QoS profiles from its channel, are written into a new MCAP file with
+    its summary and metadata.yaml beside the bag. Only once that is whole does it take the
+    cut file's name, the cut file being kept as ``<name>.mcap.cut`` (nothing is deleted):
+    a reindex that fails (a full disk) leaves the bag as it was, to be tried again.
 
     Raises
     ------
@@ -303,9 +324,7 @@ def reindex(bag_path, typestore=None) -> dict[str, int]:
     import shutil
     import tempfile
 
-    from mcap.exceptions import McapError
     from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
 
     bag = pathlib.Path(bag_path)
     if (bag / 'metadata.yaml').exists():
@@ -313,8 +332,8 @@ def reindex(bag_path, typestore=None) -> dict[str, int]:
     files = sorted(bag.glob('*.mcap'))
     if len(files) != 1:
         raise ValueError(f'{bag}: expected one .mcap file, found {len(files)}')
-    cut = files[0].with_suffix('.mcap.cut')
-    files[0].rename(cut)
+    source = files[0]
+    cut = source.with_suffix('.mcap.cut')
     store = typestore or make_typestore()
     schemas: dict[int, str] = {}
     topics: dict[int, str] = {}
@@ -322,25 +341,25 @@ def reindex(bag_path, typestore=None) -> dict[str, int]:
     with tempfile.TemporaryDirectory(dir=bag.parent) as tmp:
         out = BagRecorder(pathlib.Path(tmp) / bag.name, store)
         try:
-            with open(cut, 'rb') as f:
-                try:
-                    for rec in StreamReader(f).records:
-                        if isinstance(rec, Schema):
-                            schemas[rec.id] = rec.name
-                        elif isinstance(rec, Channel):
-                            reason = out.add_topic(rec.topic, schemas.get(rec.schema_id, ''))
-                            if reason is None:
-                                topics[rec.id] = rec.topic
-                            else:
-                                _LOG.warning('%s not recovered: %s', rec.topic, reason)
-                        elif isinstance(rec, Message) and rec.channel_id in topics:
-                            out.write(topics[rec.channel_id], rec.log_time, rec.data)
-                            counts[topics[rec.channel_id]] = \
-                                counts.get(topics[rec.channel_id], 0) + 1
-                except (McapError, EOFError, ValueError, OSError) as exc:
-                    _LOG.info('%s: stream ends at the cut (%s)', cut, type(exc).__name__)
+            with open(source, 'rb') as f:
+                for rec in _complete_records(f, source):
+                    if isinstance(rec, Schema):
+                        schemas[rec.id] = rec.name
+                    elif isinstance(rec, Channel):
+                        reason = out.add_topic(
+                            rec.topic, schemas.get(rec.schema_id, ''),
+                            parse_qos(rec.metadata.get('offered_qos_profiles', '')))
+                        if reason is None:
+                            topics[rec.id] = rec.topic
+                        else:
+                            _LOG.warning('%s not recovered: %s', rec.topic, reason)
+                    elif isinstance(rec, Message) and rec.channel_id in topics:
+                        out.write(topics[rec.channel_id], rec.log_time, rec.data)
+                        counts[topics[rec.channel_id]] = \
+                            counts.get(topics[rec.channel_id], 0) + 1
         finally:
             out.close()
+        source.rename(cut)
         for item in out.path.iterdir():
             shutil.move(str(item), str(bag / item.name))
     return counts

@@ -110,7 +110,9 @@ class RecorderNode(Node):
                                    read_only=True, description='topics never recorded'))
         self.declare_parameter('storage', 'mcap', ParameterDescriptor(
             description="storage plugin: 'mcap' or 'sqlite3'", read_only=True))
-        self.declare_parameter('discovery_period_s', 1.0, ParameterDescriptor(
+        # 0.1 s, as ros2 bag record's topic polling: a new topic's first messages are
+        # lost until its subscription (review finding: up to 1.4 s of each at 1 s)
+        self.declare_parameter('discovery_period_s', 0.1, ParameterDescriptor(
             description='[s] period of the graph discovery', read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.05, to_value=60.0)]))
         self.declare_parameter('queue_depth', 1000, ParameterDescriptor(
