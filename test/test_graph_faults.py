@@ -36,6 +36,7 @@ class _FakeGraph:
     def restart(self, label):
         self.restarted.append(label)
         del self.codes[label]
+        return ''
 
 
 def test_an_exit_is_reported_once_the_others_keep_running_and_respawn_restarts():
@@ -54,6 +55,36 @@ def test_an_exit_is_reported_once_the_others_keep_running_and_respawn_restarts()
     w2.graph.codes = {'/ea01/plant': 0, '/ea01/az_servo': 0}
     w2.poll(0.0)
     assert w2.all_gone() and not w2.failed
+
+
+def test_a_respawned_recorder_records_on_into_a_new_part(tmp_path):
+    # review finding: the respawned recorder was given the same bag_path, refused it
+    # (exit 2) at every restart, and nothing more was recorded
+    import signal
+    import time
+
+    from vla_bringup.graph import plan
+    from vla_bringup.runner import GraphProcesses
+
+    bag = tmp_path / 'bag'
+    graph = GraphProcesses(plan([], recorder={'bag_path': str(bag)}), log_dir=tmp_path / 'log')
+    (label,) = graph.processes or [g.label for g in graph.groups]
+    graph.start()
+    try:
+        deadline = time.monotonic() + 30.0
+        while not bag.exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert bag.exists()
+        graph.processes[label].send_signal(signal.SIGKILL)
+        graph.processes[label].wait(10.0)
+        note = graph.restart(label)
+        assert f'{bag}_1' in note and 'reindex' in note
+        while not (tmp_path / 'bag_1').exists() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert graph.processes[label].poll() is None       # recording, not refused
+    finally:
+        codes = graph.stop()
+    assert codes[label] == 0 and (tmp_path / 'bag_1' / 'metadata.yaml').exists()
 
 
 RATE_RAD_S = 2e-3      # [rad/s] the local rate the axis moves at when its node is killed

@@ -110,18 +110,33 @@ class GraphProcesses:
                 cmd, stdout=out, stderr=subprocess.STDOUT if out else None,
                 start_new_session=True, env=self.environment())
 
-    def restart(self, label: str) -> None:
+    def restart(self, label: str) -> str:
         """Start the process ``label`` again (it must have exited), with the same command
-        and log file (appended)."""
+        and log file (appended); return what changed, in words ('' nothing).
+
+        A recorder given a ``bag_path`` records on into ``<bag_path>_<k>`` (the next that
+        does not exist): the cut bag is never overwritten, and the same path would be
+        refused (review finding: a respawned recorder never recorded again)."""
         if self.processes[label].poll() is None:
             raise ValueError(f'{label} is still running')
+        cmd, note = self.commands()[label], ''
+        bag = next((e.params.get('bag_path') for e in self.entries
+                    if e.label == label and e.spec.name == RECORDER.name), None)
+        if bag:
+            k = 1
+            while Path(f'{bag}_{k}').exists():
+                k += 1
+            cmd = cmd + ['-p', f'bag_path:={bag}_{k}']
+            note = (f'; recording on into {bag}_{k} (what it recorded before: {bag}, '
+                    f'python -m vla_bringup.recorder reindex {bag} if it was killed)')
         out = None
         if self.log_dir:
             out = open(self.log_dir / (label.strip('/').replace('/', '.') + '.log'), 'a')
             self._logs.append(out)
         self.processes[label] = subprocess.Popen(
-            self.commands()[label], stdout=out, stderr=subprocess.STDOUT if out else None,
+            cmd, stdout=out, stderr=subprocess.STDOUT if out else None,
             start_new_session=True, env=self.environment())
+        return note
 
     def dead(self) -> Dict[str, int]:
         """Return ``{label: exit code}`` of the children that have exited."""
@@ -199,9 +214,9 @@ class ExitWatcher:
                 if not self._respawns(label):
                     self._gone.add(label)
             elif now_s - self._seen[label] >= self.delay_s:
-                self.graph.restart(label)
+                note = self.graph.restart(label)
                 del self._seen[label]
-                lines.append(f'{label} restarted')
+                lines.append(f'{label} restarted{note}')
         return lines
 
     def all_gone(self) -> bool:
