@@ -293,6 +293,48 @@ def test_cli_refuses_existing_bag(tmp_path):
     assert list((tmp_path / 'bag').iterdir()) == []
 
 
+def test_cli_refuses_a_bag_under_a_file_with_the_reason(tmp_path):
+    (tmp_path / 'afile').write_text('')
+    res = subprocess.run([sys.executable, '-m', 'vla_bringup.recorder_node', '--ros-args',
+                          '-p', f'bag_path:={tmp_path / "afile" / "bag"}'],
+                         env=dict(os.environ), capture_output=True, text=True, timeout=30)
+    assert res.returncode == 2 and 'cannot create the bag' in res.stderr
+    assert 'Traceback' not in res.stderr
+
+
+def test_a_bag_that_cannot_be_written_stops_the_recording_saying_so(ros_context, tmp_path):
+    # review finding: a full disk raised out of the take timer (a FATAL traceback), and
+    # the close raised again; now the recording stops, the lost messages are counted, the
+    # log says how to recover, and main exits 1
+    import errno
+
+    from rclpy.parameter import Parameter
+
+    from vla_bringup.recorder_node import RecorderNode
+
+    rec = RecorderNode(context=ros_context, parameter_overrides=[
+        Parameter('bag_path', value=str(tmp_path / 'bag'))])
+    errors = []
+    rec.get_logger().error = lambda text, **kw: errors.append(text)
+    rec.bag.add_topic('/a', 'std_msgs/msg/String')
+    written = []
+
+    def full(topic, stamp, data):
+        if len(written) >= 2:
+            raise OSError(errno.ENOSPC, 'No space left on device')
+        written.append(stamp)
+    rec.bag.write = full
+    for k in range(5):
+        rec._write('/a', k, b'')
+    assert written == [0, 1] and rec.lost_count == 3
+    assert isinstance(rec.write_error, OSError)
+    assert any('No space left on device' in e and 'reindex' in e for e in errors)
+    rec.bag.close = lambda: (_ for _ in ()).throw(OSError(errno.ENOSPC, 'No space'))
+    rec.destroy_node()                          # no exception out of it
+    assert any('bag not closed' in e for e in errors)
+    assert any('3 messages' in e for e in errors)
+
+
 def test_node_records_only_the_listed_topics(ros_context, tmp_path):
     from conftest import spin_until
     from rclpy.executors import SingleThreadedExecutor

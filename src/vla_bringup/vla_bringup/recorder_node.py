@@ -148,6 +148,11 @@ class RecorderNode(Node):
         self._last_take_ns = 0   # system clock at the last take's start
         self._subs = {}
         self._refused: set[str] = set()
+        # the bag could not be written (a full disk, a read-only directory): recording
+        # stops, and main exits 1 saying so (review finding: a traceback, a bag no reader
+        # could open and no word of how to recover it)
+        self.write_error: OSError | None = None
+        self.lost_count = 0
         self.last_receive_monotonic = time.monotonic()
         take_period_s = self.get_parameter('take_period_s').value
         # live and batched: the subscriptions on a node no executor spins (none of its
@@ -164,7 +169,7 @@ class RecorderNode(Node):
         self._timer = self.create_timer(self.get_parameter('discovery_period_s').value,
                                         self.discover, clock=steady)
         self._flush_timer = self.create_timer(self.get_parameter('flush_period_s').value,
-                                              self.bag.flush, clock=steady)
+                                              self._flush, clock=steady)
         if self._reader is not None:
             self._take_timer = self.create_timer(take_period_s, self.take_all, clock=steady)
 
@@ -222,7 +227,7 @@ class RecorderNode(Node):
         cut = len(batch) if final else bisect.bisect_left(batch, began_ns, key=lambda m: m[0])
         self._pending = batch[cut:]
         for stamp_ns, topic, data in batch[:cut]:
-            self.bag.write(topic, stamp_ns, data)
+            self._write(topic, stamp_ns, data)
         self.last_receive_monotonic = time.monotonic()
 
     def _on_message(self, topic: str, data: bytes) -> None:
@@ -235,13 +240,38 @@ class RecorderNode(Node):
             stamp_ns = time.time_ns()     # wall time: no sim clock, or too long without
         if self._held:
             self._write_held(stamp_ns)
-        self.bag.write(topic, stamp_ns, data)
+        self._write(topic, stamp_ns, data)
+
+    def _write(self, topic: str, stamp_ns: int, data) -> None:
+        """Write one message, unless the bag can no longer be written (then count it)."""
+        if self.write_error is not None:
+            self.lost_count += 1
+            return
+        try:
+            self.bag.write(topic, stamp_ns, data)
+        except OSError as exc:
+            self._failed(exc)
+            self.lost_count += 1
+
+    def _flush(self) -> None:
+        if self.write_error is None:
+            try:
+                self.bag.flush()
+            except OSError as exc:
+                self._failed(exc)
+
+    def _failed(self, exc: OSError) -> None:
+        self.write_error = exc
+        self.get_logger().error(
+            f'cannot write {self.bag.path}: {exc.strerror or exc}; recording stops. What '
+            f'reached the disk is kept: once there is room, python -m vla_bringup.recorder '
+            f'reindex {self.bag.path} (if it has no metadata.yaml)')
 
     def _write_held(self, stamp_ns: int) -> None:
         """Write the messages held before the first /clock, stamped ``stamp_ns``."""
         held, self._held = self._held, []
         for topic, data in held:
-            self.bag.write(topic, stamp_ns, data)
+            self._write(topic, stamp_ns, data)
         self.get_logger().info(f'{len(held)} messages received before the first /clock '
                                'written at its time')
 
@@ -272,9 +302,18 @@ class RecorderNode(Node):
             self.get_logger().warning('no /clock came: messages stamped with the wall clock')
             self._write_held(time.time_ns())
         self.take_all(final=True)
-        self.bag.close()
-        self.get_logger().info(f'bag closed: {self.bag.path}, {self.bag.message_count} '
-                               f'messages on {len(self.bag.topics)} topics')
+        try:
+            self.bag.close()
+        except OSError as exc:
+            if self.write_error is None:
+                self._failed(exc)
+            self.get_logger().error(f'bag not closed: {exc.strerror or exc}')
+        else:
+            self.get_logger().info(f'bag closed: {self.bag.path}, {self.bag.message_count} '
+                                   f'messages on {len(self.bag.topics)} topics')
+        if self.lost_count:
+            self.get_logger().error(f'{self.lost_count} messages received after the bag '
+                                    'could not be written are not recorded')
         if self._reader is not None:
             self._reader.destroy_node()
             self._reader = None
@@ -292,9 +331,9 @@ def main(args=None):
         node = RecorderNode()
         executor = make_executor()
         executor.add_node(node)
-        while not stop.is_set() and rclpy.ok():
+        while not stop.is_set() and rclpy.ok() and node.write_error is None:
             spin_slice(executor, 0.1)
-        if rclpy.ok():
+        if rclpy.ok() and node.write_error is None:
             node.drain(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -306,10 +345,19 @@ def main(args=None):
     except core.BagExistsError as exc:
         print(f'recorder: {exc}', file=sys.stderr)
         return 2
+    except OSError as exc:
+        if node is not None:
+            raise
+        print(f'recorder: cannot create the bag: {exc}', file=sys.stderr)   # at the start
+        return 2
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is not None and node.write_error is not None:
+        print(f'recorder: cannot write the bag: {node.write_error.strerror or node.write_error}',
+              file=sys.stderr)
+        return 1
     return 0
 
 
