@@ -512,23 +512,26 @@ def test_a_bag_cut_by_sigkill_is_recovered_by_reindex(ros_context, tmp_path):
     print(f'recovered {len(seqs)} of {len(sent_at)} messages; the last {lost_s:.2f} s lost')
 
 
-def test_a_reindex_that_fails_leaves_the_bag_to_be_tried_again(tmp_path, monkeypatch):
-    # review finding: a reindex on a full disk renamed the cut file first, and a second
-    # attempt then found no .mcap at all
+@pytest.mark.parametrize('storage, suffix', [('mcap', '.mcap'), ('sqlite3', '.db3')])
+def test_a_killed_bag_is_recovered_and_a_reindex_that_fails_can_be_tried_again(
+        tmp_path, monkeypatch, storage, suffix):
+    # review findings: a sqlite3 bag lost every message to a SIGKILL (rosbags commits at
+    # close), and a reindex on a full disk renamed the cut file first, so a second attempt
+    # found no bag file at all
     import errno
     import shutil
 
     from rosbags.highlevel import AnyReader
 
     qos = core.make_qos(1, 10, 1, 1, 0, 0, 1, 0)      # keep last 10, reliable, transient
-    writing = core.BagRecorder(tmp_path / 'live', core.make_typestore())
+    writing = core.BagRecorder(tmp_path / 'live', core.make_typestore(), storage)
     writing.add_topic('/a', 'std_msgs/msg/String', [qos])
     for i in range(5):
         writing.write('/a', 1_000 + i, b'\x00\x01\x00\x00\x02\x00\x00\x00x\x00')
     writing.flush()
     cut = tmp_path / 'cut'
     cut.mkdir()
-    shutil.copy(next((tmp_path / 'live').glob('*.mcap')), cut / 'cut_0.mcap')   # as killed
+    shutil.copy(next((tmp_path / 'live').glob('*' + suffix)), cut / ('cut' + suffix))
     real_write = core.BagRecorder.write
 
     def full_disk(self, topic, stamp, data):
@@ -538,7 +541,7 @@ def test_a_reindex_that_fails_leaves_the_bag_to_be_tried_again(tmp_path, monkeyp
     monkeypatch.setattr(core.BagRecorder, 'write', full_disk)
     with pytest.raises(OSError):
         core.reindex(cut)
-    assert sorted(p.name for p in cut.iterdir()) == ['cut_0.mcap']   # as it was
+    assert sorted(p.name for p in cut.iterdir()) == ['cut' + suffix]   # as it was
     monkeypatch.setattr(core.BagRecorder, 'write', real_write)
     assert core.reindex(cut) == {'/a': 5}
     with AnyReader([cut]) as reader:

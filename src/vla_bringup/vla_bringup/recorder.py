@@ -266,15 +266,19 @@ class BagRecorder:
 
         rosbags' MCAP writer keeps a chunk in memory until it holds 1 MiB; a recorder
         killed with SIGKILL loses that chunk. Called every ``flush_period_s`` by the node,
-        this bounds the loss to that period; :func:`reindex` recovers the rest. (sqlite3
-        commits at close only: nothing to do here.)
+        this bounds the loss to that period; :func:`reindex` recovers the rest. sqlite3:
+        commit (rosbags' writer commits at its close only, so a SIGKILL lost the whole bag:
+        review finding).
         """
         storage = getattr(self._writer, 'storage', None)
-        if self.closed or storage is None or not hasattr(storage, 'close_chunk'):
+        if self.closed or storage is None:
             return
-        if storage.chunk.bio.tell():
-            storage.close_chunk()
-        storage.bio.flush()
+        if hasattr(storage, 'conn'):                       # sqlite3
+            storage.conn.commit()
+        elif hasattr(storage, 'close_chunk'):              # mcap
+            if storage.chunk.bio.tell():
+                storage.close_chunk()
+            storage.bio.flush()
 
     def close(self) -> None:
         """Flush the storage and write metadata.yaml (idempotent)."""
@@ -305,61 +309,93 @@ def _complete_records(f, name):
         yield rec
 
 
+def _mcap_contents(source):
+    """(topic, msgtype, offered QoS) at their channel and (topic, log time, data) per
+    message, in file order, of a cut MCAP file."""
+    from mcap.records import Channel, Message, Schema
+
+    schemas: dict[int, str] = {}
+    topics: dict[int, str] = {}
+    with open(source, 'rb') as f:
+        for rec in _complete_records(f, source):
+            if isinstance(rec, Schema):
+                schemas[rec.id] = rec.name
+            elif isinstance(rec, Channel):
+                topics[rec.id] = rec.topic
+                yield 'topic', (rec.topic, schemas.get(rec.schema_id, ''),
+                                parse_qos(rec.metadata.get('offered_qos_profiles', '')))
+            elif isinstance(rec, Message) and rec.channel_id in topics:
+                yield 'message', (topics[rec.channel_id], rec.log_time, rec.data)
+
+
+def _sqlite3_contents(source):
+    """As :func:`_mcap_contents`, of a sqlite3 bag file whose writer was killed: the rows
+    committed at its last flush."""
+    import sqlite3
+
+    conn = sqlite3.connect(f'file:{source}?mode=ro', uri=True)
+    try:
+        names = {}
+        for tid, name, msgtype, offered in conn.execute(
+                'SELECT id, name, type, offered_qos_profiles FROM topics ORDER BY id'):
+            names[tid] = name
+            yield 'topic', (name, msgtype, parse_qos(offered))
+        for tid, stamp, data in conn.execute(
+                'SELECT topic_id, timestamp, data FROM messages ORDER BY id'):
+            if tid in names:
+                yield 'message', (names[tid], stamp, data)
+    finally:
+        conn.close()
+
+
+_CONTENTS = {'.mcap': ('mcap', _mcap_contents), '.db3': ('sqlite3', _sqlite3_contents)}
+
+
 def reindex(bag_path, typestore=None) -> dict[str, int]:
     """Recover a bag whose recorder was killed (``ros2 bag reindex``): no metadata.yaml,
-    an MCAP without summary. Returns the messages recovered per topic.
+    an MCAP without summary or a sqlite3 file without its metadata. Returns the messages
+    recovered per topic.
 
-    Every complete record of the MCAP file is read in order (the ``mcap`` stream reader;
-    it stops at the cut, inside the last chunk, which is lost); the messages, and each
-    topic's offered QoS profiles from its channel, are written into a new MCAP file with
-    its summary and metadata.yaml beside the bag. Only once that is whole does it take the
-    cut file's name, the cut file being kept as ``<name>.mcap.cut`` (nothing is deleted):
-    a reindex that fails (a full disk) leaves the bag as it was, to be tried again.
+    MCAP: every complete record of the file is read in order (the ``mcap`` stream reader;
+    it stops at the cut, inside the last chunk, which is lost). sqlite3: the rows the
+    writer committed (at each flush). The messages, and each topic's offered QoS
+    profiles, are written into a new bag file of the same storage with its metadata.yaml
+    beside the bag. Only once that is whole does it take the cut file's name, the cut
+    file being kept as ``<name>.mcap.cut`` (``.db3.cut``; nothing is deleted): a reindex
+    that fails (a full disk) leaves the bag as it was, to be tried again.
 
     Raises
     ------
     ValueError
-        The bag has its metadata.yaml (nothing to recover) or no MCAP file.
+        The bag has its metadata.yaml (nothing to recover) or not one bag file.
     """
     import shutil
     import tempfile
 
-    from mcap.records import Channel, Message, Schema
-
     bag = pathlib.Path(bag_path)
     if (bag / 'metadata.yaml').exists():
         raise ValueError(f'{bag} has its metadata.yaml: nothing to reindex')
-    files = sorted(bag.glob('*.mcap'))
+    files = sorted(f for suffix in _CONTENTS for f in bag.glob('*' + suffix))
     if len(files) != 1:
-        raise ValueError(f'{bag}: expected one .mcap file, found {len(files)}')
+        raise ValueError(f'{bag}: expected one .mcap or .db3 file, found {len(files)}')
     source = files[0]
-    cut = source.with_suffix('.mcap.cut')
+    storage, contents = _CONTENTS[source.suffix]
     store = typestore or make_typestore()
-    schemas: dict[int, str] = {}
-    topics: dict[int, str] = {}
     counts: dict[str, int] = {}
     with tempfile.TemporaryDirectory(dir=bag.parent) as tmp:
-        out = BagRecorder(pathlib.Path(tmp) / bag.name, store)
+        out = BagRecorder(pathlib.Path(tmp) / bag.name, store, storage)
         try:
-            with open(source, 'rb') as f:
-                for rec in _complete_records(f, source):
-                    if isinstance(rec, Schema):
-                        schemas[rec.id] = rec.name
-                    elif isinstance(rec, Channel):
-                        reason = out.add_topic(
-                            rec.topic, schemas.get(rec.schema_id, ''),
-                            parse_qos(rec.metadata.get('offered_qos_profiles', '')))
-                        if reason is None:
-                            topics[rec.id] = rec.topic
-                        else:
-                            _LOG.warning('%s not recovered: %s', rec.topic, reason)
-                    elif isinstance(rec, Message) and rec.channel_id in topics:
-                        out.write(topics[rec.channel_id], rec.log_time, rec.data)
-                        counts[topics[rec.channel_id]] = \
-                            counts.get(topics[rec.channel_id], 0) + 1
+            for kind, item in contents(source):
+                if kind == 'topic':
+                    reason = out.add_topic(*item)
+                    if reason is not None:
+                        _LOG.warning('%s not recovered: %s', item[0], reason)
+                elif item[0] in out.topics:
+                    out.write(*item)
+                    counts[item[0]] = counts.get(item[0], 0) + 1
         finally:
             out.close()
-        source.rename(cut)
+        source.rename(source.with_suffix(source.suffix + '.cut'))
         for item in out.path.iterdir():
             shutil.move(str(item), str(bag / item.name))
     return counts
