@@ -138,3 +138,9 @@ def test_the_command_line_prints_the_true_error_per_axis(tmp_path, capsys):
     out = capsys.readouterr().out
     assert 'lqg position law' in out and '3-sigma' in out
     assert out.count('ft-lb') == 2 and (tmp_path / 'b' / 'metadata.yaml').exists()
+
+
+def test_a_run_that_ends_before_the_settle_says_so(capsys):
+    # review finding: --duration-s 20 (the settle is 20 s) ended in a numpy ValueError
+    assert main(['--duration-s', '10']) == 1
+    assert 'no sample after the 20 s settle' in capsys.readouterr().out

@@ -500,6 +500,11 @@ def main(argv=None) -> int:
         return 1
     after = r.acquired_s + args.settle_s
     keep = r.t_s >= after
+    if not keep.any():
+        print(f'batch: on source after {r.acquired_s:.1f} s: no sample after the '
+              f'{args.settle_s:g} s settle within {args.duration_s:g} s (a longer '
+              '--duration-s, or a shorter --settle-s)')
+        return 1
     print(f'on source after {r.acquired_s:.1f} s; true boresight error (command minus the '
           f'true boresight) from {after:.1f} s [arcsec]:')
     print(f'  {"axis":<5}{"mean":>8}{"rms":>8}{"3-sigma":>9}{"max":>8}   rms drive torque')
