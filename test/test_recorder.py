@@ -232,6 +232,59 @@ def test_node_records_across_a_publisher_restart(ros_context, tmp_path):
     assert latched_msgs == ['latched before the recorder started']
 
 
+@pytest.mark.parametrize('take_period_s', [0.05, 0.0])
+def test_a_later_publisher_with_a_looser_qos_is_recorded_each_message_once(
+        ros_context, tmp_path, take_period_s):
+    # review finding: the subscription made for a reliable, transient-local publisher
+    # cannot match a best-effort or volatile one that joins later: none of its messages
+    # were recorded, silently (ros2 bag warns and drops them)
+    from conftest import spin_until
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+
+    from vla_bringup.recorder_node import RecorderNode
+
+    executor = SingleThreadedExecutor(context=ros_context)
+    nodes = []
+    try:
+        strict = Node('strict', context=ros_context)
+        loose = Node('loose', context=ros_context)
+        rec = RecorderNode(context=ros_context, parameter_overrides=[
+            Parameter('bag_path', value=str(tmp_path / 'bag')),
+            Parameter('take_period_s', value=take_period_s)])
+        nodes += [strict, loose, rec]
+        for n in nodes:
+            executor.add_node(n)
+        a = strict.create_publisher(String, '/mix', QoSProfile(
+            depth=10, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+        a.publish(String(data='a-first'))
+        assert spin_until(executor, lambda: '/mix' in rec.bag.topics, 10.0)
+        b = loose.create_publisher(String, '/mix', QoSProfile(
+            depth=10, reliability=ReliabilityPolicy.BEST_EFFORT))
+        assert spin_until(executor, lambda: '/mix' in rec._second
+                          and rec._second['/mix'].get_publisher_count() == 2, 10.0)
+        for i in range(20):
+            a.publish(String(data=f'a{i}'))
+            b.publish(String(data=f'b{i}'))
+            executor.spin_once(timeout_sec=0.01)
+        assert spin_until(executor, lambda: rec.bag.topics['/mix'].count >= 41, 10.0)
+        spin_until(executor, lambda: False, 0.3)
+    finally:
+        for n in nodes:
+            n.destroy_node()
+    got = [d.data for t, _, d in read_mcap(tmp_path / 'bag') if t == '/mix']
+    assert sorted(got) == sorted(['a-first'] + [f'{x}{i}' for x in 'ab' for i in range(20)])
+
+
+def test_a_message_is_known_for_the_window_after_it_was_first_taken():
+    d = core.Deduplicator(window_ns=1000)
+    assert d.first(b'x', 0) and not d.first(b'x', 500) and d.first(b'y', 600)
+    assert d.first(b'x', 1001) and not d.first(b'y', 1500)   # x forgotten, y not yet
+
+
 @contextlib.contextmanager
 def recorder_process_and_publisher(ros_context, bag_dir):
     """A recorder subprocess recording into ``bag_dir`` and a KEEP_ALL AxisStatus publisher

@@ -12,6 +12,7 @@ types (vla_interfaces) are registered from their .msg files with
 
 from __future__ import annotations
 
+import collections
 import logging
 import os
 import pathlib
@@ -179,6 +180,39 @@ def offered_qos(q) -> Qos:
     return make_qos(q.history.value, q.depth, q.reliability.value, q.durability.value,
                     q.deadline.nanoseconds, q.lifespan.nanoseconds, q.liveliness.value,
                     q.liveliness_lease_duration.nanoseconds)
+
+
+def needs_second_subscription(subscribed: tuple[bool, bool],
+                              offered: Sequence[tuple[int, int]]) -> bool:
+    """Whether a subscription made (reliable, transient_local) = ``subscribed`` misses a
+    publisher now offering ``offered`` (as :func:`subscription_qos`): one that joined
+    later with a looser reliability or durability. ros2 bag warns and does not record
+    it; the recorder records it through a second, looser subscription."""
+    reliable, transient = subscription_qos(offered)
+    return (subscribed[0] and not reliable) or (subscribed[1] and not transient)
+
+
+class Deduplicator:
+    """The messages of a topic taken through two subscriptions, each written once: a
+    message is known by its key (its bytes, with its source timestamp where known) for
+    ``window_ns`` after it was first taken (the two subscriptions deliver the same message
+    microseconds to milliseconds apart)."""
+
+    def __init__(self, window_ns: int = 5_000_000_000):
+        self.window_ns = window_ns
+        self._order: collections.deque = collections.deque()   # (taken ns, key)
+        self._keys: set = set()
+
+    def first(self, key, now_ns: int) -> bool:
+        """True the first time ``key`` is taken within the window (then remembered)."""
+        order, keys = self._order, self._keys
+        while order and now_ns - order[0][0] > self.window_ns:
+            keys.discard(order.popleft()[1])
+        if key in keys:
+            return False
+        keys.add(key)
+        order.append((now_ns, key))
+        return True
 
 
 # ------------------------------------------------------------------ writer

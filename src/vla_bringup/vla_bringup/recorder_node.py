@@ -91,6 +91,9 @@ def import_message_class(msgtype: str):
 
 # sim time: messages held for the first /clock at most (then the wall clock stamps them)
 HELD_MAX = 100000
+# discoveries between two looks at the publishers of the topics recorded (a publisher
+# that joined later with a looser QoS): about once a second at the default period
+SECOND_LOOK_EVERY = 10
 
 
 class RecorderNode(Node):
@@ -147,6 +150,13 @@ class RecorderNode(Node):
         self._pending = []       # live, batched: (receipt, topic, data) held for the next take
         self._last_take_ns = 0   # system clock at the last take's start
         self._subs = {}
+        self._subscribed_qos = {}    # topic: (reliable, transient_local) of its subscription
+        # a topic with a later publisher its subscription cannot match (a looser QoS): a
+        # second subscription, and each message written once (review finding: such a
+        # publisher's messages were not recorded at all, and no word said so)
+        self._second = {}
+        self._dedupe: dict[str, core.Deduplicator] = {}
+        self._discoveries = 0
         self._refused: set[str] = set()
         # the bag could not be written (a full disk, a read-only directory): recording
         # stops, and main exits 1 saying so (review finding: a traceback, a bag no reader
@@ -174,7 +184,8 @@ class RecorderNode(Node):
             self._take_timer = self.create_timer(take_period_s, self.take_all, clock=steady)
 
     def discover(self) -> None:
-        """Subscribe to every selected topic not yet recorded (called periodically)."""
+        """Subscribe to every selected topic not yet recorded (called periodically); about
+        once a second, look for later publishers the subscriptions cannot match."""
         known = (lambda t, m: t in self._subs or (t, m) in self._refused)
         for topic, msgtype, infos in new_topics(self, self._include, self._exclude, known):
             try:
@@ -182,6 +193,14 @@ class RecorderNode(Node):
             except Exception as exc:   # noqa: BLE001 - a bad topic must not stop recording
                 self._refused.add((topic, msgtype))
                 self.get_logger().error(f'not recording {topic} ({msgtype}): {exc}')
+        self._discoveries += 1
+        if self._discoveries % SECOND_LOOK_EVERY == 0:
+            for topic in [t for t in self._subs if t not in self._second]:
+                infos = self.get_publishers_info_by_topic(topic)
+                if core.needs_second_subscription(self._subscribed_qos[topic], [
+                        (i.qos_profile.reliability.value, i.qos_profile.durability.value)
+                        for i in infos]):
+                    self._subscribe_second(topic, infos)
 
     def _subscribe(self, topic: str, msgtype: str, infos) -> None:
         offered = [core.offered_qos(i.qos_profile) for i in infos]
@@ -189,14 +208,30 @@ class RecorderNode(Node):
         if reason is not None:
             raise ValueError(reason)
         qos = matching_profile(infos, self._depth)
+        self._subs[topic] = self._raw_subscription(topic, msgtype, qos)
+        self._subscribed_qos[topic] = (qos.reliability == ReliabilityPolicy.RELIABLE,
+                                       qos.durability == DurabilityPolicy.TRANSIENT_LOCAL)
+        self.get_logger().info(f'recording {topic} [{msgtype}]')
+
+    def _raw_subscription(self, topic: str, msgtype: str, qos: QoSProfile):
         if self._reader is None:
-            self._subs[topic] = self.create_subscription(
+            return self.create_subscription(
                 import_message_class(msgtype), topic,
                 lambda data, t=topic: self._on_message(t, data), qos, raw=True)
-        else:       # taken by take_all; the callback is never called
-            self._subs[topic] = self._reader.create_subscription(
-                import_message_class(msgtype), topic, lambda _: None, qos, raw=True)
-        self.get_logger().info(f'recording {topic} [{msgtype}]')
+        # taken by take_all; the callback is never called
+        return self._reader.create_subscription(
+            import_message_class(msgtype), topic, lambda _: None, qos, raw=True)
+
+    def _subscribe_second(self, topic: str, infos) -> None:
+        qos = matching_profile(infos, self._depth)
+        self._dedupe[topic] = core.Deduplicator()
+        self._second[topic] = self._raw_subscription(topic, self.bag.topics[topic].msgtype,
+                                                     qos)
+        self.get_logger().warning(
+            f'{topic}: a publisher joined with a QoS the subscription cannot match '
+            f'({qos.reliability.name.lower()}, {qos.durability.name.lower()}): recording it '
+            'through a second subscription, each message once (metadata.yaml keeps the QoS '
+            'offered when the topic was first recorded)')
 
     def take_all(self, final: bool = False) -> None:
         """Live, batched: write every message the subscriptions hold, in the order DDS
@@ -213,14 +248,18 @@ class RecorderNode(Node):
         final = final or began_ns < self._last_take_ns
         self._last_take_ns = began_ns
         batch, self._pending = self._pending, []
-        for topic, sub in self._subs.items():
+        for topic, sub in list(self._subs.items()) + list(self._second.items()):
+            dedupe = self._dedupe.get(topic)
             while True:
                 with sub.handle:
                     got = sub.handle.take_message(sub.msg_type, True)
                 if got is None:
                     break
                 data, info = got
-                batch.append((info.get('received_timestamp') or time.time_ns(), topic, data))
+                received = info.get('received_timestamp') or time.time_ns()
+                if dedupe is None or dedupe.first(
+                        (info.get('source_timestamp'), bytes(data)), received):
+                    batch.append((received, topic, data))
         if not batch:
             return
         batch.sort(key=lambda m: m[0])
@@ -232,6 +271,9 @@ class RecorderNode(Node):
 
     def _on_message(self, topic: str, data: bytes) -> None:
         self.last_receive_monotonic = time.monotonic()
+        dedupe = self._dedupe.get(topic)
+        if dedupe is not None and not dedupe.first(bytes(data), time.monotonic_ns()):
+            return
         stamp_ns = self.get_clock().now().nanoseconds
         if stamp_ns <= 0:
             if self._sim_time and len(self._held) < HELD_MAX:
