@@ -302,3 +302,18 @@ def test_authority_rules_over_every_combination(authority, requester, mode):
     else:
         assert not d.success and m.modes == before
         assert 'authority' in d.message
+
+
+def test_withdrawing_the_override_on_a_tripped_limit_drops_the_axis_at_once():
+    # review finding: the axis stayed in local rate, drive enabled, on the tripped limit
+    # until the next sensor sample
+    m = md.ModeMachine(md.ModeParams(startup_hold_s=0.0), 0.0)
+    m.update(0.0, {'az': 0, 'el': 0})
+    m.update(1.0, {'az': md.INTERLOCK_LIMIT_UPPER}, {'az': -1e-3})
+    assert m.request_override(md.AXIS_AZ, True, md.REQUESTER_LOCAL, 1.1).success
+    m.update(1.2, {'az': md.INTERLOCK_LIMIT_UPPER}, {'az': -1e-3})
+    assert m.request_mode(md.AXIS_AZ, md.MODE_LOCAL_RATE, md.REQUESTER_LOCAL, 1.3).success
+    d = m.request_override(md.AXIS_AZ, False, md.REQUESTER_LOCAL, 1.4)
+    assert d.success and 'pre-standby' in d.message
+    assert m.mode('az') == md.MODE_PRE_STANDBY and not m.drive_enabled('az')
+    assert m.mode('el') == md.MODE_STANDBY

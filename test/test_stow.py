@@ -321,3 +321,54 @@ def test_the_pin_actuator_holds_inserts_within_its_window_and_leaves_a_hand_pin(
     assert plant.sensors('el').stow_pin_engaged               # the hand pin stays
     plant.set_stow_pin('el', False)
     assert not plant.sensors('el').stow_pin_engaged
+
+
+@pytest.mark.parametrize('requester, authority', list(itertools.product(
+    (md.REQUESTER_REMOTE, md.REQUESTER_LOCAL), (md.AUTHORITY_REMOTE, md.AUTHORITY_LOCAL))))
+def test_a_stow_is_taken_from_the_requester_with_authority_and_from_the_local_unit(
+        requester, authority):
+    # review finding: the central computer's stow slewed an antenna the local unit held
+    sup = _supervisor()
+    if authority == md.AUTHORITY_LOCAL:
+        assert sup.machine.request_authority(md.REQUESTER_LOCAL, True, 0.0).success
+    before = (sup.machine.modes, sup.stow.state, dict(sup.stow.causes))
+    d = sup.request_stow(True, requester, 0.1)
+    taken = not (requester == md.REQUESTER_REMOTE and authority == md.AUTHORITY_LOCAL)
+    assert d.success == taken and sup.stow.stowing == taken, d.message
+    if not taken:
+        assert 'local control unit holds' in d.message
+        assert (sup.machine.modes, sup.stow.state, dict(sup.stow.causes)) == before
+
+
+def test_lost_contact_stows_only_once_the_local_unit_gives_authority_back():
+    # spec 3.2.2.1: local rate "shall not depend on the central computer"; review finding:
+    # a lost heartbeat stowed an antenna under the local unit's authority
+    sup = _supervisor()
+    m = sup.machine
+    sup.heartbeat(0.0)
+    assert m.request_authority(md.REQUESTER_LOCAL, True, 0.0).success
+    sup.tick(2.5)                                       # past T2 (2 s)
+    assert not sup.stow.stowing
+    assert m.request_authority(md.REQUESTER_LOCAL, False, 3.0).success
+    sup.tick(3.05)
+    assert sup.stow.stowing and set(sup.stow.causes) == {sw.CAUSE_CONTACT}
+
+
+def test_a_stow_stopped_by_an_emergency_off_finishes_once_powered_on_again():
+    # review finding: power on was refused while stowing, and the release while the wind
+    # lasted: the axis stayed where the emergency off stopped it, powered off
+    ant = _cores(88.0)
+    sup, m = ant.sup, ant.sup.machine
+    _run_until(ant, lambda: m.modes == {'az': md.MODE_STANDBY, 'el': md.MODE_STANDBY}, 2.0)
+    assert sup.request_stow(True, md.REQUESTER_LOCAL, ant.t).success
+    _run_until(ant, lambda: m.mode('el') == md.MODE_STOW, 2.0)
+    for _ in range(25):
+        ant.sample()
+    assert m.request_mode(md.AXIS_BOTH, md.MODE_EMERGENCY_OFF, md.REQUESTER_LOCAL,
+                          ant.t).success
+    assert m.request_mode(md.AXIS_BOTH, md.MODE_POWER_OFF, md.REQUESTER_LOCAL, ant.t).success
+    d = m.request_mode(md.AXIS_BOTH, md.MODE_LOCAL_RATE, md.REQUESTER_LOCAL, ant.t)
+    assert not d.success and 'stow' in d.message      # still only power on is taken
+    assert m.request_mode(md.AXIS_BOTH, md.MODE_STANDBY, md.REQUESTER_LOCAL, ant.t).success
+    _run_until(ant, lambda: sup.stow.state == sw.STOW_STOWED, 120.0)
+    assert abs(ant.readings['el'].encoder_angle_rad - math.pi / 2) <= FAST.pin_window_rad

@@ -24,11 +24,13 @@ Rules (spec paragraph in brackets):
   ``local/`` services for the local unit), so the requester is not self-declared.
 * Limit override [3.2.1.4]: granted only while a limit of the axis is tripped; it masks the
   limit interlock only while the axis does not move further into that limit (the servo
-  also clamps its rate command, see axis_loop); it is withdrawn when the limit clears.
+  also clamps its rate command, see axis_loop); it is withdrawn when the limit clears, and
+  an axis its withdrawal leaves blocked drops to pre-standby at once.
 
 * Stow (vla_servo.stow drives it): the stow slew (MODE_STOW, an operating mode) is entered
-  by the supervisor only; while a stow is in force every request but emergency off and
-  power off is refused with its reason (``stow_refusal``); without the central computer's
+  by the supervisor only; while a stow is in force every request but emergency off, power
+  off and power on (the stow needs the drive) is refused with its reason
+  (``stow_refusal``); without the central computer's
   heartbeat remote position is refused (``remote_refusal``) and held (``hold_remote``).
 
 Every refused request returns a reason in words and changes no state.
@@ -506,12 +508,16 @@ class ModeMachine:
         if MODE_EMERGENCY_OFF in self._mode.values():
             return self._refuse(f'{name} refused: emergency off is active; reset it with a '
                                 'power-off request first')
-        if self.stow_refusal:
+        powering_on = mode in (MODE_PRE_STANDBY, MODE_STANDBY) and not self.power_on
+        if self.stow_refusal and not powering_on:
+            # power on is taken: the stow needs the drive to finish (review finding: an
+            # emergency off in a wind stow left the axis where it stopped, powered off,
+            # until the wind had been down 10 min)
             return self._refuse(f'{name} refused: {self.stow_refusal}; release the stow '
                                 'with set_stow first')
         if mode == MODE_REMOTE_POSITION and self.remote_refusal:
             return self._refuse(f'remote position refused: {self.remote_refusal}')
-        if mode in (MODE_PRE_STANDBY, MODE_STANDBY) and not self.power_on:
+        if powering_on:
             self._power_on(t_s)
             self.message = f'{self.message} (power on by the {who}, both axes)'
             return Decision(True, self.message)
@@ -579,6 +585,12 @@ class ModeMachine:
         if not enable:
             self._override[a] = False
             self.message = f'{a} limit override withdrawn'
+            why = self._blocked(a)
+            if why and (self._mode[a] == MODE_STANDBY or self._mode[a] in OPERATING_MODES):
+                # at once, not at the next sample (review finding: the drive stayed
+                # enabled on a tripped limit until then)
+                self.message += f'; {a} {MODE_NAMES[self._mode[a]]} -> pre-standby: {why}'
+                self._mode[a] = MODE_PRE_STANDBY
             return Decision(True, self.message)
         if self._mode[a] == MODE_EMERGENCY_OFF or not self.power_on:
             return self._refuse(f'override refused: {a} is in {MODE_NAMES[self._mode[a]]}')

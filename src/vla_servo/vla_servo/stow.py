@@ -14,7 +14,9 @@ Rules (all numbers are :class:`StowParams`):
 * Contact. The central computer's heartbeat arms the check when first heard (an antenna
   run on its own has no central computer). No heartbeat for ``heartbeat_hold_s`` (T1):
   the axes in remote position hold (standby, brakes set) and remote position is refused;
-  for ``heartbeat_stow_s`` (T2): stow. ``heartbeat_hold_s`` 0 turns the check off.
+  for ``heartbeat_stow_s`` (T2): stow, unless the local control unit holds authority (its
+  modes do not depend on the central computer, spec 3.2.2.1): then once it releases it.
+  ``heartbeat_hold_s`` 0 turns the check off.
 * The stow. Every axis with a stow position (``az_stow_rad``, ``el_stow_rad``; NaN: that
   axis sets its brakes where it stands) slews there in MODE_STOW under the servo's shaped
   reference (20 deg/min, 15 deg/min^2); once within ``pin_window_rad`` and slower than
@@ -282,7 +284,10 @@ class StowCore:
             machine.hold_remote(f'no heartbeat for {self.contact.age_s(t_s):.1f} s')
         if self.wind.too_high and self.wind.fresh(t_s):
             self.stow(CAUSE_WIND, self.wind.describe())
-        if contact == CONTACT_LOST and not self._contact_waived:
+        if contact == CONTACT_LOST and not self._contact_waived and \
+                machine.authority != AUTHORITY_LOCAL:
+            # the local control unit's modes "shall not depend on the central computer"
+            # (spec 3.2.2.1): lost contact stows once it gives authority back
             self.stow(CAUSE_CONTACT, f'no heartbeat from the central computer for more '
                                      f'than {p.heartbeat_stow_s:g} s')
         machine.stow_refusal = f'stowing: {self.reason}' if self.stowing else ''

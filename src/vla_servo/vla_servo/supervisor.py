@@ -21,11 +21,12 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from vla_common.stamps import sample_interval
 
 from vla_servo.axis_loop import AxisLoopParams
-from vla_servo.modes import (AXES, DriveFeedbackCheck, EncoderTachCheck,
+from vla_servo.modes import (AUTHORITY_LOCAL, AXES, DriveFeedbackCheck, EncoderTachCheck,
                              INTERLOCK_DRIVE_FEEDBACK, INTERLOCK_ENCODER_TACH,
                              INTERLOCK_SENSOR_STALE, InterlockMonitor, Lasting,
                              MODE_EMERGENCY_OFF, MODE_NAMES, MODE_POWER_OFF, ModeMachine,
-                             ModeParams, OPERATING_MODES, REQUESTER_NAMES, Decision)
+                             ModeParams, OPERATING_MODES, REQUESTER_NAMES, REQUESTER_REMOTE,
+                             Decision)
 from vla_servo.stow import CAUSE_OPERATOR, PIN_WITHDRAW, StowCore, StowParams
 
 SERVO_TIMEOUT_S = 0.5    # [s] default: a drive command answering a sample older is no servo
@@ -148,12 +149,18 @@ class Supervisor:
         self._stow_update(now_s)
 
     def request_stow(self, stow: bool, requester: int, now_s: float) -> Decision:
-        """Stow now (from either requester, whoever holds authority: a safe state), or
-        release a stow (refused, with the reason, while its cause lasts)."""
+        """Stow now (refused to the central computer while the local control unit holds
+        authority: a stow moves the antenna), or release a stow (refused, with the reason,
+        while its cause lasts). The wind stow acts whoever holds authority."""
         st, who = self.stow, REQUESTER_NAMES.get(requester)
         if stow:
             if who is None:
                 return Decision(False, f'unknown requester {requester!r}: 0 remote, 1 local')
+            if requester == REQUESTER_REMOTE and self.machine.authority == AUTHORITY_LOCAL:
+                # review finding: the central computer's stow slewed an antenna the local
+                # unit held (every other remote request is refused then)
+                return Decision(False, 'stow refused: the local control unit holds command '
+                                       'authority (the wind stow still acts)')
             started = st.stow(CAUSE_OPERATOR, f'stow requested by the {who}')
             self._stow_update(now_s)
             return Decision(True, 'stowing' if started else f'already stowing: {st.reason}')
