@@ -317,3 +317,28 @@ def test_withdrawing_the_override_on_a_tripped_limit_drops_the_axis_at_once():
     assert d.success and 'pre-standby' in d.message
     assert m.mode('az') == md.MODE_PRE_STANDBY and not m.drive_enabled('az')
     assert m.mode('el') == md.MODE_STANDBY
+
+
+def test_an_override_ends_once_the_axis_creeps_past_the_margin_into_its_limit():
+    # review finding: a creep just under override_creep_rad_s went on for ever (0.93 deg
+    # past the switch in 30 min); the tach integrated since the grant ends it at the
+    # travel check's margin
+    p = md.ModeParams(startup_hold_s=0.0)
+    m = md.ModeMachine(p, 0.0)
+    m.update(0.0, {'az': 0, 'el': 0})
+    w = 0.9 * p.override_creep_rad_s
+    m.update(1.0, {'az': md.INTERLOCK_LIMIT_UPPER}, {'az': w})
+    assert m.request_override(md.AXIS_AZ, True, md.REQUESTER_LOCAL, 1.0).success
+    t, expected = 1.0, 1.0 + p.travel_check_margin_rad / w
+    while m.override('az'):
+        t += 0.02
+        m.update(t, {'az': md.INTERLOCK_LIMIT_UPPER}, {'az': w})
+        assert t < expected + 1.0
+    assert t == pytest.approx(expected, abs=0.05)
+    assert m.interlocks('az') & md.INTERLOCK_LIMIT_UPPER and 'deg since the grant' in m.message
+    # moving away from the limit keeps it however long
+    m.update(t + 0.02, {'az': md.INTERLOCK_LIMIT_UPPER}, {'az': -w})
+    assert m.request_override(md.AXIS_AZ, True, md.REQUESTER_LOCAL, t + 0.02).success
+    for k in range(1, 5000):
+        m.update(t + 0.02 + 0.02 * k, {'az': md.INTERLOCK_LIMIT_UPPER}, {'az': -w})
+    assert m.override('az')

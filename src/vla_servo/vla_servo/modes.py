@@ -363,6 +363,12 @@ class ModeMachine:
         self._raw = {'az': 0, 'el': 0}
         self._override = {'az': False, 'el': False}
         self._rate = {'az': 0.0, 'el': 0.0}
+        # [rad] an overridden axis' travel further into its limit since the grant (the
+        # tach integrated at each update): a creep slower than override_creep_rad_s ends the
+        # override once past travel_check_margin_rad (review finding: 0.93 deg past the
+        # switch in 30 min at 0.9e-5 rad/s)
+        self._override_travel = {'az': 0.0, 'el': 0.0}
+        self._rate_t: Dict[str, Optional[float]] = {'az': None, 'el': None}
         self._servo_ok = {'az': True, 'el': True}
         self.notes = []            # what changed since the caller last drained it, in words
         self.power_on = False
@@ -436,7 +442,18 @@ class ModeMachine:
         raw = self._raw[axis]
         w = self._rate[axis]
         return bool((raw & INTERLOCK_LIMIT_UPPER and w > creep)
-                    or (raw & INTERLOCK_LIMIT_LOWER and w < -creep))
+                    or (raw & INTERLOCK_LIMIT_LOWER and w < -creep)
+                    or self._override_travel[axis] > self.params.travel_check_margin_rad)
+
+    def _integrate_into_limit(self, axis: str, t_s: float, rate: float) -> None:
+        """Add this update's travel further into the tripped limit (overridden axes)."""
+        last, self._rate_t[axis] = self._rate_t[axis], t_s
+        raw = self._raw[axis]
+        if not self._override[axis] or last is None or not t_s > last:
+            return
+        into = rate if raw & INTERLOCK_LIMIT_UPPER else (
+            -rate if raw & INTERLOCK_LIMIT_LOWER else 0.0)
+        self._override_travel[axis] += into * (t_s - last)
 
     # ---- transitions ----------------------------------------------------------------
     def _power_on(self, t_s: float) -> None:
@@ -600,6 +617,7 @@ class ModeMachine:
             return self._refuse(f'override refused: the {a} limit switches disagree '
                                 '(fault); inspect them first')
         self._override[a] = True
+        self._override_travel[a] = 0.0
         side = 'upper' if self._raw[a] & INTERLOCK_LIMIT_UPPER else 'lower'
         self.message = (f'{a} limit override granted: motion away from the {side} limit '
                         'only')
@@ -661,6 +679,7 @@ class ModeMachine:
         for a, w in (rates_rad_s or {}).items():
             if math.isfinite(w):
                 self._rate[a] = float(w)
+                self._integrate_into_limit(a, t_s, float(w))
         for a, ok in (servo_ok or {}).items():
             self._servo_ok[a] = bool(ok)
         notes = []
@@ -672,7 +691,9 @@ class ModeMachine:
                 # The override permits motion away from the limit only (spec 3.2.1.4).
                 self._override[a] = False
                 notes.append(f'{a} override revoked: moving further into the limit at '
-                             f'{self._rate[a]:.2e} rad/s')
+                             f'{self._rate[a]:.2e} rad/s, '
+                             f'{math.degrees(self._override_travel[a]):.3f} deg since '
+                             'the grant')
             m = self._mode[a]
             why = self._blocked(a)
             if m == MODE_PRE_STANDBY and not why and t_s >= self._hold_until:
