@@ -339,34 +339,51 @@ def _stub_antenna(context, ns, refuse):
     return node
 
 
-def test_the_node_commands_a_subarray_and_reports_each_antenna(ros_context):
+def _controller_and_probe(context, overrides):
+    """(the array controller with ``overrides``, a probe node, one executor with both)."""
     import rclpy
-    from conftest import spin_until
     from rclpy.executors import SingleThreadedExecutor
+
+    from vla_ephemeris.array_node import ArrayControllerNode
+
+    node = ArrayControllerNode(context=context, parameter_overrides=overrides)
+    probe = rclpy.create_node('probe', context=context)
+    ex = SingleThreadedExecutor(context=context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    return node, probe, ex
+
+
+def _spin_in_a_thread(context, nodes):
+    """(executor, stop event, thread): ``nodes`` spun in a thread of their own (the stand-in
+    antennas answer while the array controller's callback waits)."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor(context=context)
+    for n in nodes:
+        ex.add_node(n)
+    stop = threading.Event()
+    thread = threading.Thread(target=lambda: [ex.spin_once(timeout_sec=0.05)
+                                              for _ in iter(stop.is_set, True)], daemon=True)
+    thread.start()
+    return ex, stop, thread
+
+
+def test_the_node_commands_a_subarray_and_reports_each_antenna(ros_context):
+    from conftest import spin_until
     from rclpy.parameter import Parameter
     from std_msgs.msg import String
     from vla_interfaces.msg import ArrayStatus, Source
     from vla_interfaces.srv import SetSubarraySource
 
     from vla_ephemeris import qos
-    from vla_ephemeris.array_node import ArrayControllerNode
     # /ea01 and /ea02 answer (ea02 refuses 'low'), /ea03 has no graph at all
     stubs = [_stub_antenna(ros_context, '/ea01', None), _stub_antenna(ros_context, '/ea02',
                                                                       'low')]
-    stub_ex = SingleThreadedExecutor(context=ros_context)
-    for s in stubs:
-        stub_ex.add_node(s)
-    stop = threading.Event()
-    thread = threading.Thread(target=lambda: [stub_ex.spin_once(timeout_sec=0.05)
-                                              for _ in iter(stop.is_set, True)], daemon=True)
-    thread.start()
-    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+    stub_ex, stop, thread = _spin_in_a_thread(ros_context, stubs)
+    node, probe, ex = _controller_and_probe(ros_context, [
         Parameter('subarrays', value=['A=/ea01,/ea02', 'B=/ea03']),
         Parameter('answer_timeout_s', value=1.0)])
-    probe = rclpy.create_node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe)
     try:
         status, events = [], []
         probe.create_subscription(ArrayStatus, '/array/status', status.append, qos.LATCHED)
@@ -448,21 +465,13 @@ def test_the_heartbeat_keeps_its_period_whatever_the_system_clock_does(ros_conte
     stalled for the step's length, and every antenna stowed for lost contact after T2."""
     import time
 
-    import rclpy
     from conftest import spin_until, step_ros_clock
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from std_msgs.msg import Header
     from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
 
-    from vla_ephemeris.array_node import ArrayControllerNode
-
-    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+    node, probe, ex = _controller_and_probe(ros_context, [
         Parameter('subarrays', value=['A=/ea01']), Parameter('heartbeat_period_s', value=0.1)])
-    probe = rclpy.create_node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe)
     try:
         beats = []
         probe.create_subscription(Header, HEARTBEAT_TOPIC,
@@ -488,24 +497,17 @@ def test_a_step_of_the_system_clock_leaves_every_antenna_responding(ros_context)
     made its last report one "heard in the future"."""
     import time
 
-    import rclpy
     from conftest import spin_until, step_ros_clock
-    from rclpy.executors import SingleThreadedExecutor
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from rclpy.parameter import Parameter
     from vla_interfaces.msg import AntennaStatus, ArrayStatus, SourceStatus
     from vla_servo import qos as servo_qos
 
     from vla_ephemeris import qos
-    from vla_ephemeris.array_node import ArrayControllerNode
 
-    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+    node, probe, ex = _controller_and_probe(ros_context, [
         Parameter('subarrays', value=['A=/ea01']), Parameter('heartbeat_period_s', value=0.0),
         Parameter('status_period_s', value=0.1), Parameter('stale_after_s', value=1.5)])
-    probe = rclpy.create_node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe)
     try:
         status = []
         probe.create_subscription(ArrayStatus, '/array/status', status.append, qos.LATCHED)
@@ -561,7 +563,6 @@ def test_an_antenna_without_a_service_holds_up_neither_the_others_nor_the_heartb
 
     import rclpy
     from conftest import spin_until
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from std_msgs.msg import Header
     from vla_common.heartbeat import HEARTBEAT_QOS, HEARTBEAT_TOPIC
@@ -569,27 +570,16 @@ def test_an_antenna_without_a_service_holds_up_neither_the_others_nor_the_heartb
     from vla_interfaces.srv import SetSubarraySource
 
     from vla_ephemeris import qos
-    from vla_ephemeris.array_node import ArrayControllerNode
 
     stub = _stub_antenna(ros_context, '/ea01', None)
     listener = rclpy.create_node('listener', context=ros_context)
     beats = []
     listener.create_subscription(Header, HEARTBEAT_TOPIC,
                                  lambda m: beats.append(time.monotonic()), HEARTBEAT_QOS)
-    stub_ex = SingleThreadedExecutor(context=ros_context)
-    stub_ex.add_node(stub)
-    stub_ex.add_node(listener)
-    stop = threading.Event()
-    thread = threading.Thread(target=lambda: [stub_ex.spin_once(timeout_sec=0.05)
-                                              for _ in iter(stop.is_set, True)], daemon=True)
-    thread.start()
-    node = ArrayControllerNode(context=ros_context, parameter_overrides=[
+    stub_ex, stop, thread = _spin_in_a_thread(ros_context, [stub, listener])
+    node, probe, ex = _controller_and_probe(ros_context, [
         Parameter('subarrays', value=['A=/ea00,/ea01', 'B=/ea09']),
         Parameter('answer_timeout_s', value=1.0), Parameter('heartbeat_period_s', value=0.1)])
-    probe = rclpy.create_node('probe', context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe)
     try:
         client = probe.create_client(SetSubarraySource, '/array/set_source')
         to_b = probe.create_publisher(Source, '/array/B/source', qos.COMMAND)
