@@ -105,9 +105,9 @@ class ArrayControllerNode(Node):
             self.create_subscription(Source, f'array/{name}/source',
                                      lambda m, name=name: self._on_source_topic(name, m),
                                      qos.COMMAND)
-        # the timers on the steady clock live: a step of the system clock back would stall
-        # the heartbeat for its length and stow every antenna (lost contact); the antennas'
-        # reports are still judged by their stamps on the ROS clock
+        # the timers and the core's time line on the steady clock live: a step of the
+        # system clock back would stall the heartbeat for its length and stow every antenna
+        # (lost contact); a report's age is read from its stamp (the ROS clock) at receipt
         self._interval_clock = interval_clock(self)
         self.create_timer(value('status_period_s').value, self._publish_status,
                           clock=self._interval_clock)

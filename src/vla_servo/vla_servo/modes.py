@@ -437,6 +437,15 @@ class ModeMachine:
             return f'the {axis} servo is not reporting'
         return ''
 
+    def _drop_if_blocked(self, axis: str) -> str:
+        """Drop ``axis`` from standby or an operating mode to pre-standby if it may not
+        operate (an interlock, a silent servo); return that in words ('' if not)."""
+        m, why = self._mode[axis], self._blocked(axis)
+        if (m == MODE_STANDBY or m in OPERATING_MODES) and why:
+            self._mode[axis] = MODE_PRE_STANDBY
+            return f'{axis} {MODE_NAMES[m]} -> pre-standby: {why}'
+        return ''
+
     def _into_limit(self, axis: str) -> bool:
         creep = self.params.override_creep_rad_s
         raw = self._raw[axis]
@@ -602,12 +611,11 @@ class ModeMachine:
         if not enable:
             self._override[a] = False
             self.message = f'{a} limit override withdrawn'
-            why = self._blocked(a)
-            if why and (self._mode[a] == MODE_STANDBY or self._mode[a] in OPERATING_MODES):
-                # at once, not at the next sample (review finding: the drive stayed
-                # enabled on a tripped limit until then)
-                self.message += f'; {a} {MODE_NAMES[self._mode[a]]} -> pre-standby: {why}'
-                self._mode[a] = MODE_PRE_STANDBY
+            # at once, not at the next sample (review finding: the drive stayed enabled on
+            # a tripped limit until then)
+            dropped = self._drop_if_blocked(a)
+            if dropped:
+                self.message += f'; {dropped}'
             return Decision(True, self.message)
         if self._mode[a] == MODE_EMERGENCY_OFF or not self.power_on:
             return self._refuse(f'override refused: {a} is in {MODE_NAMES[self._mode[a]]}')
@@ -694,14 +702,14 @@ class ModeMachine:
                              f'{self._rate[a]:.2e} rad/s, '
                              f'{math.degrees(self._override_travel[a]):.3f} deg since '
                              'the grant')
-            m = self._mode[a]
-            why = self._blocked(a)
-            if m == MODE_PRE_STANDBY and not why and t_s >= self._hold_until:
-                self._mode[a] = MODE_STANDBY
-                notes.append(f'{a} standby (interlocks clear)')
-            elif (m == MODE_STANDBY or m in OPERATING_MODES) and why:
-                self._mode[a] = MODE_PRE_STANDBY
-                notes.append(f'{a} {MODE_NAMES[m]} -> pre-standby: {why}')
+            if self._mode[a] == MODE_PRE_STANDBY:
+                if not self._blocked(a) and t_s >= self._hold_until:
+                    self._mode[a] = MODE_STANDBY
+                    notes.append(f'{a} standby (interlocks clear)')
+            else:
+                dropped = self._drop_if_blocked(a)
+                if dropped:
+                    notes.append(dropped)
         self.notes += notes
         del self.notes[:-NOTES_KEPT]       # undrained (the batch, the fuzz): the latest only
         if notes:
