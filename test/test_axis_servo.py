@@ -11,7 +11,7 @@ import pytest
 
 from vla_servo.axis_loop import (AxisLoopParams, MODE_EMERGENCY_OFF, MODE_LOCAL_POSITION,
                                  MODE_LOCAL_RATE, MODE_POWER_OFF, MODE_PRE_STANDBY,
-                                 MODE_REMOTE_POSITION, MODE_STANDBY)
+                                 MODE_REMOTE_POSITION, MODE_STANDBY, MODE_STOW)
 from vla_servo.axis_servo import AxisServo, AxisServoConfig
 
 DT = 0.02
@@ -137,6 +137,22 @@ def test_a_bad_measurement_runs_the_sample_in_the_safe_state(enc, tach):
     assert not r.loop.brakes_released and not r.loop.power_on
     assert r.loop.rate_command_rad_s == 0.0 and 'loop sample refused' in r.fault
     assert _step(s, 2 * DT).loop.brakes_released       # next good sample: operating again
+
+
+@pytest.mark.parametrize('mode, enc, tach, ready', [
+    (mode, enc, tach, ready)
+    for mode in (MODE_LOCAL_RATE, MODE_LOCAL_POSITION, MODE_REMOTE_POSITION, MODE_STOW)
+    for enc, tach in ((math.nan, 0.0), (1.0, math.nan), (1.0, math.inf))
+    for ready in (False, True)
+    if not (mode == MODE_LOCAL_RATE and math.isnan(enc))])   # local rate needs no encoder
+def test_a_bad_measurement_sets_the_brakes_in_every_operating_mode_ready_or_not(
+        mode, enc, tach, ready):
+    # review finding: with the drive not ready, a NaN encoder asked for the brakes released
+    s = _servo()
+    s.set_mode(mode, False, 0.0)
+    r = s.step(DT, DT, enc, tach, False, False, False, (0.0, 0.0), drive_ready=ready)
+    assert not r.loop.brakes_released and not r.loop.power_on, r
+    assert 'loop sample refused' in r.fault
 
 
 def test_one_axis_core_never_sees_the_other_axis_commands():

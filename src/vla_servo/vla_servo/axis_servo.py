@@ -352,9 +352,13 @@ class AxisServo:
             elif self._local_hold is None and math.isfinite(pos):
                 self._local_hold = pos    # entering local position: hold where it is
             ref = self._local_hold if self._local_hold is not None else math.nan
-        if mode in OPERATING_MODES and not drive_ready:
+        measured = math.isfinite(tach_rate_rad_s) and (
+            mode not in POSITION_MODES or math.isfinite(pos))
+        if mode in OPERATING_MODES and not drive_ready and measured:
             # the drive does not follow: hold the loop disengaged (module docstring), ask
-            # for the operating state so that the drive can come back
+            # for the operating state so that the drive can come back (a bad measurement
+            # takes the safe state below instead: review finding, it asked for the brakes
+            # released on a NaN encoder)
             self._reset_shapers()
             self.loop.reset()
             error = ref - pos if mode in POSITION_MODES else math.nan
