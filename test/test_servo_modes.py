@@ -14,11 +14,14 @@ M = md.ModeParams
 ALL = list(range(7))
 OPER = (4, 5, 6)
 NAMES = {0: 'emergency', 1: 'power_off', 2: 'pre_standby', 3: 'standby', 4: 'local_rate',
-         5: 'local_position', 6: 'remote_position'}
+         5: 'local_position', 6: 'remote_position', 7: 'stow'}
 
 
 def machine_in(mode: int) -> md.ModeMachine:
-    """Return a machine with both axes in ``mode``, reached by legitimate requests."""
+    """Return a machine with both axes in ``mode``, reached by legitimate requests (the
+    stow slew, 7, as the stow enters it)."""
+    if mode == al.MODE_STOW:
+        return machine_stowing()
     if mode == 1:
         return md.ModeMachine(M(power_on_at_start=False), 0.0)
     if mode == 2:
@@ -53,25 +56,54 @@ def expected(start: int, req: int):
     return True, req                         # operating: from standby or directly
 
 
-CASES = [pytest.param(s, r, q, id=f'{NAMES[s]}-to-{NAMES[r]}-by-{"local" if q else "remote"}')
-         for s, r, q in itertools.product(ALL, ALL, (0, 1))]
+AXIS_IDS = {md.AXIS_AZ: 'az', md.AXIS_EL: 'el', md.AXIS_BOTH: 'both'}
+CASES = [pytest.param(s, r, q, x, id=f'{NAMES[s]}-to-{NAMES[r]}-by-'
+                      f'{"local" if q else "remote"}-{AXIS_IDS[x]}')
+         for s, r, q, x in itertools.product(ALL, ALL, (0, 1), AXIS_IDS)]
 
 
-@pytest.mark.parametrize('start,req,requester', CASES)
-def test_transition_table(start, req, requester):
+@pytest.mark.parametrize('start,req,requester,axis', CASES)
+def test_transition_table(start, req, requester, axis):
     m = machine_in(start)
     before = m.snapshot()
-    d = m.request_mode(md.AXIS_AZ, req, requester, 1.0)
-    ok, az = expected(start, req)
+    d = m.request_mode(axis, req, requester, 1.0)
+    ok, mode = expected(start, req)
     assert d.success is ok, d.message
     assert d.message
     if not ok:
         assert m.snapshot() == before, 'a refusal changed the state'
-    assert m.mode('az') == az
-    if req in (0, 1):
-        assert m.mode('el') == az            # emergency off and power are antenna-wide
+    asked = {md.AXIS_AZ: ('az',), md.AXIS_EL: ('el',), md.AXIS_BOTH: md.AXES}[axis]
+    # emergency off, power off and power on are antenna-wide; the rest the axes asked
+    wide = req in (0, 1) or (start == 1 and req in (2, 3))
     for a in md.AXES:
+        assert m.mode(a) == (mode if a in asked or wide else start), a
         assert m.brakes_set(a) == (m.mode(a) not in OPER)
+
+
+def machine_stowing() -> md.ModeMachine:
+    """Both axes in the stow slew (mode 7), entered as the stow enters it."""
+    m = machine_in(3)
+    m.stow_refusal = 'stowing: stow requested by the test'
+    for a in md.AXES:
+        m.stow_axis(a, slew=True)
+    assert m.modes == {'az': al.MODE_STOW, 'el': al.MODE_STOW}
+    return m
+
+
+@pytest.mark.parametrize('req,requester,axis', [
+    pytest.param(r, q, x, id=f'stow-to-{NAMES.get(r, "stow")}-by-{"local" if q else "remote"}'
+                 f'-{AXIS_IDS[x]}')
+    for r, q, x in itertools.product(ALL + [al.MODE_STOW], (0, 1), AXIS_IDS)])
+def test_from_the_stow_slew_only_emergency_off_and_power_off_are_taken(req, requester, axis):
+    m = machine_stowing()
+    before = m.snapshot()
+    d = m.request_mode(axis, req, requester, 1.0)
+    if req in (0, 1):
+        assert d.success and m.modes == {'az': req, 'el': req} and not m.power_on
+    else:
+        assert not d.success and 'stow' in d.message and m.snapshot() == before
+    for a in md.AXES:
+        assert m.drive_enabled(a) == (m.mode(a) == al.MODE_STOW)
 
 
 @pytest.mark.parametrize('start,req', [pytest.param(s, r, id=f'{NAMES[s]}-to-{NAMES[r]}')
@@ -163,7 +195,8 @@ KINDS = ['limit_upper', 'limit_lower', 'switch_fault', 'overspeed', 'overload', 
          'stow', 'sensor_stale']
 
 
-@pytest.mark.parametrize('mode', OPER, ids=[NAMES[o] for o in OPER])
+@pytest.mark.parametrize('mode', OPER + (al.MODE_STOW,),
+                         ids=[NAMES[o] for o in OPER + (al.MODE_STOW,)])
 @pytest.mark.parametrize('kind', KINDS)
 @pytest.mark.parametrize('axis', md.AXES)
 def test_interlock_in_operating_mode_drops_to_prestandby(mode, kind, axis):
