@@ -15,8 +15,8 @@ supervisor killed for a stretch and restarted. After every sample it checks:
 1. brakes set and drive power off on every axis not in an operating mode (while the
    supervisor lives);
 2. emergency off is always accepted and holds until a power-off request;
-3. no mode changes on a request of the central computer while the local unit holds
-   authority (other than emergency off), and no axis in remote position then;
+3. no mode or stow changes on a request of the central computer while the local unit
+   holds authority (other than emergency off), and no axis in remote position then;
 4. every position reference inside the soft limits, its rate within 20 deg/min (1 %) and
    its acceleration within the shaper's pass-through bound (6 x 15 deg/min^2) unless a
    torque beyond the brakes pushes the axis;
@@ -256,7 +256,12 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
             ant.dead['central'] = False
             ant.heartbeat_period_s = (0.0, 0.05)[choice]
     elif kind == 15:
-        ant.sup.request_stow(bool(rng.integers(2)), int(rng.choice([0, 1, 3])), t)
+        requester, stowing = int(rng.choice([0, 1, 3])), ant.sup.stow.stowing
+        ant.sup.request_stow(bool(rng.integers(2)), requester, t)
+        if requester == md.REQUESTER_REMOTE and authority == md.AUTHORITY_LOCAL and (
+                m.modes != before or ant.sup.stow.stowing != stowing):
+            out.append('a stow request of the central computer changed the antenna under '
+                       'local authority')
     else:
         torque = float(rng.choice([0.0, 1e5, -1e5, 5e5, -5e5]))
         ant.plant.set_disturbance_torque(axis_name, torque)
