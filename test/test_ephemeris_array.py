@@ -604,3 +604,23 @@ def test_an_antenna_without_a_service_holds_up_neither_the_others_nor_the_heartb
         stub_ex.shutdown()
         for n in (probe, node, stub, listener):
             n.destroy_node()
+
+
+def test_the_automatic_release_asks_to_end_a_wind_or_contact_stow_only(ros_context):
+    # review finding: its release ended an operator's stow that came after its last view
+    from rclpy.parameter import Parameter
+
+    node, probe, ex = _controller_and_probe(ros_context, [
+        Parameter('subarrays', value=['A=/ea01']), Parameter('heartbeat_period_s', value=0.0)])
+    try:
+        sent = []
+        node._call_all = lambda members, clients, request, service: (
+            sent.append((request, service)), {ns: (True, 'released') for ns in members})[1]
+        assert node.release('/ea01')
+        (request, service), = sent
+        assert service == 'set_stow' and not request.stow
+        assert request.release_only_causes == RESUMABLE_CAUSES
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        node.destroy_node()

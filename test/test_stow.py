@@ -372,3 +372,24 @@ def test_a_stow_stopped_by_an_emergency_off_finishes_once_powered_on_again():
     assert m.request_mode(md.AXIS_BOTH, md.MODE_STANDBY, md.REQUESTER_LOCAL, ant.t).success
     _run_until(ant, lambda: sup.stow.state == sw.STOW_STOWED, 120.0)
     assert abs(ant.readings['el'].encoder_angle_rad - math.pi / 2) <= FAST.pin_window_rad
+
+
+@pytest.mark.parametrize('causes, only, taken', [
+    (('wind',), 0, True), (('wind',), 1 | 2, True), (('wind', 'operator'), 1 | 2, False),
+    (('wind', 'operator'), 0, True), (('operator',), 1, False), (('operator',), 4, True)])
+def test_a_release_for_some_causes_only_leaves_a_stow_with_another(causes, only, taken):
+    # review finding: the array controller's resume of a wind stow, racing an operator's
+    # stow, cleared both; it now asks to release wind or contact only
+    sup = _supervisor()
+    sup.heartbeat(0.0)
+    if 'wind' in causes:
+        sup.anemometer(0.0, 10.0, 12.0)
+    if 'operator' in causes:
+        assert sup.request_stow(True, md.REQUESTER_REMOTE, 0.0).success
+    for t in (0.1, 1.6):
+        sup.anemometer(t, 3.0, 5.0)                   # the wind fallen for the hold
+        sup.heartbeat(t)
+    d = sup.request_stow(False, md.REQUESTER_REMOTE, 1.6, release_only_causes=only)
+    assert d.success == taken and sup.stow.stowing == (not taken), d.message
+    if not taken:
+        assert 'operator' in d.message and set(sup.stow.causes) == set(causes)

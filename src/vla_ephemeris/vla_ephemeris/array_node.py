@@ -47,7 +47,7 @@ from vla_common.heartbeat import HEARTBEAT_PERIOD_S, HEARTBEAT_QOS, HEARTBEAT_TO
 from vla_common.spin import interval_clock, run_node
 from vla_common.stamps import sampled_on_receipt_timeline, stamp_s
 from vla_ephemeris import qos
-from vla_ephemeris.array import ArrayCore, parse_subarrays
+from vla_ephemeris.array import RESUMABLE_CAUSES, ArrayCore, parse_subarrays
 
 
 class ArrayControllerNode(Node):
@@ -261,8 +261,9 @@ class ArrayControllerNode(Node):
     def release(self, ns: str) -> bool:
         """Release ``ns``'s stow; once its axes are in standby it is put back in remote
         position (:meth:`reengage`). Each answer goes to array/events."""
-        ok, why = self._call_all((ns,), self._stow_clients, SetStow.Request(stow=False),
-                                 'set_stow')[ns]
+        # only the wind or contact stow it saw: not an operator's that came meanwhile
+        ok, why = self._call_all((ns,), self._stow_clients, SetStow.Request(
+            stow=False, release_only_causes=RESUMABLE_CAUSES), 'set_stow')[ns]
         self._event(f'{ns}: {why}' if ok else f'{ns}: stow release not taken: {why}')
         if ok:
             self.core.released(ns, self._now_s())

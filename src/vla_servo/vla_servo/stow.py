@@ -211,12 +211,19 @@ class StowCore:
         """Why it stows, in words ('' when not stowing)."""
         return '; '.join(self.causes.values())
 
-    def release_refusal(self, t_s: float, requester: int, authority: int) -> str:
-        """Why a release would be refused now ('' if it would be taken)."""
+    def release_refusal(self, t_s: float, requester: int, authority: int,
+                        only_causes: int = 0) -> str:
+        """Why a release would be refused now ('' if it would be taken); ``only_causes``
+        (CAUSE_BITS, 0: any): refused if the stow has a cause outside them (the array
+        controller's resume of a wind or contact stow must not end an operator's stow
+        that came meanwhile: review finding)."""
         if not self.stowing:
             return 'not stowed'
         if requester not in REQUESTER_NAMES:
             return f'unknown requester {requester!r}: 0 remote, 1 local'
+        outside = [c for c in self.causes if only_causes and not CAUSE_BITS[c] & only_causes]
+        if outside:
+            return f'the stow has a cause this release may not end: {", ".join(outside)}'
         if requester != REQUESTER_LOCAL and authority == AUTHORITY_LOCAL:
             return 'the local control unit holds command authority'
         if CAUSE_WIND in self.causes and not self.wind.fallen(t_s):

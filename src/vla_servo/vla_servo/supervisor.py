@@ -148,10 +148,13 @@ class Supervisor:
         self.stow.contact.heartbeat(now_s)
         self._stow_update(now_s)
 
-    def request_stow(self, stow: bool, requester: int, now_s: float) -> Decision:
+    def request_stow(self, stow: bool, requester: int, now_s: float,
+                     release_only_causes: int = 0) -> Decision:
         """Stow now (refused to the central computer while the local control unit holds
         authority: a stow moves the antenna), or release a stow (refused, with the reason,
-        while its cause lasts). The wind stow acts whoever holds authority."""
+        while its cause lasts, or when the stow has a cause outside
+        ``release_only_causes``, CAUSE_BITS, 0: any). The wind stow acts whoever holds
+        authority."""
         st, who = self.stow, REQUESTER_NAMES.get(requester)
         if stow:
             if who is None:
@@ -164,7 +167,8 @@ class Supervisor:
             started = st.stow(CAUSE_OPERATOR, f'stow requested by the {who}')
             self._stow_update(now_s)
             return Decision(True, 'stowing' if started else f'already stowing: {st.reason}')
-        why = st.release_refusal(now_s, requester, self.machine.authority)
+        why = st.release_refusal(now_s, requester, self.machine.authority,
+                                 release_only_causes)
         if why:
             return Decision(False, f'release refused: {why}')
         reason = st.reason

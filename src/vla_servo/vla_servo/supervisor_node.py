@@ -268,7 +268,8 @@ class SupervisorNode(Node):
         return resp
 
     def _on_stow(self, req, resp, requester):
-        d = self.core.request_stow(bool(req.stow), requester, self._now())
+        d = self.core.request_stow(bool(req.stow), requester, self._now(),
+                                   int(req.release_only_causes))
         resp.success, resp.message = d.success, d.message
         resp.stow_state = self.core.stow.state
         self._log(d)
