@@ -14,7 +14,8 @@ supervisor killed for a stretch and restarted. After every sample it checks:
 
 1. brakes set and drive power off on every axis not in an operating mode (while the
    supervisor lives);
-2. emergency off is always accepted and holds until a power-off request;
+2. emergency off is always accepted and holds until a power-off request; power on from
+   power off is always taken from the requester with authority (a stow needs the drive);
 3. no mode or stow changes on a request of the central computer while the local unit
    holds authority (other than emergency off), and no axis in remote position then;
 4. every position reference inside the soft limits, its rate within 20 deg/min (1 %) and
@@ -210,6 +211,11 @@ def _act(ant: _Antenna, rng: np.random.Generator) -> List[str]:
         if md.MODE_EMERGENCY_OFF in before.values() and mode != md.MODE_POWER_OFF \
                 and m.modes != before and m.modes != {'az': 0, 'el': 0}:
             out.append(f'emergency off left without a power-off request: {d.message}')
+        if mode in (md.MODE_PRE_STANDBY, md.MODE_STANDBY) and axis in (0, 1, 2) \
+                and requester in (0, 1) and set(before.values()) == {md.MODE_POWER_OFF} \
+                and not (requester == md.REQUESTER_REMOTE
+                         and authority == md.AUTHORITY_LOCAL) and not d.success:
+            out.append(f'power on refused: {d.message}')
     elif kind == 3:
         m.request_authority(int(rng.choice([0, 1, 4])), bool(rng.integers(2)), t)
     elif kind == 4:
