@@ -398,3 +398,36 @@ def test_the_pointing_stream_goes_on_across_a_step_of_the_system_clock(ephemeris
     assert len(after) >= 6
     assert all(abs(c.header.stamp.sec * 1_000_000_000 + c.header.stamp.nanosec - back)
                < 1000 for c in after)
+
+
+def test_in_sim_time_the_first_status_is_stamped_at_the_first_clock(ros_context):
+    # review finding: the idle status published at start, before the first /clock, was
+    # stamped 0 in a sim-time bag
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+
+    node = EphemerisNode(context=ros_context,
+                         parameter_overrides=[Parameter('use_sim_time', value=True)])
+    peer = rclpy.create_node('ephemeris_test_peer', context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(peer)
+    try:
+        statuses = []
+        peer.create_subscription(SourceStatus, 'source_status', statuses.append, qos.LATCHED)
+        clock = peer.create_publisher(Clock, '/clock', 10)
+        spin_until(ex, lambda: False, 0.5)
+        assert statuses == []                        # no clock yet: nothing stamped 0
+        t = 1_800_000_000
+
+        def tick():
+            msg = Clock()
+            msg.clock.sec = t
+            clock.publish(msg)
+            return bool(statuses)
+        assert spin_until(ex, tick, 5.0)
+        assert statuses[0].header.stamp.sec == t and statuses[0].state == SourceStatus.STATE_IDLE
+    finally:
+        ex.shutdown()
+        peer.destroy_node()
+        node.destroy_node()

@@ -274,7 +274,10 @@ class EphemerisNode(Node):
         # ticks on the steady clock live (interval_clock), each commanding for the ROS time
         # now: a step of the system clock back stalled a ROS-clock timer for its length
         self.timer = self.create_timer(period, self._on_timer, clock=interval_clock(self))
-        self.status_pub.publish(self._status_msg(self.tracker.status(self._now_s())))
+        # the first (idle) status at the first time there is: in sim time before the first
+        # /clock it was stamped 0
+        self._first_status = True
+        self._publish_first_status()
 
     # -- parameters
     def _values(self, overrides=None):
@@ -306,7 +309,7 @@ class EphemerisNode(Node):
             self._watch.reset()       # the commands step by the model's change: judge again
             st = self.tracker.status(t)
         self.get_logger().info(f'pointing model now {model.describe()}')
-        self.status_pub.publish(self._status_msg(st))
+        self._publish_status(st)
 
     def _on_reload_model(self, request, response):
         path = self.get_parameter('pointing_model_file').value
@@ -345,7 +348,7 @@ class EphemerisNode(Node):
         # (an axis that begins to follow is re-planned first: the next read-back judges)
         judged = t > 0.0 and not any(newly)
         if judged and self._observe(t, msg.az_position_rad, msg.el_position_rad, following):
-            self.status_pub.publish(self._status_msg(self.tracker.status(self._now_s())))
+            self._publish_status(self.tracker.status(self._now_s()))
         if any(newly):
             # merged while waiting, as sources are: a flapping mode queues one re-plan
             lim = travel_limits(self.tracker.params)
@@ -446,7 +449,7 @@ class EphemerisNode(Node):
             self.get_logger().info(f'{axes} began to follow the pointing stream: {st.name!r} '
                                    f're-planned from where the antenna stands ({how}; '
                                    f'{st.reason})')
-            self.status_pub.publish(self._status_msg(st))
+            self._publish_status(st)
             self._last_state = st.state
         else:
             self.get_logger().warning(f'{axes} began to follow the pointing stream; '
@@ -491,7 +494,7 @@ class EphemerisNode(Node):
                          accepted=False, reason=f'internal error: {exc}')
         if st.accepted:
             self.get_logger().info(f'source {st.name!r} accepted: {st.reason}')
-            self.status_pub.publish(self._status_msg(st))
+            self._publish_status(st)
             self._last_state = st.state
         else:
             self.get_logger().warning(f'source {st.name!r} rejected: {st.reason}')
@@ -535,10 +538,21 @@ class EphemerisNode(Node):
         return response
 
     # -- the 20 Hz loop
+    def _publish_first_status(self):
+        t = self._now_s()
+        if self._first_status and t > 0.0:
+            self._publish_status(self.tracker.status(t))
+
+    def _publish_status(self, st):
+        """source_status of the TrackStatus ``st`` (latched)."""
+        self._first_status = False
+        self.status_pub.publish(self._status_msg(st))
+
     def _on_timer(self):
         t = self._now_s()
         if t <= 0.0:      # sim time not started yet
             return
+        self._publish_first_status()
         try:
             n = self.get_parameter('lookahead_n').value
             span = self.get_parameter('lookahead_s').value
@@ -559,7 +573,7 @@ class EphemerisNode(Node):
             st = self.tracker.status(t)
             if st.state != self._last_state:
                 self._last_state = st.state
-                self.status_pub.publish(self._status_msg(st))
+                self._publish_status(st)
         except Exception as exc:   # never crash the executor; keep the last command stream
             self.get_logger().error(f'command cycle failed: {exc}', throttle_duration_sec=5.0)
 
