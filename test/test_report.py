@@ -162,6 +162,17 @@ def test_report_cli_writes_page_and_plots(tmp_path, capsys):
     assert 'report written' in capsys.readouterr().out
 
 
+def test_a_bag_cut_with_its_metadata_is_refused_saying_how_to_recover(tmp_path, capsys):
+    # review finding: a traceback ("File end magic is invalid")
+    import os
+    _write_synthetic_bag(tmp_path / 'bag', 'mcap', np.random.default_rng(3))
+    (mcap,) = (tmp_path / 'bag').glob('*.mcap')
+    os.truncate(mcap, mcap.stat().st_size // 2)
+    assert report.main([str(tmp_path / 'bag'), '-o', str(tmp_path / 'out')]) == 2
+    err = capsys.readouterr().err
+    assert 'cannot read' in err and 'reindex' in err
+
+
 def test_settle_time_masks_the_acquisition():
     run = br.RunData('/x', status={'az': br.Series({'t': np.array([0.0, 10.0]),
                                                    'mode': np.array([3.0, 6.0])}),

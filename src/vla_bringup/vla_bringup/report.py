@@ -195,7 +195,15 @@ def main(argv=None) -> int:
     if not (math.isfinite(args.settle_s) and args.settle_s >= 0.0):
         parser.error('--settle-s must be finite and >= 0')
     outdir = pathlib.Path(args.outdir) if args.outdir else bag.with_name(bag.name + '_report')
-    md = write_report(bag, outdir, args.namespace, args.settle_s, _progress)
+    from rosbags.highlevel import AnyReaderError
+    try:
+        md = write_report(bag, outdir, args.namespace, args.settle_s, _progress)
+    except AnyReaderError as exc:
+        # a bag cut with its metadata.yaml still there (review finding: a traceback)
+        print(f'report: cannot read {bag}: {str(exc).rstrip(".")}. If its bag file was cut '
+              'after its metadata.yaml was written, move metadata.yaml aside and run '
+              f'python -m vla_bringup.recorder reindex {bag}', file=sys.stderr)
+        return 2
     print(f'report written: {md}')
     return 0
 
